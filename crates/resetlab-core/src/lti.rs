@@ -1,0 +1,366 @@
+//! Single-input single-output LTI systems in state-space form, and the linear blocks of the paper's
+//! loop (Fig. closed-loop): lead/lag, PI, tamed derivative, 2nd-order low-pass, plant from num/den.
+//!
+//! Every block is realised directly as a small state space (never by expanding products of
+//! polynomials), so cascades of many first-order sections keep their conditioning.
+
+use nalgebra::{DMatrix, DVector, RowDVector};
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{finite, positive, Error, Result};
+
+/// ẋ = A x + B u, y = C x + D u (SISO).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateSpace {
+    pub a: DMatrix<f64>,
+    pub b: DVector<f64>,
+    pub c: RowDVector<f64>,
+    pub d: f64,
+}
+
+impl StateSpace {
+    /// Builds and validates a state space: A square, B and C of matching length, all finite.
+    pub fn new(a: DMatrix<f64>, b: DVector<f64>, c: RowDVector<f64>, d: f64) -> Result<Self> {
+        let n = a.nrows();
+        if a.ncols() != n {
+            return Err(Error::Dimension(format!(
+                "A must be square, got {}×{}",
+                a.nrows(),
+                a.ncols()
+            )));
+        }
+        if b.len() != n || c.len() != n {
+            return Err(Error::Dimension(format!(
+                "A is {n}×{n} but B has {} rows and C has {} columns",
+                b.len(),
+                c.len()
+            )));
+        }
+        if a.iter().chain(b.iter()).chain(c.iter()).any(|x| !x.is_finite()) {
+            return Err(Error::Infeasible(
+                "state-space matrices must contain only finite numbers".into(),
+            ));
+        }
+        finite("D", d)?;
+        Ok(Self { a, b, c, d })
+    }
+
+    /// A static gain k (no state).
+    pub fn gain(k: f64) -> Self {
+        Self {
+            a: DMatrix::zeros(0, 0),
+            b: DVector::zeros(0),
+            c: RowDVector::zeros(0),
+            d: k,
+        }
+    }
+
+    /// Number of states.
+    pub fn order(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// Transfer function at a complex frequency s: C (sI − A)⁻¹ B + D.
+    pub fn eval(&self, s: Complex64) -> Complex64 {
+        let n = self.order();
+        if n == 0 {
+            return Complex64::new(self.d, 0.0);
+        }
+        let x = resolvent_apply(&self.a, s, &self.b);
+        match x {
+            Some(x) => dot_real_row(&self.c, &x) + self.d,
+            None => Complex64::new(f64::INFINITY, 0.0),
+        }
+    }
+
+    /// Frequency response at ω rad/s.
+    pub fn freq_response(&self, w: f64) -> Complex64 {
+        self.eval(Complex64::new(0.0, w))
+    }
+
+    /// `next ∘ self`: the output of `self` drives `next` (u → self → next → y).
+    pub fn then(&self, next: &StateSpace) -> StateSpace {
+        let (n1, n2) = (self.order(), next.order());
+        let n = n1 + n2;
+        let mut a = DMatrix::zeros(n, n);
+        a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
+        a.view_mut((n1, n1), (n2, n2)).copy_from(&next.a);
+        // B2 C1 couples the first system's output into the second one's states.
+        a.view_mut((n1, 0), (n2, n1)).copy_from(&(&next.b * &self.c));
+        let mut b = DVector::zeros(n);
+        b.rows_mut(0, n1).copy_from(&self.b);
+        b.rows_mut(n1, n2).copy_from(&(&next.b * self.d));
+        let mut c = RowDVector::zeros(n);
+        c.columns_mut(0, n1).copy_from(&(&self.c * next.d));
+        c.columns_mut(n1, n2).copy_from(&next.c);
+        StateSpace {
+            a,
+            b,
+            c,
+            d: next.d * self.d,
+        }
+    }
+
+    /// Series connection of a chain, first element first.
+    pub fn chain(blocks: &[StateSpace]) -> StateSpace {
+        blocks
+            .iter()
+            .fold(StateSpace::gain(1.0), |acc, blk| acc.then(blk))
+    }
+
+    /// Parallel connection: y = self(u) + other(u).
+    pub fn plus(&self, other: &StateSpace) -> StateSpace {
+        let (n1, n2) = (self.order(), other.order());
+        let n = n1 + n2;
+        let mut a = DMatrix::zeros(n, n);
+        a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
+        a.view_mut((n1, n1), (n2, n2)).copy_from(&other.a);
+        let mut b = DVector::zeros(n);
+        b.rows_mut(0, n1).copy_from(&self.b);
+        b.rows_mut(n1, n2).copy_from(&other.b);
+        let mut c = RowDVector::zeros(n);
+        c.columns_mut(0, n1).copy_from(&self.c);
+        c.columns_mut(n1, n2).copy_from(&other.c);
+        StateSpace {
+            a,
+            b,
+            c,
+            d: self.d + other.d,
+        }
+    }
+
+    /// Output scaled by k.
+    pub fn scaled(&self, k: f64) -> StateSpace {
+        StateSpace {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            c: &self.c * k,
+            d: self.d * k,
+        }
+    }
+
+    /// Eigenvalues of A (the poles, for a minimal realisation).
+    pub fn poles(&self) -> Result<Vec<Complex64>> {
+        eigenvalues(&self.a)
+    }
+
+    /// All eigenvalues of A in the open left half plane.
+    pub fn is_hurwitz(&self) -> Result<bool> {
+        Ok(self.poles()?.iter().all(|p| p.re < 0.0))
+    }
+
+    /// Lead/lag (s/ω_z + 1)/(s/ω_p + 1), ω in rad/s. Realised so that the state tracks the input
+    /// at DC (b = ω_p), which keeps magnitudes comparable across sections.
+    pub fn lead_lag(w_z: f64, w_p: f64) -> Result<StateSpace> {
+        positive("lead/lag zero frequency", w_z)?;
+        positive("lead/lag pole frequency", w_p)?;
+        Ok(Self::lead_lag_unchecked(w_z, w_p))
+    }
+
+    pub(crate) fn lead_lag_unchecked(w_z: f64, w_p: f64) -> StateSpace {
+        let r = w_p / w_z;
+        StateSpace {
+            a: DMatrix::from_element(1, 1, -w_p),
+            b: DVector::from_element(1, w_p),
+            c: RowDVector::from_element(1, 1.0 - r),
+            d: r,
+        }
+    }
+
+    /// First-order low-pass 1/(s/ω_p + 1).
+    pub fn low_pass1(w_p: f64) -> Result<StateSpace> {
+        positive("low-pass corner", w_p)?;
+        Ok(StateSpace {
+            a: DMatrix::from_element(1, 1, -w_p),
+            b: DVector::from_element(1, w_p),
+            c: RowDVector::from_element(1, 1.0),
+            d: 0.0,
+        })
+    }
+
+    /// PI: k_p (1 + ω_i/s).
+    pub fn pi(kp: f64, w_i: f64) -> Result<StateSpace> {
+        finite("k_p", kp)?;
+        positive("ω_i", w_i)?;
+        Ok(StateSpace {
+            a: DMatrix::zeros(1, 1),
+            b: DVector::from_element(1, w_i),
+            c: RowDVector::from_element(1, kp),
+            d: kp,
+        })
+    }
+
+    /// Tamed derivative (s/ω_d + 1)/(s/ω_t + 1).
+    pub fn tamed_derivative(w_d: f64, w_t: f64) -> Result<StateSpace> {
+        positive("ω_d", w_d)?;
+        positive("ω_t", w_t)?;
+        Ok(Self::lead_lag_unchecked(w_d, w_t))
+    }
+
+    /// Second-order low-pass 1/((s/ω_f)² + 2s/ω_f + 1) (critically damped, as in the paper's D(s)).
+    pub fn low_pass2(w_f: f64) -> Result<StateSpace> {
+        positive("ω_f", w_f)?;
+        // States x₁ = y, x₂ = ẏ/ω_f: both O(input) in magnitude.
+        Ok(StateSpace {
+            a: DMatrix::from_row_slice(2, 2, &[0.0, w_f, -w_f, -2.0 * w_f]),
+            b: DVector::from_column_slice(&[0.0, w_f]),
+            c: RowDVector::from_row_slice(&[1.0, 0.0]),
+            d: 0.0,
+        })
+    }
+
+    /// Proper rational transfer function num(s)/den(s), coefficients in descending powers of s.
+    /// Realised in observable canonical form after normalising den to be monic.
+    pub fn from_num_den(num: &[f64], den: &[f64]) -> Result<StateSpace> {
+        let strip = |p: &[f64]| -> Vec<f64> {
+            let first = p.iter().position(|&x| x != 0.0).unwrap_or(p.len());
+            p[first..].to_vec()
+        };
+        for &x in num.iter().chain(den.iter()) {
+            finite("transfer-function coefficient", x)?;
+        }
+        let num = strip(num);
+        let den = strip(den);
+        if den.is_empty() {
+            return Err(Error::Infeasible(
+                "the denominator polynomial is zero".into(),
+            ));
+        }
+        if num.len() > den.len() {
+            return Err(Error::Infeasible(format!(
+                "improper transfer function: numerator degree {} > denominator degree {}",
+                num.len() - 1,
+                den.len() - 1
+            )));
+        }
+        let n = den.len() - 1;
+        let lead = den[0];
+        let den: Vec<f64> = den.iter().map(|x| x / lead).collect();
+        // Pad the numerator to degree n.
+        let mut nump = vec![0.0; n + 1 - num.len()];
+        nump.extend(num.iter().map(|x| x / lead));
+        let d = nump[0];
+        // Observable canonical form: A has −den in its first column and ones on the superdiagonal.
+        let mut a = DMatrix::zeros(n, n);
+        let mut b = DVector::zeros(n);
+        for i in 0..n {
+            a[(i, 0)] = -den[i + 1];
+            if i + 1 < n {
+                a[(i, i + 1)] = 1.0;
+            }
+            b[i] = nump[i + 1] - den[i + 1] * d;
+        }
+        let mut c = RowDVector::zeros(n);
+        if n > 0 {
+            c[0] = 1.0;
+        }
+        StateSpace::new(a, b, c, d)
+    }
+}
+
+/// Eigenvalues of a real square matrix (Schur decomposition, no panic on non-convergence).
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
+    if a.nrows() == 0 {
+        return Ok(Vec::new());
+    }
+    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 10_000)
+        .ok_or_else(|| Error::Infeasible("eigenvalue iteration did not converge".into()))?;
+    Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// (sI − A)⁻¹ v for a real A and complex s, by LU with partial pivoting. `None` if singular.
+pub(crate) fn resolvent_apply(
+    a: &DMatrix<f64>,
+    s: Complex64,
+    v: &DVector<f64>,
+) -> Option<DVector<Complex64>> {
+    let n = a.nrows();
+    let mut m = DMatrix::<Complex64>::from_fn(n, n, |i, j| Complex64::new(-a[(i, j)], 0.0));
+    for i in 0..n {
+        m[(i, i)] += s;
+    }
+    let rhs = DVector::<Complex64>::from_fn(n, |i, _| Complex64::new(v[i], 0.0));
+    m.lu().solve(&rhs)
+}
+
+/// Same as [`resolvent_apply`] for a complex right-hand side.
+pub(crate) fn resolvent_apply_c(
+    a: &DMatrix<f64>,
+    s: Complex64,
+    v: &DVector<Complex64>,
+) -> Option<DVector<Complex64>> {
+    let n = a.nrows();
+    let mut m = DMatrix::<Complex64>::from_fn(n, n, |i, j| Complex64::new(-a[(i, j)], 0.0));
+    for i in 0..n {
+        m[(i, i)] += s;
+    }
+    m.lu().solve(v)
+}
+
+pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Complex64 {
+    c.iter().zip(x.iter()).map(|(ci, xi)| xi * *ci).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: Complex64, b: Complex64, tol: f64) -> bool {
+        (a - b).norm() <= tol * b.norm().max(1e-300)
+    }
+
+    #[test]
+    fn blocks_match_their_transfer_functions() {
+        let s = Complex64::new(0.0, 37.0);
+        let one = Complex64::new(1.0, 0.0);
+        let ll = StateSpace::lead_lag(10.0, 1000.0).unwrap();
+        assert!(close(ll.eval(s), (s / 10.0 + one) / (s / 1000.0 + one), 1e-13));
+        let pi = StateSpace::pi(2.0, 15.0).unwrap();
+        assert!(close(pi.eval(s), 2.0 * (one + 15.0 / s), 1e-13));
+        let lp = StateSpace::low_pass2(50.0).unwrap();
+        let expect = one / ((s / 50.0) * (s / 50.0) + 2.0 * s / 50.0 + one);
+        assert!(close(lp.eval(s), expect, 1e-13));
+        let g = StateSpace::from_num_den(&[3.038e4], &[1.0, 0.7413, 243.3]).unwrap();
+        let expect = 3.038e4 / (s * s + 0.7413 * s + 243.3);
+        assert!(close(g.eval(s), expect, 1e-13));
+        let g2 = StateSpace::from_num_den(&[2.0, 3.0, 4.0], &[5.0, 6.0, 7.0]).unwrap();
+        let expect = (2.0 * s * s + 3.0 * s + 4.0) / (5.0 * s * s + 6.0 * s + 7.0);
+        assert!(close(g2.eval(s), expect, 1e-13));
+    }
+
+    #[test]
+    fn series_and_parallel_multiply_and_add() {
+        let s = Complex64::new(0.3, 5.0);
+        let g1 = StateSpace::lead_lag(3.0, 40.0).unwrap();
+        let g2 = StateSpace::low_pass2(7.0).unwrap();
+        assert!(close(g1.then(&g2).eval(s), g1.eval(s) * g2.eval(s), 1e-13));
+        assert!(close(g1.plus(&g2).eval(s), g1.eval(s) + g2.eval(s), 1e-13));
+        let ch = StateSpace::chain(&[g1.clone(), g2.clone(), g1.clone()]);
+        assert!(close(ch.eval(s), g1.eval(s) * g2.eval(s) * g1.eval(s), 1e-13));
+    }
+
+    #[test]
+    fn bad_blocks_are_rejected() {
+        assert!(StateSpace::lead_lag(-1.0, 2.0).is_err());
+        assert!(StateSpace::pi(1.0, f64::NAN).is_err());
+        assert!(StateSpace::low_pass2(0.0).is_err());
+        assert!(StateSpace::from_num_den(&[1.0, 2.0, 3.0], &[1.0, 2.0]).is_err());
+        assert!(StateSpace::from_num_den(&[1.0], &[0.0, 0.0]).is_err());
+        assert!(StateSpace::new(
+            DMatrix::zeros(2, 3),
+            DVector::zeros(2),
+            RowDVector::zeros(2),
+            0.0
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn hurwitz_check() {
+        let g = StateSpace::from_num_den(&[1.0], &[1.0, 0.7413, 243.3]).unwrap();
+        assert!(g.is_hurwitz().unwrap());
+        let u = StateSpace::from_num_den(&[1.0], &[1.0, -0.1, 4.0]).unwrap();
+        assert!(!u.is_hurwitz().unwrap());
+    }
+}
