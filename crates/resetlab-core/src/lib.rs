@@ -9,3 +9,7 @@ pub mod hosidf;
 pub mod lti;
 
 pub use error::{Error, Result};
+pub mod psi;
+pub mod stability;
+pub mod design;
+pub mod presets;

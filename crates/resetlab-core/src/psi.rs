@@ -1,0 +1,255 @@
+//! ψ(ω) := ∠X₂(jω)/E(jω) of the base-linear element (Remark 1), and its roots ω_lb (eq:w_lb),
+//! where the reset has no effect on the steady state and the harmonics n ≥ 3 vanish (Remark 2).
+//!
+//! Two evaluations are offered (MATH.md): `Exact` uses the fractional operator (s/ω_l+1)^λ itself
+//! (X₂/E = 1/(s + 2βω_rα + ω_rα² (s/ω_l+1)^λ) for a FOSRE), `Crone` the state space that the element
+//! really simulates. They differ by a few percent in ω_lb. For integer-order elements both are the
+//! same state-space expression.
+
+use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use crate::crone::fractional;
+use crate::element::{ElementKind, ResetElement};
+use crate::error::{frequencies, lambda as check_lambda, positive, Error, Result};
+use crate::lti::resolvent_apply;
+
+/// Which realisation of the fractional operator ψ is evaluated with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PsiMethod {
+    #[default]
+    Exact,
+    Crone,
+}
+
+/// The default search range for ω_lb: 10⁻³ … 10⁵ Hz (CLI.md), in rad/s.
+pub const ROOT_RANGE: (f64, f64) = (
+    2.0 * std::f64::consts::PI * 1e-3,
+    2.0 * std::f64::consts::PI * 1e5,
+);
+
+/// ψ over a frequency grid with every root found in [`ROOT_RANGE`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PsiResponse {
+    /// rad/s
+    pub freq: Vec<f64>,
+    /// radians, in (−π, π]
+    pub psi: Vec<f64>,
+    /// every ω_lb (rad/s) in the root range, ascending
+    pub w_lb: Vec<f64>,
+    pub method: PsiMethod,
+}
+
+/// X₂(jω)/E(jω) with A_ρ = I.
+pub fn transfer_to_reset_state(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<Complex64> {
+    let r = elem.reset_state.ok_or_else(|| {
+        Error::Infeasible(format!(
+            "ψ is defined for elements with a single resetting state; this {:?} element has none",
+            elem.kind
+        ))
+    })?;
+    if method == PsiMethod::Exact && elem.kind == ElementKind::Fosre {
+        if let (Some(c), Some(w_ra), Some(beta)) = (&elem.crone, elem.w_ra, elem.beta) {
+            let den = Complex64::new(2.0 * beta * w_ra, w)
+                + w_ra * w_ra * fractional(c.lambda, c.w_l, w);
+            return Ok(1.0 / den);
+        }
+    }
+    let x = resolvent_apply(&elem.sys.a, Complex64::new(0.0, w), &elem.sys.b)
+        .ok_or_else(|| Error::Infeasible(format!("pole on the imaginary axis at {w} rad/s")))?;
+    Ok(x[r])
+}
+
+/// ψ(ω) in radians.
+pub fn psi(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<f64> {
+    positive("ω", w)?;
+    Ok(transfer_to_reset_state(elem, w, method)?.arg())
+}
+
+/// ψ over `freqs` (rad/s) and all roots in [`ROOT_RANGE`].
+pub fn psi_response(elem: &ResetElement, freqs: &[f64], method: PsiMethod) -> Result<PsiResponse> {
+    frequencies("frequency list", freqs)?;
+    let psi = freqs
+        .iter()
+        .map(|&w| psi(elem, w, method))
+        .collect::<Result<Vec<_>>>()?;
+    let w_lb = w_lb_roots(elem, method, ROOT_RANGE.0, ROOT_RANGE.1)?;
+    Ok(PsiResponse {
+        freq: freqs.to_vec(),
+        psi,
+        w_lb,
+        method,
+    })
+}
+
+/// Every ω ∈ [w_min, w_max] with ψ(ω) = 0 (a sign change of Im X₂/E where Re X₂/E > 0, so that
+/// ±180° wraps are not taken for roots). Scans 200 points per decade, then bisects to full precision.
+pub fn w_lb_roots(
+    elem: &ResetElement,
+    method: PsiMethod,
+    w_min: f64,
+    w_max: f64,
+) -> Result<Vec<f64>> {
+    positive("lower end of the ω_lb search range", w_min)?;
+    positive("upper end of the ω_lb search range", w_max)?;
+    if w_max <= w_min {
+        return Err(Error::Empty("ω_lb search range"));
+    }
+    let f = |w: f64| transfer_to_reset_state(elem, w, method);
+    let decades = (w_max / w_min).log10();
+    let steps = ((decades * 200.0).ceil() as usize).max(2);
+    let mut roots = Vec::new();
+    let mut w0 = w_min;
+    let mut h0 = f(w0)?;
+    for k in 1..=steps {
+        let w1 = w_min * (w_max / w_min).powf(k as f64 / steps as f64);
+        let h1 = f(w1)?;
+        if h0.im == 0.0 && h0.re > 0.0 {
+            roots.push(w0);
+        } else if h0.im * h1.im < 0.0 && h0.re > 0.0 && h1.re > 0.0 {
+            roots.push(bisect(|w| f(w).map(|h| h.im), w0, w1, h0.im)?);
+        }
+        w0 = w1;
+        h0 = h1;
+    }
+    Ok(roots)
+}
+
+/// Bisection in log ω on a bracketing interval, to the last bit.
+pub(crate) fn bisect(
+    g: impl Fn(f64) -> Result<f64>,
+    mut lo: f64,
+    mut hi: f64,
+    g_lo: f64,
+) -> Result<f64> {
+    let s_lo = g_lo.signum();
+    for _ in 0..200 {
+        let mid = (lo * hi).sqrt();
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let gm = g(mid)?;
+        if gm == 0.0 {
+            return Ok(mid);
+        }
+        if gm.signum() == s_lo {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok((lo * hi).sqrt())
+}
+
+/// Inverse design of a FOSRE (closed form from eq:w_lb): the ω_rα giving ψ(ω_lb) = 0 for the exact
+/// fractional ψ, ω_rα² = −ω_lb / ((ω_lb²/ω_l² + 1)^(λ/2) sin(λ atan(ω_lb/ω_l))). β drops out.
+pub fn w_ra_for_w_lb(w_lb: f64, lambda: f64, w_l: f64) -> Result<f64> {
+    positive("ω_lb", w_lb)?;
+    positive("ω_l", w_l)?;
+    check_lambda(lambda)?;
+    if lambda == 0.0 {
+        return Err(Error::Infeasible(
+            "with λ = 0 the FOSRE has no ω_lb (ψ never crosses zero); choose λ < 0".into(),
+        ));
+    }
+    let x = w_lb / w_l;
+    let s = (x * x + 1.0).powf(lambda / 2.0) * (lambda * x.atan()).sin();
+    Ok((-w_lb / s).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::crone::Crone;
+    use crate::hosidf::harmonics_at;
+    use std::f64::consts::PI;
+
+    const HZ: f64 = 2.0 * PI;
+
+    fn fosre(w_ra_hz: f64, lambda: f64, w_l_hz: f64) -> ResetElement {
+        let c = Crone::new(lambda, HZ * w_l_hz, None, None).unwrap();
+        ResetElement::fosre(HZ * w_ra_hz, 1.0, 0.2, c).unwrap()
+    }
+
+    #[test]
+    fn sosre_w_lb_is_w_ra() {
+        for &w_ra in &[0.5, 5.0, 12.566, 400.0] {
+            let e = ResetElement::sosre(w_ra, 1.0, 0.2).unwrap();
+            let r = w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
+            assert_eq!(r.len(), 1);
+            assert!((r[0] / w_ra - 1.0).abs() < 1e-12, "{r:?} vs {w_ra}");
+        }
+    }
+
+    #[test]
+    fn fosre_roots_solve_eq_w_lb() {
+        let e = fosre(2.0, -0.4, 2.5);
+        let r = w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
+        assert_eq!(r.len(), 1);
+        let (w, w_ra, w_l, l) = (r[0], HZ * 2.0, HZ * 2.5, -0.4f64);
+        let rhs = -w_ra * w_ra * ((w * w) / (w_l * w_l) + 1.0).powf(l / 2.0) * (l * (w / w_l).atan()).sin();
+        assert!((w - rhs).abs() < 1e-10 * w);
+    }
+
+    #[test]
+    fn table_fosre_rows_are_inconsistent_with_the_text() {
+        // MATH.md: the printed parameters give ≈ 7.6 Hz and ≈ 2.8 Hz, not the 2 and 0.8 Hz of the text;
+        // the caption example gives ≈ 7.4 Hz ("between 6 and 7 Hz" in the text).
+        let cases = [((2.0, -0.4, 2.5), 7.6), ((1.2, -0.4, 1.3), 2.8), ((3.18, -0.1, 0.8), 7.4)];
+        for ((w_ra, l, w_l), hz) in cases {
+            let r = w_lb_roots(&fosre(w_ra, l, w_l), PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1)
+                .unwrap();
+            assert_eq!(r.len(), 1);
+            assert!((r[0] / HZ - hz).abs() < 0.05 * hz, "{} Hz vs {hz}", r[0] / HZ);
+        }
+    }
+
+    #[test]
+    fn crone_and_exact_roots_differ_by_a_few_percent() {
+        let e = fosre(3.18, -0.1, 0.8);
+        let ex = w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
+        let cr = w_lb_roots(&e, PsiMethod::Crone, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
+        assert_eq!((ex.len(), cr.len()), (1, 1));
+        let rel = (ex[0] - cr[0]).abs() / ex[0];
+        assert!(rel > 1e-6 && rel < 0.1, "relative difference {rel}");
+    }
+
+    #[test]
+    fn harmonics_vanish_at_w_lb() {
+        // Remark 2, on the realisation that is actually simulated (CRONE ψ of the state space).
+        let elems = [fosre(2.0, -0.4, 2.5), fosre(3.18, -0.1, 0.8), fosre(1.2, -0.4, 1.3)];
+        for e in elems.iter().chain([ResetElement::sosre(HZ * 2.0, 1.0, 0.2).unwrap()].iter()) {
+            let r = w_lb_roots(e, PsiMethod::Crone, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
+            assert!(!r.is_empty());
+            let g = harmonics_at(e, r[0], &[1, 3, 5, 7, 9]).unwrap();
+            for gn in &g[1..] {
+                assert!(gn.norm() <= 1e-9 * g[0].norm(), "{:?}: {}", e.kind, gn.norm() / g[0].norm());
+            }
+            // … and G₁ is the base-linear response there.
+            let lin = e.sys.freq_response(r[0]);
+            assert!((g[0] - lin).norm() <= 1e-9 * lin.norm());
+        }
+    }
+
+    #[test]
+    fn inverse_design_round_trips() {
+        for &(w_lb_hz, l, w_l_hz) in &[(2.0, -0.4, 2.5), (0.8, -0.4, 1.3), (5.0, -0.1, 0.8)] {
+            let w_ra = w_ra_for_w_lb(HZ * w_lb_hz, l, HZ * w_l_hz).unwrap();
+            let e = fosre(w_ra / HZ, l, w_l_hz);
+            let r = w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
+            assert!(r.iter().any(|&w| (w / (HZ * w_lb_hz) - 1.0).abs() < 1e-10), "{r:?}");
+        }
+        assert!(w_ra_for_w_lb(1.0, 0.0, 1.0).is_err());
+        assert!(w_ra_for_w_lb(-1.0, -0.2, 1.0).is_err());
+    }
+
+    #[test]
+    fn lambda_zero_has_no_root_and_sore_has_no_psi() {
+        let e = fosre(2.0, 0.0, 2.5);
+        assert!(w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap().is_empty());
+        let s = ResetElement::sore(3.0, 1.0, 0.2).unwrap();
+        assert!(psi(&s, 1.0, PsiMethod::Exact).is_err());
+        assert!(psi_response(&e, &[], PsiMethod::Exact).is_err());
+    }
+}
