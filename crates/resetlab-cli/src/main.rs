@@ -1,1 +1,332 @@
-fn main() {}
+//! `resetlab`: the command-line face of resetlab-core (contract: shared/spec/CLI.md).
+//! JSON goes to stdout as one document, messages to stderr; bad input exits with status 2 and a
+//! one-line message naming the offending flag or value.
+
+use std::f64::consts::PI;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use serde_json::{json, Value};
+
+use resetlab_core::crone::Crone;
+use resetlab_core::design::{Design, HosidfOf, Override};
+use resetlab_core::presets::{preset, PRESETS};
+use resetlab_core::psi::{psi_response, PsiMethod};
+use resetlab_core::stability::lemma1;
+
+const HZ: f64 = 2.0 * PI;
+
+#[derive(Parser)]
+#[command(name = "resetlab", version, about = "Reset control laboratory (FOSRE, SOSRE, CgLp): analysis as JSON")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the presets with a description.
+    Presets,
+    /// Print a preset's design JSON.
+    Preset { name: String },
+    /// Zeros, poles and gain of the CRONE approximation of (s/ω_l+1)^λ.
+    Crone {
+        #[arg(long, allow_hyphen_values = true)]
+        lambda: f64,
+        #[arg(long = "w-l-hz")]
+        w_l_hz: f64,
+        #[arg(long = "w-h-hz")]
+        w_h_hz: Option<f64>,
+        #[arg(long = "crone-n")]
+        crone_n: Option<usize>,
+    },
+    /// HOSIDF of the element, the CgLp or the open loop.
+    Hosidf {
+        #[command(flatten)]
+        design: DesignArgs,
+        #[arg(long = "freq-hz", value_parser = parse_list)]
+        freq_hz: List,
+        #[arg(long, value_parser = parse_orders, default_value = "1,3,5")]
+        harmonics: Orders,
+        #[arg(long, value_enum, default_value_t = Of::Element)]
+        of: Of,
+    },
+    /// ψ(ω) = ∠X₂/E of the base-linear element and every ω_lb in 1e-3 … 1e5 Hz.
+    Psi {
+        #[command(flatten)]
+        design: DesignArgs,
+        #[arg(long = "freq-hz", value_parser = parse_list)]
+        freq_hz: List,
+        /// Use the CRONE realisation instead of the exact fractional operator.
+        #[arg(long)]
+        crone: bool,
+    },
+    /// k_p, α, DF and base-linear phase margins, crossover.
+    Design {
+        #[command(flatten)]
+        design: DesignArgs,
+    },
+    /// Lemma 1, H_β, base-linear closed-loop stability.
+    Check {
+        #[command(flatten)]
+        design: DesignArgs,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Of {
+    Element,
+    Cglp,
+    OpenLoop,
+}
+
+#[derive(Args)]
+struct DesignArgs {
+    /// A named preset (see `resetlab presets`).
+    #[arg(long, conflicts_with = "design")]
+    preset: Option<String>,
+    /// A design JSON file (the schema of `resetlab preset NAME`).
+    #[arg(long)]
+    design: Option<String>,
+    #[arg(long, allow_hyphen_values = true)]
+    lambda: Option<f64>,
+    #[arg(long = "w-l-hz")]
+    w_l_hz: Option<f64>,
+    #[arg(long = "w-h-hz")]
+    w_h_hz: Option<f64>,
+    #[arg(long = "crone-n")]
+    crone_n: Option<usize>,
+    #[arg(long = "w-ra-hz")]
+    w_ra_hz: Option<f64>,
+    #[arg(long)]
+    beta: Option<f64>,
+    #[arg(long, allow_hyphen_values = true)]
+    gamma: Option<f64>,
+    #[arg(long)]
+    alpha: Option<f64>,
+    #[arg(long, allow_hyphen_values = true)]
+    kp: Option<f64>,
+}
+
+type List = Vec<f64>;
+type Orders = Vec<usize>;
+
+fn parse_list(s: &str) -> Result<List, String> {
+    let items: Vec<&str> = s.split(',').map(str::trim).filter(|t| !t.is_empty()).collect();
+    if items.is_empty() {
+        return Err("the list is empty".into());
+    }
+    items
+        .iter()
+        .map(|t| t.parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+        .collect()
+}
+
+fn parse_orders(s: &str) -> Result<Orders, String> {
+    let items: Vec<&str> = s.split(',').map(str::trim).filter(|t| !t.is_empty()).collect();
+    if items.is_empty() {
+        return Err("the list is empty".into());
+    }
+    items
+        .iter()
+        .map(|t| match t.parse::<usize>() {
+            Ok(n) if n >= 1 => Ok(n),
+            _ => Err(format!("'{t}' is not a harmonic order (an integer ≥ 1)")),
+        })
+        .collect()
+}
+
+/// A failure to report: the one-line message.
+struct Fail(String);
+
+impl<E: std::fmt::Display> From<E> for Fail {
+    fn from(e: E) -> Self {
+        Fail(e.to_string())
+    }
+}
+
+impl DesignArgs {
+    fn load(&self) -> Result<Design, Fail> {
+        let mut d = match (&self.preset, &self.design) {
+            (Some(p), _) => preset(p)?,
+            (None, Some(path)) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| Fail(format!("--design {path}: {e}")))?;
+                serde_json::from_str(&text).map_err(|e| Fail(format!("--design {path}: {e}")))?
+            }
+            (None, None) => return Err(Fail("give --preset NAME or --design FILE.json".into())),
+        };
+        let overrides = [
+            (self.lambda.map(Override::Lambda), "--lambda"),
+            (self.w_l_hz.map(Override::WlHz), "--w-l-hz"),
+            (self.w_h_hz.map(Override::WhHz), "--w-h-hz"),
+            (self.crone_n.map(Override::CroneN), "--crone-n"),
+            (self.w_ra_hz.map(Override::WraHz), "--w-ra-hz"),
+            (self.beta.map(Override::Beta), "--beta"),
+            (self.gamma.map(Override::Gamma), "--gamma"),
+            (self.alpha.map(Override::Alpha), "--alpha"),
+            (self.kp.map(Override::Kp), "--kp"),
+        ];
+        for (o, flag) in overrides {
+            if let Some(o) = o {
+                d.apply(o).map_err(|e| Fail(format!("{flag}: {e}")))?;
+            }
+        }
+        Ok(d)
+    }
+}
+
+fn hz_to_rad(list: &[f64]) -> Result<Vec<f64>, Fail> {
+    for &f in list {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(Fail(format!("--freq-hz: every frequency must be a finite number > 0 Hz, got {f}")));
+        }
+    }
+    Ok(list.iter().map(|f| HZ * f).collect())
+}
+
+fn run(cmd: Command) -> Result<Value, Fail> {
+    match cmd {
+        Command::Presets => Ok(Value::Array(
+            PRESETS
+                .iter()
+                .map(|(n, d)| json!({"name": n, "description": d}))
+                .collect(),
+        )),
+        Command::Preset { name } => Ok(serde_json::to_value(preset(&name)?)?),
+        Command::Crone {
+            lambda,
+            w_l_hz,
+            w_h_hz,
+            crone_n,
+        } => {
+            let c = Crone::new(lambda, HZ * w_l_hz, w_h_hz.map(|f| HZ * f), crone_n)?;
+            let hz = |v: Vec<f64>| v.into_iter().map(|w| w / HZ).collect::<Vec<_>>();
+            Ok(json!({
+                "zeros_hz": hz(c.zeros()),
+                "poles_hz": hz(c.poles()),
+                "gain": c.gain(),
+                "w_h_hz": c.w_h / HZ,
+                "crone_n": c.n,
+            }))
+        }
+        Command::Hosidf {
+            design,
+            freq_hz,
+            harmonics,
+            of,
+        } => {
+            let built = design.load()?.build()?;
+            let w = hz_to_rad(&freq_hz)?;
+            let of = match of {
+                Of::Element => HosidfOf::Element,
+                Of::Cglp => HosidfOf::Cglp,
+                Of::OpenLoop => HosidfOf::OpenLoop,
+            };
+            let r = built.hosidf(of, &w, &harmonics)?;
+            let hs: Vec<Value> = r
+                .harmonics
+                .iter()
+                .map(|h| {
+                    json!({
+                        "n": h.n,
+                        "re": h.values.iter().map(|z| z.re).collect::<Vec<_>>(),
+                        "im": h.values.iter().map(|z| z.im).collect::<Vec<_>>(),
+                    })
+                })
+                .collect();
+            Ok(json!({"freq_hz": freq_hz, "harmonics": hs}))
+        }
+        Command::Psi {
+            design,
+            freq_hz,
+            crone,
+        } => {
+            let d = design.load()?;
+            let el = d
+                .element
+                .as_ref()
+                .ok_or_else(|| Fail("the design has no reset element: ψ is undefined".into()))?
+                .build()?;
+            let method = if crone { PsiMethod::Crone } else { PsiMethod::Exact };
+            let r = psi_response(&el, &hz_to_rad(&freq_hz)?, method)?;
+            Ok(json!({
+                "freq_hz": freq_hz,
+                "psi_deg": r.psi.iter().map(|p| p.to_degrees()).collect::<Vec<_>>(),
+                "w_lb_hz": r.w_lb.iter().map(|w| w / HZ).collect::<Vec<_>>(),
+                "method": r.method,
+            }))
+        }
+        Command::Design { design } => {
+            let built = design.load()?.build()?;
+            let m = built.margins()?;
+            Ok(json!({
+                "kp": m.kp,
+                "alpha": m.alpha,
+                "phase_margin_deg": m.phase_margin_deg,
+                "base_linear_phase_margin_deg": m.base_linear_phase_margin_deg,
+                "crossover_hz": m.crossover_hz,
+                "kp_from_rule": built.kp_from_rule,
+            }))
+        }
+        Command::Check { design } => {
+            let built = design.load()?.build()?;
+            let lemma = match &built.element {
+                Some(el) => {
+                    let r = lemma1(el)?;
+                    json!({"holds": r.holds, "max_spectral_radius": r.max_spectral_radius,
+                           "argmax_delta_s": r.argmax_delta_s,
+                           "limit_delta_to_zero": r.limit_delta_to_zero,
+                           "delta_range_s": [r.delta_range_s.0, r.delta_range_s.1]})
+                }
+                None => json!({"holds": true, "max_spectral_radius": 0.0,
+                               "note": "no reset element"}),
+            };
+            let base_linear_stable = built.base_linear_closed_loop()?.is_hurwitz()?;
+            let hb = built.h_beta()?;
+            Ok(json!({
+                "lemma1": lemma,
+                "h_beta": {
+                    "holds": hb.holds,
+                    "beta_interval": hb.beta_interval.map(|(a, b)| vec![a, b]),
+                    "certificate_freq_hz": hb.certificate_freq.map(|w| w / HZ),
+                    "note": hb.note,
+                },
+                "base_linear_stable": base_linear_stable,
+            }))
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            let text = e.to_string();
+            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
+            eprintln!("resetlab: {}", line.trim_start_matches("error: "));
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli.command) {
+        Ok(v) => match serde_json::to_string(&v) {
+            Ok(s) => {
+                println!("{s}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("resetlab: {e}");
+                ExitCode::from(1)
+            }
+        },
+        Err(Fail(msg)) => {
+            eprintln!("resetlab: {}", msg.replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}

@@ -13,3 +13,4 @@ pub mod psi;
 pub mod stability;
 pub mod design;
 pub mod presets;
+pub mod closed_loop;

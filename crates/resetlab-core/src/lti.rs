@@ -259,14 +259,56 @@ impl StateSpace {
     }
 }
 
-/// Eigenvalues of a real square matrix (Schur decomposition, no panic on non-convergence).
+/// Eigenvalues of a real square matrix: balanced first (closed loops mix gains of 10⁶ with poles
+/// of 10⁻¹, and unbalanced Schur iterations then report spurious right-half-plane poles), then a
+/// Schur decomposition, with no panic on non-convergence.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
-    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 10_000)
+    let schur = nalgebra::linalg::Schur::try_new(balance(a), f64::EPSILON, 10_000)
         .ok_or_else(|| Error::Infeasible("eigenvalue iteration did not converge".into()))?;
     Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// Diagonal similarity D⁻¹AD with powers of two (Parlett–Reinsch, as LAPACK's gebal without
+/// permutation): rows and columns get comparable norms, the eigenvalues are unchanged exactly.
+pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
+    const RADIX: f64 = 2.0;
+    let n = a.nrows();
+    let mut m = a.clone();
+    for _sweep in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                c += m[(j, i)].abs();
+                r += m[(i, j)].abs();
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            while c < r / RADIX {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+            }
+            while c > r * RADIX {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+            }
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                m.row_mut(i).scale_mut(1.0 / f);
+                m.column_mut(i).scale_mut(f);
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    m
 }
 
 /// (sI − A)⁻¹ v for a real A and complex s, by LU with partial pivoting. `None` if singular.

@@ -4,9 +4,141 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use nalgebra::DVector;
+use num_complex::Complex64;
+
+use crate::closed_loop::ClosedLoop;
+use crate::design::BuiltDesign;
 use crate::element::ResetElement;
-use crate::lti::eigenvalues;
+use crate::lti::{dot_real_row, eigenvalues, resolvent_apply};
 use crate::Result;
+
+/// Outcome of the H_β condition (Theorem, n_r = 1, P_ρ = 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HBetaReport {
+    pub holds: bool,
+    /// The open interval of β for which H_β is strictly positive real (when non-empty).
+    pub beta_interval: Option<(f64, f64)>,
+    /// A frequency (rad/s) that certifies infeasibility: where Re H_β(jω) = β a(ω) + b(ω) has
+    /// a(ω) ≈ 0 and b(ω) < 0, or where the lower and upper bounds on β cross.
+    pub certificate_freq: Option<f64>,
+    pub note: String,
+}
+
+/// H_β(s) = [βC_p, 0, 1](sI − A_cl)⁻¹B₀ (MATH.md, Stability): Re H_β(jω) = β a(ω) + b(ω) is affine in
+/// β, so the feasible set is the intersection of half-lines, computed on a dense log sweep
+/// (DC and 10⁻⁴ … 10⁷ Hz, 200 points per decade) plus the high-frequency condition
+/// lim ω² Re H_β(jω) = −C₀ A_cl B₀ > 0 of a strictly proper SPR function.
+pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
+    let n = cl.a.nrows();
+    let mut b0 = DVector::zeros(n);
+    b0[reset_state] = 1.0;
+    let mut er = nalgebra::RowDVector::zeros(n);
+    er[reset_state] = 1.0;
+    // Each sample gives (a, b, ω): the constraint β a + b > 0.
+    let mut samples: Vec<(f64, f64, f64)> = Vec::new();
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let (lo_w, hi_w) = (two_pi * 1e-4, two_pi * 1e7);
+    let steps = 2200;
+    let mut ws = vec![0.0];
+    ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
+    for &w in &ws {
+        let x = resolvent_apply(&cl.a, Complex64::new(0.0, w), &b0).ok_or_else(|| {
+            crate::Error::Infeasible("the base-linear closed loop has a pole on the imaginary axis".into())
+        })?;
+        samples.push((dot_real_row(&cl.c_y, &x).re, dot_real_row(&er, &x).re, w));
+    }
+    // High-frequency condition: −(β C_y + e_rᵀ) A b₀ > 0, i.e. β·(−C_y A b₀) + (−e_rᵀ A b₀) > 0.
+    let ab0 = &cl.a * &b0;
+    samples.push((-(&cl.c_y * &ab0)[0], -(&er * &ab0)[0], f64::INFINITY));
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    let (mut w_lo, mut w_hi) = (0.0, 0.0);
+    let scale = samples.iter().map(|s| s.0.abs()).fold(0.0, f64::max);
+    for &(a, b, w) in &samples {
+        if a.abs() <= 1e-14 * scale {
+            if b <= 0.0 {
+                return Ok(HBetaReport {
+                    holds: false,
+                    beta_interval: None,
+                    certificate_freq: Some(w),
+                    note: "Re H_β(jω) ≤ 0 for every β at the certificate frequency".into(),
+                });
+            }
+        } else if a > 0.0 {
+            if -b / a > lo {
+                lo = -b / a;
+                w_lo = w;
+            }
+        } else if -b / a < hi {
+            hi = -b / a;
+            w_hi = w;
+        }
+    }
+    if lo < hi {
+        Ok(HBetaReport {
+            holds: true,
+            beta_interval: Some((lo, hi)),
+            certificate_freq: None,
+            note: "H_β is strictly positive real for every β in the open interval".into(),
+        })
+    } else {
+        // The two binding frequencies bracket a sign change of a(ω) where b < 0: report the one
+        // with the larger violation for the best compromise β.
+        let beta_mid = 0.5 * (lo + hi);
+        let viol = |w: f64| {
+            samples
+                .iter()
+                .find(|s| s.2 == w)
+                .map(|s| beta_mid * s.0 + s.1)
+                .unwrap_or(0.0)
+        };
+        let cert = if viol(w_lo) < viol(w_hi) { w_lo } else { w_hi };
+        Ok(HBetaReport {
+            holds: false,
+            beta_interval: None,
+            certificate_freq: Some(cert),
+            note: format!(
+                "no β works: the sweep needs β > {lo:.6e} (at {:.4} Hz) and β < {hi:.6e} (at {:.4} Hz)",
+                w_lo / two_pi,
+                w_hi / two_pi
+            ),
+        })
+    }
+}
+
+impl BuiltDesign {
+    /// H_β for the design: exact for one resetting state; the LMI case (n_r > 1) is reported as
+    /// not checked; a linear controller needs only base-linear stability.
+    pub fn h_beta(&self) -> Result<HBetaReport> {
+        let cl = self.closed_loop()?;
+        let stable = cl.reference_to_output().is_hurwitz()?;
+        let Some(el) = &self.element else {
+            return Ok(HBetaReport {
+                holds: stable,
+                beta_interval: None,
+                certificate_freq: None,
+                note: "linear controller: no reset, stability is that of the linear loop".into(),
+            });
+        };
+        if !stable {
+            return Ok(HBetaReport {
+                holds: false,
+                beta_interval: None,
+                certificate_freq: None,
+                note: "the base-linear closed loop is not Hurwitz".into(),
+            });
+        }
+        match el.reset_state {
+            Some(r) => h_beta(&cl, r),
+            None => Ok(HBetaReport {
+                holds: false,
+                beta_interval: None,
+                certificate_freq: None,
+                note: "more than one resetting state: H_β is an LMI, not checked here".into(),
+            }),
+        }
+    }
+}
 
 /// Outcome of Lemma 1: sup_{δ>0} ρ(A_ρ e^{Aδ}) < 1, evaluated on a log grid of δ.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -96,6 +228,34 @@ mod tests {
         .unwrap();
         let r = lemma1(&e).unwrap();
         assert!(!r.holds && r.max_spectral_radius > 1.0);
+    }
+
+    #[test]
+    fn h_beta_clegg_with_first_order_plant_is_the_analytic_interval() {
+        // Clegg integrator in loop with 1/(s+1): H_β = (β + s + 1)/(s² + s + 1),
+        // Re H_β(jω) ∝ (β+1) − βω², lim ω² Re H_β = −β: feasible exactly for β ∈ (−1, 0).
+        use crate::closed_loop::close_loop;
+        use crate::lti::StateSpace;
+        let el = ResetElement::clegg();
+        let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
+        let cl = close_loop(Some(&el.sys), &plant).unwrap();
+        let r = h_beta(&cl, 0).unwrap();
+        let (lo, hi) = r.beta_interval.expect("feasible");
+        assert!(r.holds);
+        assert!((lo + 1.0).abs() < 1e-12, "lo = {lo}");
+        assert!(hi.abs() < 1e-12, "hi = {hi}");
+    }
+
+    #[test]
+    fn h_beta_verdicts_for_the_cgLp_designs() {
+        // MATH.md: the four CgLp loops fail by a small margin near ω_f.
+        for name in ["set1-sosre", "set1-fosre", "set2-sosre", "set2-fosre"] {
+            let b = crate::presets::preset(name).unwrap().build().unwrap();
+            let r = b.h_beta().unwrap();
+            assert!(!r.holds, "{name}: {r:?}");
+            let f = r.certificate_freq.unwrap() / (2.0 * std::f64::consts::PI);
+            assert!(f > 100.0 && f < 20_000.0, "{name}: certificate at {f} Hz");
+        }
     }
 
     #[test]

@@ -1,0 +1,133 @@
+//! The closed loop of Fig. closed-loop as one state space, r → y, with the reset element's states
+//! first: x = [x_R; x_T], e = r − y. Used by the stability checks and the time simulation.
+
+use nalgebra::{DMatrix, DVector, RowDVector};
+
+use crate::design::BuiltDesign;
+use crate::error::{Error, Result};
+use crate::lti::StateSpace;
+
+/// ẋ = A x + B r, with the outputs e, u_R (element output) and y as affine maps of (x, r).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoop {
+    pub a: DMatrix<f64>,
+    pub b: DVector<f64>,
+    /// e = c_e x + d_e r
+    pub c_e: RowDVector<f64>,
+    pub d_e: f64,
+    /// y = c_y x + d_y r
+    pub c_y: RowDVector<f64>,
+    pub d_y: f64,
+    /// u_R = c_u x + d_u r (the reset element's output; e itself when there is no element)
+    pub c_u: RowDVector<f64>,
+    pub d_u: f64,
+    /// Number of reset-element states (they come first in x).
+    pub n_element: usize,
+}
+
+/// Close the loop around `element` (None: a linear controller) followed by `tail`.
+pub fn close_loop(element: Option<&StateSpace>, tail: &StateSpace) -> Result<ClosedLoop> {
+    let el = element.cloned().unwrap_or_else(|| StateSpace::gain(1.0));
+    let (nr, nt) = (el.order(), tail.order());
+    let n = nr + nt;
+    // e = r − y, y = C_T x_T + D_T (C_R x_R + D_R e) ⇒ e (1 + D_T D_R) = r − C_T x_T − D_T C_R x_R.
+    let den = 1.0 + tail.d * el.d;
+    if den.abs() < 1e-12 {
+        return Err(Error::Infeasible("the loop has an ill-posed algebraic loop (1 + D_T D_R = 0)".into()));
+    }
+    let mut k_x = RowDVector::zeros(n);
+    k_x.columns_mut(0, nr).copy_from(&(&el.c * (-tail.d / den)));
+    k_x.columns_mut(nr, nt).copy_from(&(&tail.c * (-1.0 / den)));
+    let k_r = 1.0 / den;
+    // Open dynamics with e as an input, then substitute e = k_r r + K_x x.
+    let mut a = DMatrix::zeros(n, n);
+    a.view_mut((0, 0), (nr, nr)).copy_from(&el.a);
+    a.view_mut((nr, nr), (nt, nt)).copy_from(&tail.a);
+    a.view_mut((nr, 0), (nt, nr)).copy_from(&(&tail.b * &el.c));
+    let mut b_e = DVector::zeros(n);
+    b_e.rows_mut(0, nr).copy_from(&el.b);
+    b_e.rows_mut(nr, nt).copy_from(&(&tail.b * el.d));
+    let a = a + &b_e * &k_x;
+    let b = &b_e * k_r;
+    // u_R = C_R x_R + D_R e
+    let mut c_u = RowDVector::zeros(n);
+    c_u.columns_mut(0, nr).copy_from(&el.c);
+    let c_u = c_u + &k_x * el.d;
+    let d_u = el.d * k_r;
+    // y = C_T x_T + D_T u_R
+    let mut c_y = RowDVector::zeros(n);
+    c_y.columns_mut(nr, nt).copy_from(&tail.c);
+    let c_y = c_y + &c_u * tail.d;
+    let d_y = tail.d * d_u;
+    Ok(ClosedLoop {
+        a,
+        b,
+        c_e: k_x,
+        d_e: k_r,
+        c_y,
+        d_y,
+        c_u,
+        d_u,
+        n_element: if element.is_some() { nr } else { 0 },
+    })
+}
+
+impl ClosedLoop {
+    /// r → y as a state space.
+    pub fn reference_to_output(&self) -> StateSpace {
+        StateSpace {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            c: self.c_y.clone(),
+            d: self.d_y,
+        }
+    }
+
+    /// r → e (the sensitivity S for the base-linear loop).
+    pub fn reference_to_error(&self) -> StateSpace {
+        StateSpace {
+            a: self.a.clone(),
+            b: self.b.clone(),
+            c: self.c_e.clone(),
+            d: self.d_e,
+        }
+    }
+}
+
+impl BuiltDesign {
+    /// The loop with the element's base-linear system (A_ρ = I) or, for a PID, the linear loop.
+    pub fn base_linear_closed_loop(&self) -> Result<StateSpace> {
+        Ok(self.closed_loop()?.reference_to_output())
+    }
+
+    /// The closed loop, element states first.
+    pub fn closed_loop(&self) -> Result<ClosedLoop> {
+        close_loop(self.element.as_ref().map(|e| &e.sys), &self.tail_state_space()?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::preset;
+    use num_complex::Complex64;
+
+    #[test]
+    fn closed_loop_is_l_over_one_plus_l() {
+        for name in ["set1-pid", "set1-fosre", "set2-sosre"] {
+            let b = preset(name).unwrap().build().unwrap();
+            let cl = b.closed_loop().unwrap();
+            let t = cl.reference_to_output();
+            let s_ = cl.reference_to_error();
+            for &w in &[1.0, 10.0, 300.0, 3000.0] {
+                let l = b.l1(w, true).unwrap();
+                let expect_t = l / (1.0 + l);
+                let expect_s = 1.0 / (1.0 + l);
+                let s = Complex64::new(0.0, w);
+                assert!((t.eval(s) - expect_t).norm() < 1e-9 * expect_t.norm(), "{name} w={w}");
+                assert!((s_.eval(s) - expect_s).norm() < 1e-9 * expect_s.norm(), "{name} w={w}");
+            }
+            assert!(t.is_hurwitz().unwrap(), "{name} base-linear loop unstable");
+        }
+    }
+}
