@@ -17,7 +17,11 @@ use resetlab_core::stability::lemma1;
 const HZ: f64 = 2.0 * PI;
 
 #[derive(Parser)]
-#[command(name = "resetlab", version, about = "Reset control laboratory (FOSRE, SOSRE, CgLp): analysis as JSON")]
+#[command(
+    name = "resetlab",
+    version,
+    about = "Reset control laboratory (FOSRE, SOSRE, CgLp): analysis as JSON"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -33,9 +37,9 @@ enum Command {
     Crone {
         #[arg(long, allow_hyphen_values = true)]
         lambda: f64,
-        #[arg(long = "w-l-hz")]
+        #[arg(long = "w-l-hz", allow_hyphen_values = true)]
         w_l_hz: f64,
-        #[arg(long = "w-h-hz")]
+        #[arg(long = "w-h-hz", allow_hyphen_values = true)]
         w_h_hz: Option<f64>,
         #[arg(long = "crone-n")]
         crone_n: Option<usize>,
@@ -44,7 +48,7 @@ enum Command {
     Hosidf {
         #[command(flatten)]
         design: DesignArgs,
-        #[arg(long = "freq-hz", value_parser = parse_list)]
+        #[arg(long = "freq-hz", value_parser = parse_list, allow_hyphen_values = true)]
         freq_hz: List,
         #[arg(long, value_parser = parse_orders, default_value = "1,3,5")]
         harmonics: Orders,
@@ -55,7 +59,7 @@ enum Command {
     Psi {
         #[command(flatten)]
         design: DesignArgs,
-        #[arg(long = "freq-hz", value_parser = parse_list)]
+        #[arg(long = "freq-hz", value_parser = parse_list, allow_hyphen_values = true)]
         freq_hz: List,
         /// Use the CRONE realisation instead of the exact fractional operator.
         #[arg(long)]
@@ -90,13 +94,13 @@ struct DesignArgs {
     design: Option<String>,
     #[arg(long, allow_hyphen_values = true)]
     lambda: Option<f64>,
-    #[arg(long = "w-l-hz")]
+    #[arg(long = "w-l-hz", allow_hyphen_values = true)]
     w_l_hz: Option<f64>,
-    #[arg(long = "w-h-hz")]
+    #[arg(long = "w-h-hz", allow_hyphen_values = true)]
     w_h_hz: Option<f64>,
     #[arg(long = "crone-n")]
     crone_n: Option<usize>,
-    #[arg(long = "w-ra-hz")]
+    #[arg(long = "w-ra-hz", allow_hyphen_values = true)]
     w_ra_hz: Option<f64>,
     #[arg(long)]
     beta: Option<f64>,
@@ -112,18 +116,29 @@ type List = Vec<f64>;
 type Orders = Vec<usize>;
 
 fn parse_list(s: &str) -> Result<List, String> {
-    let items: Vec<&str> = s.split(',').map(str::trim).filter(|t| !t.is_empty()).collect();
+    let items: Vec<&str> = s
+        .split(',')
+        .map(str::trim)
+        .filter(|t| !t.is_empty())
+        .collect();
     if items.is_empty() {
         return Err("the list is empty".into());
     }
     items
         .iter()
-        .map(|t| t.parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+        .map(|t| {
+            t.parse::<f64>()
+                .map_err(|_| format!("'{t}' is not a number"))
+        })
         .collect()
 }
 
 fn parse_orders(s: &str) -> Result<Orders, String> {
-    let items: Vec<&str> = s.split(',').map(str::trim).filter(|t| !t.is_empty()).collect();
+    let items: Vec<&str> = s
+        .split(',')
+        .map(str::trim)
+        .filter(|t| !t.is_empty())
+        .collect();
     if items.is_empty() {
         return Err("the list is empty".into());
     }
@@ -179,7 +194,9 @@ impl DesignArgs {
 fn hz_to_rad(list: &[f64]) -> Result<Vec<f64>, Fail> {
     for &f in list {
         if !(f.is_finite() && f > 0.0) {
-            return Err(Fail(format!("--freq-hz: every frequency must be a finite number > 0 Hz, got {f}")));
+            return Err(Fail(format!(
+                "--freq-hz: every frequency must be a finite number > 0 Hz, got {f}"
+            )));
         }
     }
     Ok(list.iter().map(|f| HZ * f).collect())
@@ -248,7 +265,11 @@ fn run(cmd: Command) -> Result<Value, Fail> {
                 .as_ref()
                 .ok_or_else(|| Fail("the design has no reset element: ψ is undefined".into()))?
                 .build()?;
-            let method = if crone { PsiMethod::Crone } else { PsiMethod::Exact };
+            let method = if crone {
+                PsiMethod::Crone
+            } else {
+                PsiMethod::Exact
+            };
             let r = psi_response(&el, &hz_to_rad(&freq_hz)?, method)?;
             Ok(json!({
                 "freq_hz": freq_hz,
@@ -303,12 +324,20 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
             let text = e.to_string();
-            let line = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("invalid arguments");
+            let line = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("invalid arguments");
             eprintln!("resetlab: {}", line.trim_start_matches("error: "));
             return ExitCode::from(2);
         }

@@ -33,7 +33,9 @@ pub fn close_loop(element: Option<&StateSpace>, tail: &StateSpace) -> Result<Clo
     // e = r − y, y = C_T x_T + D_T (C_R x_R + D_R e) ⇒ e (1 + D_T D_R) = r − C_T x_T − D_T C_R x_R.
     let den = 1.0 + tail.d * el.d;
     if den.abs() < 1e-12 {
-        return Err(Error::Infeasible("the loop has an ill-posed algebraic loop (1 + D_T D_R = 0)".into()));
+        return Err(Error::Infeasible(
+            "the loop has an ill-posed algebraic loop (1 + D_T D_R = 0)".into(),
+        ));
     }
     let mut k_x = RowDVector::zeros(n);
     k_x.columns_mut(0, nr).copy_from(&(&el.c * (-tail.d / den)));
@@ -102,13 +104,15 @@ impl BuiltDesign {
 
     /// The closed loop, element states first.
     pub fn closed_loop(&self) -> Result<ClosedLoop> {
-        close_loop(self.element.as_ref().map(|e| &e.sys), &self.tail_state_space()?)
+        close_loop(
+            self.element.as_ref().map(|e| &e.sys),
+            &self.tail_state_space()?,
+        )
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use crate::presets::preset;
     use num_complex::Complex64;
 
@@ -124,8 +128,14 @@ mod tests {
                 let expect_t = l / (1.0 + l);
                 let expect_s = 1.0 / (1.0 + l);
                 let s = Complex64::new(0.0, w);
-                assert!((t.eval(s) - expect_t).norm() < 1e-9 * expect_t.norm(), "{name} w={w}");
-                assert!((s_.eval(s) - expect_s).norm() < 1e-9 * expect_s.norm(), "{name} w={w}");
+                assert!(
+                    (t.eval(s) - expect_t).norm() < 1e-9 * expect_t.norm(),
+                    "{name} w={w}"
+                );
+                assert!(
+                    (s_.eval(s) - expect_s).norm() < 1e-9 * expect_s.norm(),
+                    "{name} w={w}"
+                );
             }
             assert!(t.is_hurwitz().unwrap(), "{name} base-linear loop unstable");
         }

@@ -192,8 +192,8 @@ mod tests {
             // Stay a decade inside the band, where ((s/ω_l+1)/(s/ω_h+1))^λ ≈ (s/ω_l+1)^λ too.
             for w in log_grid(10.0, 1e3, 40) {
                 let approx = c.eval(Complex64::new(0.0, w));
-                let band = (Complex64::new(1.0, w / c.w_l) / Complex64::new(1.0, w / c.w_h))
-                    .powf(lambda);
+                let band =
+                    (Complex64::new(1.0, w / c.w_l) / Complex64::new(1.0, w / c.w_h)).powf(lambda);
                 let gain_err = (approx.norm() / band.norm() - 1.0).abs();
                 let phase_err = (approx.arg() - band.arg()).abs().to_degrees();
                 assert!(gain_err < 0.03, "λ={lambda} w={w} gain err {gain_err}");

@@ -188,16 +188,11 @@ impl ElementSpec {
                     Some(f) => Some(HZ * positive("ω_h (Hz)", *f)?),
                     None => None,
                 };
-                let crone = Crone::new(*lambda, HZ * positive("ω_l (Hz)", *w_l_hz)?, w_h, *crone_n)?;
+                let crone =
+                    Crone::new(*lambda, HZ * positive("ω_l (Hz)", *w_l_hz)?, w_h, *crone_n)?;
                 ResetElement::fosre(HZ * positive("ω_rα (Hz)", *w_ra_hz)?, *beta, *gamma, crone)
             }
-            ElementSpec::General {
-                a,
-                b,
-                c,
-                d,
-                a_rho,
-            } => {
+            ElementSpec::General { a, b, c, d, a_rho } => {
                 let n = b.len();
                 let rows = |m: &Vec<Vec<f64>>, what: &str| -> Result<DMatrix<f64>> {
                     if m.len() != n || m.iter().any(|r| r.len() != n) {
@@ -491,7 +486,8 @@ impl BuiltDesign {
 
     /// PI with the design's k_p, then the tamed derivative.
     pub fn controller_state_space(&self) -> Result<StateSpace> {
-        Ok(StateSpace::pi(self.kp, self.w_i)?.then(&StateSpace::tamed_derivative(self.w_d, self.w_t)?))
+        Ok(StateSpace::pi(self.kp, self.w_i)?
+            .then(&StateSpace::tamed_derivative(self.w_d, self.w_t)?))
     }
 
     /// Everything after the reset element: lead (with low-pass), PI, tamed derivative, plant.
@@ -644,13 +640,30 @@ mod tests {
 
     #[test]
     fn rules_and_margins_of_the_table_designs() {
-        for name in ["set1-pid", "set1-sosre", "set1-fosre", "set2-sosre", "set2-fosre", "fig-fosre"] {
+        for name in [
+            "set1-pid",
+            "set1-sosre",
+            "set1-fosre",
+            "set2-sosre",
+            "set2-fosre",
+            "fig-fosre",
+        ] {
             let b = preset(name).unwrap().build().unwrap();
             let m = b.margins().unwrap();
             // k_p rule: |L₁(jω_c)| = 1 on the independent realisation.
-            assert!((l1_state_space(&b, b.w_c, false).norm() - 1.0).abs() < 1e-9, "{name}");
-            assert!((m.crossover_hz - 150.0).abs() < 1e-6, "{name}: {}", m.crossover_hz);
-            assert!((m.phase_margin_deg - pm_state_space(&b, false)).abs() < 0.01, "{name}");
+            assert!(
+                (l1_state_space(&b, b.w_c, false).norm() - 1.0).abs() < 1e-9,
+                "{name}"
+            );
+            assert!(
+                (m.crossover_hz - 150.0).abs() < 1e-6,
+                "{name}: {}",
+                m.crossover_hz
+            );
+            assert!(
+                (m.phase_margin_deg - pm_state_space(&b, false)).abs() < 0.01,
+                "{name}"
+            );
             assert!(
                 (m.base_linear_phase_margin_deg - pm_state_space(&b, true)).abs() < 0.01,
                 "{name}"
@@ -663,7 +676,11 @@ mod tests {
                     let g1 = harmonics_at(el, b.w_c, &[1]).unwrap()[0];
                     assert!(((g1 * d).norm() - 1.0).abs() < 1e-9, "{name}");
                     // MATH.md: ≈ 45° DF margin and ≈ 5–6° base-linear margin.
-                    assert!((m.phase_margin_deg - 45.0).abs() < 1.5, "{name}: {}", m.phase_margin_deg);
+                    assert!(
+                        (m.phase_margin_deg - 45.0).abs() < 1.5,
+                        "{name}: {}",
+                        m.phase_margin_deg
+                    );
                     assert!(
                         (4.5..6.5).contains(&m.base_linear_phase_margin_deg),
                         "{name}: {}",
@@ -671,7 +688,11 @@ mod tests {
                     );
                 }
             } else {
-                assert!((m.phase_margin_deg - 49.0).abs() < 1.0, "PID: {}", m.phase_margin_deg);
+                assert!(
+                    (m.phase_margin_deg - 49.0).abs() < 1.0,
+                    "PID: {}",
+                    m.phase_margin_deg
+                );
             }
         }
     }
@@ -695,7 +716,9 @@ mod tests {
         let mut d = preset("set1-fosre").unwrap();
         d.apply(Override::Lambda(-0.2)).unwrap();
         d.apply(Override::WraHz(3.0)).unwrap();
-        assert!(matches!(d.element, Some(ElementSpec::Fosre { lambda, w_ra_hz, .. }) if lambda == -0.2 && w_ra_hz == 3.0));
+        assert!(
+            matches!(d.element, Some(ElementSpec::Fosre { lambda, w_ra_hz, .. }) if lambda == -0.2 && w_ra_hz == 3.0)
+        );
         let mut s = preset("set1-sosre").unwrap();
         let e = s.apply(Override::Lambda(-0.2)).unwrap_err();
         assert!(e.to_string().contains("sosre"), "{e}");

@@ -51,7 +51,9 @@ impl ResetElement {
         let sys = StateSpace::new(a, b, c, d)?;
         let n = sys.order();
         if n == 0 {
-            return Err(Error::Dimension("a reset element needs at least one state".into()));
+            return Err(Error::Dimension(
+                "a reset element needs at least one state".into(),
+            ));
         }
         if a_rho.nrows() != n || a_rho.ncols() != n {
             return Err(Error::Dimension(format!(
@@ -61,7 +63,9 @@ impl ResetElement {
             )));
         }
         if a_rho.iter().any(|x| !x.is_finite()) {
-            return Err(Error::Infeasible("A_ρ must contain only finite numbers".into()));
+            return Err(Error::Infeasible(
+                "A_ρ must contain only finite numbers".into(),
+            ));
         }
         let reset_state = single_reset_state(&a_rho);
         Ok(Self {

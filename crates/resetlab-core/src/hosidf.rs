@@ -171,7 +171,7 @@ fn harmonic_from(elem: &ResetElement, w: f64, n: usize, at: &AtFrequency) -> Res
         let g = dot_real_row(&sys.c, &at.resolvent_b) + j * dot_real_row(&sys.c, &x_theta);
         return Ok(g + sys.d);
     }
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         return Ok(Complex64::new(0.0, 0.0));
     }
     let v = DVector::from_fn(at.theta_b.len(), |i, _| j * at.theta_b[i]);
@@ -274,7 +274,11 @@ mod tests {
             for w in grid() {
                 let g = harmonics_at(e, w, &[1, 3, 5, 7]).unwrap();
                 let lin = e.sys.freq_response(w);
-                assert!((g[0] - lin).norm() <= 1e-12 * lin.norm(), "{:?} w={w}", e.kind);
+                assert!(
+                    (g[0] - lin).norm() <= 1e-12 * lin.norm(),
+                    "{:?} w={w}",
+                    e.kind
+                );
                 for gn in &g[1..] {
                     assert!(gn.norm() <= 1e-12 * lin.norm());
                 }

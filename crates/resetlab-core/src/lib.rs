@@ -9,8 +9,8 @@ pub mod hosidf;
 pub mod lti;
 
 pub use error::{Error, Result};
-pub mod psi;
-pub mod stability;
+pub mod closed_loop;
 pub mod design;
 pub mod presets;
-pub mod closed_loop;
+pub mod psi;
+pub mod stability;

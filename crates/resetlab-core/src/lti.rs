@@ -37,7 +37,11 @@ impl StateSpace {
                 c.len()
             )));
         }
-        if a.iter().chain(b.iter()).chain(c.iter()).any(|x| !x.is_finite()) {
+        if a.iter()
+            .chain(b.iter())
+            .chain(c.iter())
+            .any(|x| !x.is_finite())
+        {
             return Err(Error::Infeasible(
                 "state-space matrices must contain only finite numbers".into(),
             ));
@@ -87,7 +91,8 @@ impl StateSpace {
         a.view_mut((0, 0), (n1, n1)).copy_from(&self.a);
         a.view_mut((n1, n1), (n2, n2)).copy_from(&next.a);
         // B2 C1 couples the first system's output into the second one's states.
-        a.view_mut((n1, 0), (n2, n1)).copy_from(&(&next.b * &self.c));
+        a.view_mut((n1, 0), (n2, n1))
+            .copy_from(&(&next.b * &self.c));
         let mut b = DVector::zeros(n);
         b.rows_mut(0, n1).copy_from(&self.b);
         b.rows_mut(n1, n2).copy_from(&(&next.b * self.d));
@@ -357,7 +362,11 @@ mod tests {
         let s = Complex64::new(0.0, 37.0);
         let one = Complex64::new(1.0, 0.0);
         let ll = StateSpace::lead_lag(10.0, 1000.0).unwrap();
-        assert!(close(ll.eval(s), (s / 10.0 + one) / (s / 1000.0 + one), 1e-13));
+        assert!(close(
+            ll.eval(s),
+            (s / 10.0 + one) / (s / 1000.0 + one),
+            1e-13
+        ));
         let pi = StateSpace::pi(2.0, 15.0).unwrap();
         assert!(close(pi.eval(s), 2.0 * (one + 15.0 / s), 1e-13));
         let lp = StateSpace::low_pass2(50.0).unwrap();
@@ -379,7 +388,11 @@ mod tests {
         assert!(close(g1.then(&g2).eval(s), g1.eval(s) * g2.eval(s), 1e-13));
         assert!(close(g1.plus(&g2).eval(s), g1.eval(s) + g2.eval(s), 1e-13));
         let ch = StateSpace::chain(&[g1.clone(), g2.clone(), g1.clone()]);
-        assert!(close(ch.eval(s), g1.eval(s) * g2.eval(s) * g1.eval(s), 1e-13));
+        assert!(close(
+            ch.eval(s),
+            g1.eval(s) * g2.eval(s) * g1.eval(s),
+            1e-13
+        ));
     }
 
     #[test]

@@ -78,7 +78,11 @@ pub fn preset(name: &str) -> Result<Design> {
         .map(|(_, d)| d.to_string())
         .ok_or_else(|| Error::UnknownPreset(name.to_string()))?;
     let (element, alpha, controller) = match name {
-        "fig-fosre" => (Some(fosre(3.18, -0.1, 0.8)), Some(Some(0.94)), cglp_controller()),
+        "fig-fosre" => (
+            Some(fosre(3.18, -0.1, 0.8)),
+            Some(Some(0.94)),
+            cglp_controller(),
+        ),
         "fig-sosre" => (Some(sosre(6.5)), Some(Some(1.12)), cglp_controller()),
         "set1-pid" | "set2-pid" => (None, None, pid_controller()),
         "set1-sosre" => (Some(sosre(2.0)), Some(None), cglp_controller()),
@@ -86,7 +90,11 @@ pub fn preset(name: &str) -> Result<Design> {
         "set1-fosre" => (Some(fosre(2.0, -0.4, 2.5)), Some(None), cglp_controller()),
         "set2-fosre" => (Some(fosre(1.2, -0.4, 1.3)), Some(None), cglp_controller()),
         "clegg" => (Some(ElementSpec::Clegg), None, pid_controller()),
-        "gci" => (Some(ElementSpec::Gci { gamma: 0.5 }), None, pid_controller()),
+        "gci" => (
+            Some(ElementSpec::Gci { gamma: 0.5 }),
+            None,
+            pid_controller(),
+        ),
         "fore" => (
             Some(ElementSpec::Fore {
                 w_ra_hz: 10.0,

@@ -42,7 +42,11 @@ pub struct PsiResponse {
 }
 
 /// X₂(jω)/E(jω) with A_ρ = I.
-pub fn transfer_to_reset_state(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<Complex64> {
+pub fn transfer_to_reset_state(
+    elem: &ResetElement,
+    w: f64,
+    method: PsiMethod,
+) -> Result<Complex64> {
     let r = elem.reset_state.ok_or_else(|| {
         Error::Infeasible(format!(
             "ψ is defined for elements with a single resetting state; this {:?} element has none",
@@ -51,8 +55,8 @@ pub fn transfer_to_reset_state(elem: &ResetElement, w: f64, method: PsiMethod) -
     })?;
     if method == PsiMethod::Exact && elem.kind == ElementKind::Fosre {
         if let (Some(c), Some(w_ra), Some(beta)) = (&elem.crone, elem.w_ra, elem.beta) {
-            let den = Complex64::new(2.0 * beta * w_ra, w)
-                + w_ra * w_ra * fractional(c.lambda, c.w_l, w);
+            let den =
+                Complex64::new(2.0 * beta * w_ra, w) + w_ra * w_ra * fractional(c.lambda, c.w_l, w);
             return Ok(1.0 / den);
         }
     }
@@ -188,7 +192,10 @@ mod tests {
         let r = w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
         assert_eq!(r.len(), 1);
         let (w, w_ra, w_l, l) = (r[0], HZ * 2.0, HZ * 2.5, -0.4f64);
-        let rhs = -w_ra * w_ra * ((w * w) / (w_l * w_l) + 1.0).powf(l / 2.0) * (l * (w / w_l).atan()).sin();
+        let rhs = -w_ra
+            * w_ra
+            * ((w * w) / (w_l * w_l) + 1.0).powf(l / 2.0)
+            * (l * (w / w_l).atan()).sin();
         assert!((w - rhs).abs() < 1e-10 * w);
     }
 
@@ -196,12 +203,25 @@ mod tests {
     fn table_fosre_rows_are_inconsistent_with_the_text() {
         // MATH.md: the printed parameters give ≈ 7.6 Hz and ≈ 2.8 Hz, not the 2 and 0.8 Hz of the text;
         // the caption example gives ≈ 7.4 Hz ("between 6 and 7 Hz" in the text).
-        let cases = [((2.0, -0.4, 2.5), 7.6), ((1.2, -0.4, 1.3), 2.8), ((3.18, -0.1, 0.8), 7.4)];
+        let cases = [
+            ((2.0, -0.4, 2.5), 7.6),
+            ((1.2, -0.4, 1.3), 2.8),
+            ((3.18, -0.1, 0.8), 7.4),
+        ];
         for ((w_ra, l, w_l), hz) in cases {
-            let r = w_lb_roots(&fosre(w_ra, l, w_l), PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1)
-                .unwrap();
+            let r = w_lb_roots(
+                &fosre(w_ra, l, w_l),
+                PsiMethod::Exact,
+                ROOT_RANGE.0,
+                ROOT_RANGE.1,
+            )
+            .unwrap();
             assert_eq!(r.len(), 1);
-            assert!((r[0] / HZ - hz).abs() < 0.05 * hz, "{} Hz vs {hz}", r[0] / HZ);
+            assert!(
+                (r[0] / HZ - hz).abs() < 0.05 * hz,
+                "{} Hz vs {hz}",
+                r[0] / HZ
+            );
         }
     }
 
@@ -218,13 +238,25 @@ mod tests {
     #[test]
     fn harmonics_vanish_at_w_lb() {
         // Remark 2, on the realisation that is actually simulated (CRONE ψ of the state space).
-        let elems = [fosre(2.0, -0.4, 2.5), fosre(3.18, -0.1, 0.8), fosre(1.2, -0.4, 1.3)];
-        for e in elems.iter().chain([ResetElement::sosre(HZ * 2.0, 1.0, 0.2).unwrap()].iter()) {
+        let elems = [
+            fosre(2.0, -0.4, 2.5),
+            fosre(3.18, -0.1, 0.8),
+            fosre(1.2, -0.4, 1.3),
+        ];
+        for e in elems
+            .iter()
+            .chain([ResetElement::sosre(HZ * 2.0, 1.0, 0.2).unwrap()].iter())
+        {
             let r = w_lb_roots(e, PsiMethod::Crone, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
             assert!(!r.is_empty());
             let g = harmonics_at(e, r[0], &[1, 3, 5, 7, 9]).unwrap();
             for gn in &g[1..] {
-                assert!(gn.norm() <= 1e-9 * g[0].norm(), "{:?}: {}", e.kind, gn.norm() / g[0].norm());
+                assert!(
+                    gn.norm() <= 1e-9 * g[0].norm(),
+                    "{:?}: {}",
+                    e.kind,
+                    gn.norm() / g[0].norm()
+                );
             }
             // … and G₁ is the base-linear response there.
             let lin = e.sys.freq_response(r[0]);
@@ -238,7 +270,10 @@ mod tests {
             let w_ra = w_ra_for_w_lb(HZ * w_lb_hz, l, HZ * w_l_hz).unwrap();
             let e = fosre(w_ra / HZ, l, w_l_hz);
             let r = w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap();
-            assert!(r.iter().any(|&w| (w / (HZ * w_lb_hz) - 1.0).abs() < 1e-10), "{r:?}");
+            assert!(
+                r.iter().any(|&w| (w / (HZ * w_lb_hz) - 1.0).abs() < 1e-10),
+                "{r:?}"
+            );
         }
         assert!(w_ra_for_w_lb(1.0, 0.0, 1.0).is_err());
         assert!(w_ra_for_w_lb(-1.0, -0.2, 1.0).is_err());
@@ -247,7 +282,9 @@ mod tests {
     #[test]
     fn lambda_zero_has_no_root_and_sore_has_no_psi() {
         let e = fosre(2.0, 0.0, 2.5);
-        assert!(w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1).unwrap().is_empty());
+        assert!(w_lb_roots(&e, PsiMethod::Exact, ROOT_RANGE.0, ROOT_RANGE.1)
+            .unwrap()
+            .is_empty());
         let s = ResetElement::sore(3.0, 1.0, 0.2).unwrap();
         assert!(psi(&s, 1.0, PsiMethod::Exact).is_err());
         assert!(psi_response(&e, &[], PsiMethod::Exact).is_err());

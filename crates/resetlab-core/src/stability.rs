@@ -44,7 +44,9 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
     for &w in &ws {
         let x = resolvent_apply(&cl.a, Complex64::new(0.0, w), &b0).ok_or_else(|| {
-            crate::Error::Infeasible("the base-linear closed loop has a pole on the imaginary axis".into())
+            crate::Error::Infeasible(
+                "the base-linear closed loop has a pole on the imaginary axis".into(),
+            )
         })?;
         samples.push((dot_real_row(&cl.c_y, &x).re, dot_real_row(&er, &x).re, w));
     }
@@ -157,10 +159,7 @@ pub struct Lemma1Report {
 }
 
 fn spectral_radius(m: &DMatrix<f64>) -> Result<f64> {
-    Ok(eigenvalues(m)?
-        .iter()
-        .map(|z| z.norm())
-        .fold(0.0, f64::max))
+    Ok(eigenvalues(m)?.iter().map(|z| z.norm()).fold(0.0, f64::max))
 }
 
 /// Lemma 1 on 800 log-spaced δ from 10⁻³/|λ|max to 10³/|λ|min of A (10⁻⁶ … 10⁶ s for A = 0).
@@ -247,7 +246,7 @@ mod tests {
     }
 
     #[test]
-    fn h_beta_verdicts_for_the_cgLp_designs() {
+    fn h_beta_verdicts_for_the_cglp_designs() {
         // MATH.md: the four CgLp loops fail by a small margin near ω_f.
         for name in ["set1-sosre", "set1-fosre", "set2-sosre", "set2-fosre"] {
             let b = crate::presets::preset(name).unwrap().build().unwrap();

@@ -1,0 +1,195 @@
+//! The CLI contract (CLI.md): JSON on stdout, exit 2 and a one-line message on bad input.
+
+use std::f64::consts::PI;
+use std::process::Command;
+
+use serde_json::Value;
+
+fn run(args: &[&str]) -> (i32, Value, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_resetlab"))
+        .args(args)
+        .output()
+        .expect("run resetlab");
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let json = serde_json::from_str(&stdout).unwrap_or(Value::Null);
+    (out.status.code().unwrap_or(-1), json, stderr)
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn presets_lists_every_contract_name() {
+    let (code, v, _) = run(&["presets"]);
+    assert_eq!(code, 0);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    for n in [
+        "clegg",
+        "gci",
+        "fore",
+        "sore",
+        "sosre",
+        "fosre",
+        "fig-fosre",
+        "fig-sosre",
+        "set1-pid",
+        "set1-sosre",
+        "set1-fosre",
+        "set2-pid",
+        "set2-sosre",
+        "set2-fosre",
+    ] {
+        assert!(names.contains(&n), "missing preset {n}");
+        let (code, d, _) = run(&["preset", n]);
+        assert_eq!(code, 0);
+        assert!(d["controller"]["w_c_hz"].as_f64().is_some());
+    }
+}
+
+#[test]
+fn clegg_hosidf_through_the_cli() {
+    let (code, v, _) = run(&[
+        "hosidf",
+        "--preset",
+        "clegg",
+        "--freq-hz",
+        "0.5,2",
+        "--harmonics",
+        "1,3,5",
+    ]);
+    assert_eq!(code, 0);
+    let f = nums(&v["freq_hz"]);
+    for h in v["harmonics"].as_array().unwrap() {
+        let n = h["n"].as_u64().unwrap() as f64;
+        let (re, im) = (nums(&h["re"]), nums(&h["im"]));
+        for k in 0..f.len() {
+            let w = 2.0 * PI * f[k];
+            if n == 1.0 {
+                assert!((re[k] - 4.0 / (PI * w)).abs() < 1e-12 && (im[k] + 1.0 / w).abs() < 1e-12);
+            } else {
+                assert!((re[k] - 4.0 / (n * PI * w)).abs() < 1e-12 && im[k].abs() < 1e-12);
+            }
+        }
+    }
+}
+
+#[test]
+fn design_file_round_trip_and_overrides() {
+    let (_, d, _) = run(&["preset", "set1-fosre"]);
+    let path = std::env::temp_dir().join(format!("resetlab-cli-test-{}.json", std::process::id()));
+    std::fs::write(&path, d.to_string()).unwrap();
+    let p = path.to_str().unwrap();
+    let (c1, a, _) = run(&["design", "--design", p]);
+    let (c2, b, _) = run(&["design", "--preset", "set1-fosre"]);
+    assert_eq!((c1, c2), (0, 0));
+    assert_eq!(a, b);
+    // SOSRE: ω_lb = ω_rα exactly; overriding ω_rα moves it.
+    let (code, v, _) = run(&[
+        "psi",
+        "--preset",
+        "set1-sosre",
+        "--freq-hz",
+        "1",
+        "--w-ra-hz",
+        "3.5",
+    ]);
+    assert_eq!(code, 0);
+    let r = nums(&v["w_lb_hz"]);
+    assert_eq!(r.len(), 1);
+    assert!((r[0] - 3.5).abs() < 1e-10);
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    let cases: &[&[&str]] = &[
+        &["hosidf", "--preset", "clegg", "--freq-hz", "1,abc"],
+        &["hosidf", "--preset", "clegg", "--freq-hz", "-1"],
+        &["hosidf", "--preset", "clegg", "--freq-hz", "0"],
+        &["hosidf", "--preset", "clegg", "--freq-hz", ","],
+        &["hosidf", "--preset", "clegg", "--freq-hz", "nan"],
+        &[
+            "hosidf",
+            "--preset",
+            "clegg",
+            "--freq-hz",
+            "1",
+            "--harmonics",
+            "0",
+        ],
+        &["hosidf", "--preset", "nope", "--freq-hz", "1"],
+        &[
+            "psi",
+            "--preset",
+            "set1-fosre",
+            "--freq-hz",
+            "1",
+            "--lambda",
+            "0.3",
+        ],
+        &[
+            "psi",
+            "--preset",
+            "set1-fosre",
+            "--freq-hz",
+            "1",
+            "--lambda",
+            "-1",
+        ],
+        &[
+            "psi",
+            "--preset",
+            "set1-fosre",
+            "--freq-hz",
+            "1",
+            "--w-l-hz",
+            "-2",
+        ],
+        &["design", "--preset", "set1-fosre", "--gamma", "1.5"],
+        &["design", "--preset", "set1-sosre", "--lambda", "-0.2"],
+        &[
+            "crone",
+            "--lambda",
+            "-0.4",
+            "--w-l-hz",
+            "1",
+            "--crone-n",
+            "0",
+        ],
+        &["crone", "--lambda", "-0.4", "--w-l-hz", "0"],
+        &["design", "--design", "/nonexistent/file.json"],
+        &["check"],
+    ];
+    for args in cases {
+        let (code, _, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn crone_corners_and_check_keys() {
+    let (code, v, _) = run(&["crone", "--lambda", "-0.4", "--w-l-hz", "2.5"]);
+    assert_eq!(code, 0);
+    let (z, p) = (nums(&v["zeros_hz"]), nums(&v["poles_hz"]));
+    assert_eq!((z.len(), p.len()), (5, 5));
+    let expect_z1 = 2.5 * 1e4f64.powf((1.0 + 0.4) / 10.0);
+    assert!((z[0] / expect_z1 - 1.0).abs() < 1e-12);
+    let (code, c, _) = run(&["check", "--preset", "set1-fosre"]);
+    assert_eq!(code, 0);
+    assert!(c["lemma1"]["holds"].is_boolean());
+    assert!(c["h_beta"]["holds"].is_boolean());
+    assert_eq!(c["base_linear_stable"], Value::Bool(true));
+}
