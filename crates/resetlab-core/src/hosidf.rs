@@ -201,9 +201,15 @@ fn check_orders(ns: &[usize]) -> Result<()> {
 }
 
 /// The HOSIDF of the element over a grid of frequencies (rad/s).
+///
+/// The sweep reuses one eigen-decomposition of A per design when A is diagonalisable with a
+/// well-conditioned eigenvector matrix (checked, see [`Modal`]): then e^{(π/ω)A} and every
+/// resolvent are diagonal and each frequency costs one small complex solve. Otherwise (a defective
+/// A such as a SOSRE with β = 1) every frequency uses the direct formulas.
 pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<HosidfResponse> {
     frequencies("frequency list", freqs)?;
     check_orders(ns)?;
+    let modal = Modal::new(elem);
     let mut harmonics: Vec<Harmonic> = ns
         .iter()
         .map(|&n| Harmonic {
@@ -211,16 +217,138 @@ pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<Hosidf
             values: Vec::with_capacity(freqs.len()),
         })
         .collect();
+    let mut buf = vec![Complex64::new(0.0, 0.0); ns.len()];
     for &w in freqs {
-        let at = at_frequency(elem, w)?;
-        for h in harmonics.iter_mut() {
-            h.values.push(harmonic_from(elem, w, h.n, &at)?);
+        match &modal {
+            Some(m) => m.harmonics(w, ns, &mut buf)?,
+            None => {
+                let at = at_frequency(elem, w)?;
+                for (slot, &n) in buf.iter_mut().zip(ns) {
+                    *slot = harmonic_from(elem, w, n, &at)?;
+                }
+            }
+        }
+        for (h, g) in harmonics.iter_mut().zip(&buf) {
+            h.values.push(*g);
         }
     }
     Ok(HosidfResponse {
         freq: freqs.to_vec(),
         harmonics,
     })
+}
+
+/// The element in modal coordinates x = V ξ: A = V diag(μ) V⁻¹, B̃ = V⁻¹B, C̃ = CV, Ã_ρ = V⁻¹A_ρV.
+/// In these coordinates Λ = ω²I + A² is diagonal (ω² + μᵢ²), so Θ_D B needs no inverse of Λ either.
+#[derive(Debug, Clone)]
+pub struct Modal {
+    mu: Vec<Complex64>,
+    b: Vec<Complex64>,
+    c: Vec<Complex64>,
+    rho: DMatrix<Complex64>,
+    d: f64,
+}
+
+impl Modal {
+    /// `None` when A is not safely diagonalisable (repeated or clustered eigenvalues: cond(V) > 10⁶,
+    /// or an eigen-residual above 10⁻¹²‖A‖).
+    pub fn new(elem: &ResetElement) -> Option<Self> {
+        let a = &elem.sys.a;
+        let n = a.nrows();
+        let mu = crate::lti::eigenvalues(a).ok()?;
+        let ac = a.map(|x| Complex64::new(x, 0.0));
+        let norm_a = a.norm().max(1e-300);
+        let mut v = DMatrix::<Complex64>::zeros(n, n);
+        for (k, &m) in mu.iter().enumerate() {
+            // Inverse iteration with a shift just off the eigenvalue.
+            let shift = m + Complex64::new(1e-10 * norm_a, 1e-10 * norm_a);
+            let mut sh = ac.clone();
+            for i in 0..n {
+                sh[(i, i)] -= shift;
+            }
+            let lu = sh.lu();
+            let mut x =
+                DVector::<Complex64>::from_fn(n, |i, _| Complex64::new(1.0 + 0.1 * i as f64, 0.3));
+            for _ in 0..3 {
+                x = lu.solve(&x)?;
+                let nx = x.norm();
+                if !(nx.is_finite() && nx > 0.0) {
+                    return None;
+                }
+                x /= Complex64::new(nx, 0.0);
+            }
+            let resid = (&ac * &x - &x * m).norm();
+            if resid > 1e-12 * norm_a {
+                return None;
+            }
+            v.set_column(k, &x);
+        }
+        let vinv = v.clone().try_inverse()?;
+        if v.norm() * vinv.norm() > 1e6 {
+            return None;
+        }
+        let bc = elem.sys.b.map(|x| Complex64::new(x, 0.0));
+        let cc = elem.sys.c.map(|x| Complex64::new(x, 0.0));
+        let rho = &vinv * elem.a_rho.map(|x| Complex64::new(x, 0.0)) * &v;
+        Some(Self {
+            mu,
+            b: (&vinv * bc).iter().copied().collect(),
+            c: (cc * &v).iter().copied().collect(),
+            rho,
+            d: elem.sys.d,
+        })
+    }
+
+    /// G_n(ω) for the listed orders into `out`.
+    pub fn harmonics(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+        let n = self.mu.len();
+        let jw = Complex64::new(0.0, w);
+        let one = Complex64::new(1.0, 0.0);
+        let e: Vec<Complex64> = self.mu.iter().map(|m| (m * (PI / w)).exp()).collect();
+        // ω²Λ⁻¹B̃, diagonal; then Δ_r y = (Ã_ρ − I) ŵ with Δ_r = I + Ã_ρ diag(e).
+        let lam_b: Vec<Complex64> = self
+            .mu
+            .iter()
+            .zip(&self.b)
+            .map(|(m, b)| b * (w * w) / (m * m + w * w))
+            .collect();
+        let mut delta_r = DMatrix::<Complex64>::from_fn(n, n, |i, j| self.rho[(i, j)] * e[j]);
+        let mut rhs = DVector::<Complex64>::zeros(n);
+        for i in 0..n {
+            delta_r[(i, i)] += one;
+            let mut acc = -lam_b[i];
+            for j in 0..n {
+                acc += self.rho[(i, j)] * lam_b[j];
+            }
+            rhs[i] = acc;
+        }
+        let y = delta_r.lu().solve(&rhs).ok_or_else(|| {
+            Error::Infeasible(format!(
+                "Δ_r = I + A_ρ e^(πA/ω) is singular at ω = {w} rad/s: no periodic steady state (Lemma 1)"
+            ))
+        })?;
+        let theta: Vec<Complex64> = (0..n).map(|i| (one + e[i]) * y[i] * (-2.0 / PI)).collect();
+        let j = Complex64::new(0.0, 1.0);
+        for (slot, &order) in out.iter_mut().zip(ns) {
+            *slot = if order == 1 {
+                (0..n)
+                    .map(|i| self.c[i] * (self.b[i] + j * theta[i]) / (jw - self.mu[i]))
+                    .sum::<Complex64>()
+                    + self.d
+            } else if order.is_multiple_of(2) {
+                Complex64::new(0.0, 0.0)
+            } else {
+                let s = Complex64::new(0.0, order as f64 * w);
+                (0..n)
+                    .map(|i| self.c[i] * j * theta[i] / (s - self.mu[i]))
+                    .sum::<Complex64>()
+            };
+            if !slot.re.is_finite() || !slot.im.is_finite() {
+                return Err(pole_error(order as f64 * w));
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -319,6 +447,37 @@ mod tests {
         let g = harmonics_at(&e, w, &[1]).unwrap()[0];
         let clegg = Complex64::new(4.0 / PI, -1.0) / w * wr;
         assert!((g - clegg).norm() < 1e-3 * clegg.norm());
+    }
+
+    #[test]
+    fn modal_sweep_matches_direct_formulas() {
+        use crate::presets::{names, preset};
+        let w = grid();
+        let ns = [1, 3, 5, 7, 9];
+        let mut used_modal = 0;
+        for name in names() {
+            let Some(el) = preset(name).unwrap().build().unwrap().element else {
+                continue;
+            };
+            if Modal::new(&el).is_some() {
+                used_modal += 1;
+            }
+            let sweep = hosidf(&el, &w, &ns).unwrap();
+            for (k, &wk) in w.iter().enumerate() {
+                let direct = harmonics_at(&el, wk, &ns).unwrap();
+                for (h, d) in sweep.harmonics.iter().zip(&direct) {
+                    let scale = direct[0].norm();
+                    assert!(
+                        (h.values[k] - d).norm() <= 1e-10 * scale,
+                        "{name} n={} w={wk}: {} vs {d}",
+                        h.n,
+                        h.values[k]
+                    );
+                }
+            }
+        }
+        // The FOSRE and FORE presets must take the fast path, or the benchmark measures nothing.
+        assert!(used_modal >= 4, "modal path used for {used_modal} presets");
     }
 
     #[test]
