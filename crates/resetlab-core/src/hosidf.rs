@@ -316,11 +316,12 @@ impl Modal {
         let mut rhs = DVector::<Complex64>::zeros(n);
         for i in 0..n {
             delta_r[(i, i)] += one;
-            let mut acc = -lam_b[i];
-            for j in 0..n {
-                acc += self.rho[(i, j)] * lam_b[j];
-            }
-            rhs[i] = acc;
+            rhs[i] = -lam_b[i]
+                + lam_b
+                    .iter()
+                    .enumerate()
+                    .map(|(j, l)| self.rho[(i, j)] * l)
+                    .sum::<Complex64>();
         }
         let y = delta_r.lu().solve(&rhs).ok_or_else(|| {
             Error::Infeasible(format!(
