@@ -299,7 +299,7 @@ impl eframe::App for ResetLabApp {
             };
             let h = (ui.available_height() / 2.0 - 20.0).max(120.0);
             let link = ui.scope_id().with("freq-axis");
-            ui.label("ψ(ω) = ∠X₂/E of the base-linear element (degrees)");
+            ui.label("ψ(ω) = ∠X2/E of the base-linear element (degrees)");
             Plot::new("psi")
                 .height(h)
                 .legend(Legend::default())

@@ -482,6 +482,18 @@ mod tests {
     }
 
     #[test]
+    fn normalised_harmonics_of_clegg_are_one_over_n_times_constant() {
+        // |G_n|/|G₁| = (4/(nπ)) / |4/π − j| for the Clegg integrator, at every frequency.
+        let r = hosidf(&ResetElement::clegg(), &grid(), &[1, 3, 5]).unwrap();
+        let norm = r.normalised().unwrap();
+        let g1 = Complex64::new(4.0 / PI, -1.0).norm();
+        for (n, vals) in norm {
+            let expect = if n == 1 { 1.0 } else { 4.0 / (n as f64 * PI) / g1 };
+            assert!(vals.iter().all(|v| (v - expect).abs() < 1e-12), "n={n}");
+        }
+    }
+
+    #[test]
     fn bad_input_is_an_error() {
         let e = ResetElement::clegg();
         assert!(hosidf(&e, &[], &[1]).is_err());
