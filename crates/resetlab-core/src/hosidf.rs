@@ -488,7 +488,11 @@ mod tests {
         let norm = r.normalised().unwrap();
         let g1 = Complex64::new(4.0 / PI, -1.0).norm();
         for (n, vals) in norm {
-            let expect = if n == 1 { 1.0 } else { 4.0 / (n as f64 * PI) / g1 };
+            let expect = if n == 1 {
+                1.0
+            } else {
+                4.0 / (n as f64 * PI) / g1
+            };
             assert!(vals.iter().all(|v| (v - expect).abs() < 1e-12), "n={n}");
         }
     }

@@ -13,4 +13,5 @@ pub mod closed_loop;
 pub mod design;
 pub mod presets;
 pub mod psi;
+pub mod sim;
 pub mod stability;
