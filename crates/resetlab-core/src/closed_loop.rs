@@ -21,12 +21,21 @@ pub struct ClosedLoop {
     /// u_R = c_u x + d_u r (the reset element's output; e itself when there is no element)
     pub c_u: RowDVector<f64>,
     pub d_u: f64,
+    /// The plant input (the control input of the paper's figures) = c_p x + d_p r.
+    pub c_p: RowDVector<f64>,
+    pub d_p: f64,
     /// Number of reset-element states (they come first in x).
     pub n_element: usize,
 }
 
-/// Close the loop around `element` (None: a linear controller) followed by `tail`.
-pub fn close_loop(element: Option<&StateSpace>, tail: &StateSpace) -> Result<ClosedLoop> {
+/// Close the loop around `element` (None: a linear controller) followed by the linear controller
+/// parts `pre` and the plant.
+pub fn close_loop(
+    element: Option<&StateSpace>,
+    pre: &StateSpace,
+    plant: &StateSpace,
+) -> Result<ClosedLoop> {
+    let tail = &pre.then(plant);
     let el = element.cloned().unwrap_or_else(|| StateSpace::gain(1.0));
     let (nr, nt) = (el.order(), tail.order());
     let n = nr + nt;
@@ -61,6 +70,11 @@ pub fn close_loop(element: Option<&StateSpace>, tail: &StateSpace) -> Result<Clo
     c_y.columns_mut(nr, nt).copy_from(&tail.c);
     let c_y = c_y + &c_u * tail.d;
     let d_y = tail.d * d_u;
+    // Plant input: the output of `pre`, whose states come first among the tail's.
+    let mut c_p = RowDVector::zeros(n);
+    c_p.columns_mut(nr, pre.order()).copy_from(&pre.c);
+    let c_p = c_p + &c_u * pre.d;
+    let d_p = pre.d * d_u;
     Ok(ClosedLoop {
         a,
         b,
@@ -70,6 +84,8 @@ pub fn close_loop(element: Option<&StateSpace>, tail: &StateSpace) -> Result<Clo
         d_y,
         c_u,
         d_u,
+        c_p,
+        d_p,
         n_element: if element.is_some() { nr } else { 0 },
     })
 }
@@ -104,10 +120,10 @@ impl BuiltDesign {
 
     /// The closed loop, element states first.
     pub fn closed_loop(&self) -> Result<ClosedLoop> {
-        close_loop(
-            self.element.as_ref().map(|e| &e.sys),
-            &self.tail_state_space()?,
-        )
+        let pre = self
+            .lead_state_space()?
+            .then(&self.controller_state_space()?);
+        close_loop(self.element.as_ref().map(|e| &e.sys), &pre, &self.plant)
     }
 }
 

@@ -260,7 +260,7 @@ impl StateSpace {
         if n > 0 {
             c[0] = 1.0;
         }
-        StateSpace::new(a, b, c, d)
+        Ok(StateSpace::new(a, b, c, d)?.balanced())
     }
 }
 
@@ -279,12 +279,19 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
 /// Diagonal similarity D⁻¹AD with powers of two (Parlett–Reinsch, as LAPACK's gebal without
 /// permutation): rows and columns get comparable norms, the eigenvalues are unchanged exactly.
 pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
+    balancing(a, a.nrows()).0
+}
+
+/// Balance the leading `free` indices of a square matrix (the others keep their scale): returns
+/// D⁻¹MD and the diagonal of D.
+pub fn balancing(a: &DMatrix<f64>, free: usize) -> (DMatrix<f64>, DVector<f64>) {
     const RADIX: f64 = 2.0;
     let n = a.nrows();
     let mut m = a.clone();
+    let mut d = DVector::from_element(n, 1.0);
     for _sweep in 0..100 {
         let mut done = true;
-        for i in 0..n {
+        for i in 0..free.min(n) {
             let (mut c, mut r) = (0.0, 0.0);
             for j in (0..n).filter(|&j| j != i) {
                 c += m[(j, i)].abs();
@@ -305,6 +312,7 @@ pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
             }
             if (c + r) / f < 0.95 * s {
                 done = false;
+                d[i] *= f;
                 m.row_mut(i).scale_mut(1.0 / f);
                 m.column_mut(i).scale_mut(f);
             }
@@ -313,7 +321,35 @@ pub fn balance(a: &DMatrix<f64>) -> DMatrix<f64> {
             break;
         }
     }
-    m
+    (m, d)
+}
+
+/// e^{Mt} computed on the balanced matrix: e^{Mt} = D e^{D⁻¹MD t} D⁻¹, exact in exact arithmetic,
+/// and far more accurate when M mixes entries of 10¹⁴ with entries of 1 (Padé scaling and
+/// squaring would square a norm dominated by the large entries).
+pub fn expm_balanced(m: &DMatrix<f64>, t: f64) -> DMatrix<f64> {
+    let (mb, d) = balancing(m, m.nrows());
+    let e = (mb * t).exp();
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| d[i] * e[(i, j)] / d[j])
+}
+
+impl StateSpace {
+    /// The same system with its states rescaled by powers of two so that [[A, B], [C, 0]] is
+    /// balanced (input and output unscaled): same transfer function, better conditioned numerics.
+    pub fn balanced(&self) -> StateSpace {
+        let n = self.order();
+        let mut big = DMatrix::zeros(n + 1, n + 1);
+        big.view_mut((0, 0), (n, n)).copy_from(&self.a);
+        big.view_mut((0, n), (n, 1)).copy_from(&self.b);
+        big.view_mut((n, 0), (1, n)).copy_from(&self.c);
+        let (m, _) = balancing(&big, n);
+        StateSpace {
+            a: m.view((0, 0), (n, n)).into_owned(),
+            b: m.view((0, n), (n, 1)).column(0).into_owned(),
+            c: m.view((n, 0), (1, n)).row(0).into_owned(),
+            d: self.d,
+        }
+    }
 }
 
 /// (sI − A)⁻¹ v for a real A and complex s, by LU with partial pivoting. `None` if singular.

@@ -237,7 +237,7 @@ mod tests {
         use crate::lti::StateSpace;
         let el = ResetElement::clegg();
         let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
-        let cl = close_loop(Some(&el.sys), &plant).unwrap();
+        let cl = close_loop(Some(&el.sys), &StateSpace::gain(1.0), &plant).unwrap();
         let r = h_beta(&cl, 0).unwrap();
         let (lo, hi) = r.beta_interval.expect("feasible");
         assert!(r.holds);

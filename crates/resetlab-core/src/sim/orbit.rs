@@ -1,4 +1,4 @@
-//! Exact hybrid time simulation (first part: the open-loop element under a sine).
+//! The open-loop element's periodic steady state under a sine, exactly.
 //!
 //! Under e = sin(ωt) the element's input crosses zero exactly at t = kπ/ω, so the periodic steady
 //! state follows from the period map with two resets per period, solved as one linear system:
