@@ -12,6 +12,10 @@ use resetlab_core::crone::Crone;
 use resetlab_core::design::{Design, HosidfOf, Override};
 use resetlab_core::presets::{preset, PRESETS};
 use resetlab_core::psi::{psi_response, PsiMethod};
+use resetlab_core::sim::{
+    simulate_closed_loop, simulate_open_loop, step_metrics, HybridRun, Reference, ResetLaw,
+    SimOptions,
+};
 use resetlab_core::stability::lemma1;
 
 const HZ: f64 = 2.0 * PI;
@@ -75,6 +79,52 @@ enum Command {
         #[command(flatten)]
         design: DesignArgs,
     },
+    /// Exact hybrid time simulation of the closed loop (or of the element alone).
+    Simulate {
+        #[command(flatten)]
+        design: DesignArgs,
+        #[arg(long, value_enum)]
+        input: Input,
+        /// Reference frequency (Hz), for --input sine.
+        #[arg(long = "freq-hz", allow_hyphen_values = true)]
+        freq_hz: Option<f64>,
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+        amplitude: f64,
+        /// Simulated time (s); default 10 periods of a sine, 0.2 s for a step.
+        #[arg(long = "t-end", allow_hyphen_values = true)]
+        t_end: Option<f64>,
+        /// Simulate the element alone driven by r (e = r, u = element output).
+        #[arg(long = "open-loop")]
+        open_loop: bool,
+        /// exact | dwell:SECONDS | sampled:HZ | two-reset
+        #[arg(long = "reset-law", default_value = "exact")]
+        reset_law: String,
+        /// Number of uniform output samples.
+        #[arg(long, default_value_t = 4000)]
+        samples: usize,
+    },
+    /// The paper's RMS/IAE table (set 1: tab:rms_iae_2, set 2: tab:rms_iae_08), reproduced.
+    Table {
+        #[arg(long, value_enum)]
+        set: TableSet,
+        /// exact | dwell:SECONDS | sampled:HZ | two-reset
+        #[arg(long = "reset-law", default_value = "two-reset")]
+        reset_law: String,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TableSet {
+    #[value(name = "1")]
+    One,
+    #[value(name = "2")]
+    Two,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Input {
+    Sine,
+    Step,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -316,7 +366,117 @@ fn run(cmd: Command) -> Result<Value, Fail> {
                 "base_linear_stable": base_linear_stable,
             }))
         }
+        Command::Table { set, reset_law } => {
+            let law = ResetLaw::parse(&reset_law).map_err(|e| Fail(format!("--reset-law: {e}")))?;
+            let set = match set {
+                TableSet::One => 1,
+                TableSet::Two => 2,
+            };
+            let rows = resetlab_core::paper::reproduce_table(set, law)?;
+            let rows: Vec<Value> = rows
+                .iter()
+                .map(|r| {
+                    let mut v = serde_json::to_value(r).unwrap_or(Value::Null);
+                    v["rms_deviation"] = json!(r.rms / r.paper_rms - 1.0);
+                    v["iae_deviation"] = json!(r.iae / r.paper_iae - 1.0);
+                    v
+                })
+                .collect();
+            Ok(json!({"set": set, "reset_law": reset_law, "rows": rows,
+                      "note": "IAE over the windows 2, 2, 1.5, 0.5 s (0.5, 0.8, 2, 4 Hz) fitted to the paper's PID row; the paper's PID RMS is about 1.15x below the exact linear value (MATH.md)"}))
+        }
+        Command::Simulate {
+            design,
+            input,
+            freq_hz,
+            amplitude,
+            t_end,
+            open_loop,
+            reset_law,
+            samples,
+        } => simulate(
+            design, input, freq_hz, amplitude, t_end, open_loop, &reset_law, samples,
+        ),
     }
+}
+
+fn simulate(
+    design: DesignArgs,
+    input: Input,
+    freq_hz: Option<f64>,
+    amplitude: f64,
+    t_end: Option<f64>,
+    open_loop: bool,
+    reset_law: &str,
+    samples: usize,
+) -> Result<Value, Fail> {
+    let law = ResetLaw::parse(reset_law).map_err(|e| Fail(format!("--reset-law: {e}")))?;
+    if !amplitude.is_finite() {
+        return Err(Fail(format!(
+            "--amplitude must be a finite number, got {amplitude}"
+        )));
+    }
+    if samples < 2 || samples > 1_000_000 {
+        return Err(Fail(format!(
+            "--samples must be in 2 … 1000000, got {samples}"
+        )));
+    }
+    let (reference, default_t) = match input {
+        Input::Sine => {
+            let f = freq_hz.ok_or_else(|| Fail("--input sine needs --freq-hz F".into()))?;
+            if !(f.is_finite() && f > 0.0) {
+                return Err(Fail(format!(
+                    "--freq-hz must be a finite number > 0 Hz, got {f}"
+                )));
+            }
+            (Reference::sine(amplitude, HZ * f)?, 10.0 / f)
+        }
+        Input::Step => (Reference::step(amplitude)?, 0.2),
+    };
+    let t_end = t_end.unwrap_or(default_t);
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(Fail(format!(
+            "--t-end must be a finite number > 0 s, got {t_end}"
+        )));
+    }
+    let mut opts = SimOptions::new(reference, t_end, law);
+    opts.samples = samples;
+    let d = design.load()?;
+    let built = d.build()?;
+    let res = if open_loop {
+        let el = built
+            .element
+            .as_ref()
+            .ok_or_else(|| Fail("--open-loop needs a design with a reset element".into()))?;
+        simulate_open_loop(el, &opts)?
+    } else {
+        simulate_closed_loop(&built, &opts)?
+    };
+    if let Some(msg) = &res.stopped {
+        eprintln!("resetlab: {msg}");
+    }
+    let mut out = json!({
+        "t": res.t, "r": res.r, "e": res.e, "u": res.u, "y": res.y,
+        "x_reset": res.x_reset,
+        "resets_s": res.resets_s,
+        "reset_law": res.law,
+        "stopped": res.stopped,
+        "two_reset_valid": res.two_reset_valid,
+    });
+    if let Some(ss) = &res.steady_state {
+        out["steady_state"] = serde_json::to_value(ss)?;
+    }
+    if matches!(input, Input::Step) {
+        let run = HybridRun {
+            t: res.t.clone(),
+            r: res.r.clone(),
+            y: res.y.clone(),
+            u: res.u.clone(),
+            ..Default::default()
+        };
+        out["step"] = serde_json::to_value(step_metrics(&run))?;
+    }
+    Ok(out)
 }
 
 fn main() -> ExitCode {

@@ -11,6 +11,7 @@ pub mod lti;
 pub use error::{Error, Result};
 pub mod closed_loop;
 pub mod design;
+pub mod paper;
 pub mod presets;
 pub mod psi;
 pub mod sim;

@@ -1,0 +1,41 @@
+"""scipy reference for the closed-loop benchmark: the same hybrid system (dumped by
+`cargo bench -p resetlab-core --bench sim -- --dump FILE`) integrated with solve_ivp(Radau,
+rtol=1e-10, atol=1e-14) and a terminal zero-crossing event on e, restarted after each reset.
+Usage: python3 bench/sim_scipy.py FILE [T_END]   (needs numpy and scipy)."""
+import json
+import sys
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+d = json.load(open(sys.argv[1]))
+t_end = float(sys.argv[2]) if len(sys.argv) > 2 else d["t_end"]
+M = np.array(d["m"]); q = np.array(d["q_e"]); Ar = np.array(d["a_rho"]); z = np.array(d["z0"])
+k = Ar.shape[0]
+
+
+def rhs(t, z):
+    return M @ z
+
+
+def ev(t, z):
+    return q @ z
+
+
+ev.terminal = True
+t, resets, t0 = 0.0, [], time.perf_counter()
+while t < t_end:
+    sol = solve_ivp(rhs, (t, t_end), z, method="Radau", rtol=1e-10, atol=1e-14, jac=M,
+                    events=ev, first_step=1e-9)
+    if sol.status == 1 and len(sol.t_events[0]) > 0:
+        te = sol.t_events[0][0]
+        ze = sol.y_events[0][0].copy()
+        ze[:k] = Ar @ ze[:k]
+        resets.append(te)
+        # step a hair past the crossing so the event does not fire again at once
+        t, z = te + 1e-12, ze
+    else:
+        break
+dt = time.perf_counter() - t0
+print(f"scipy Radau rtol 1e-10: {t_end} s simulated in {dt:.2f} s wall, {len(resets)} resets")

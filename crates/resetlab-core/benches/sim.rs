@@ -1,0 +1,54 @@
+//! Closed-loop simulation benchmark (issue: simulation): FOSRE set 1 at 2 Hz, 10 s of simulated
+//! time, exact reset law. Prints wall time and reset count.
+//! `cargo bench -p resetlab-core --bench sim -- --dump FILE` also writes the hybrid system
+//! (M, q_e, A_ρ, z0) as JSON for `bench/sim_scipy.py`.
+
+use std::time::Instant;
+
+use resetlab_core::presets::preset;
+use resetlab_core::sim::{simulate_closed_loop, Hybrid, Reference, ResetLaw, SimOptions};
+
+fn main() {
+    let design = preset("set1-fosre")
+        .expect("preset")
+        .build()
+        .expect("design");
+    let reference = Reference::sine(1.0, 2.0 * std::f64::consts::PI * 2.0).expect("reference");
+    let opts = SimOptions::new(reference.clone(), 10.0, ResetLaw::Exact);
+    let _ = simulate_closed_loop(&design, &opts).expect("warm-up");
+    let reps = 5;
+    let t0 = Instant::now();
+    let mut resets = 0;
+    for _ in 0..reps {
+        resets = simulate_closed_loop(&design, &opts)
+            .expect("sim")
+            .resets_s
+            .len();
+    }
+    let per = t0.elapsed().as_secs_f64() / reps as f64;
+    println!(
+        "closed-loop sim set1-fosre, 2 Hz sine, 10 s, exact law: {:.1} ms wall, {resets} resets ({:.0} per period)",
+        per * 1e3,
+        resets as f64 / 20.0
+    );
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--dump") {
+        let path = args.get(i + 1).expect("--dump FILE");
+        let cl = design.closed_loop().expect("loop");
+        let h = Hybrid::closed_loop(&cl, design.element.as_ref(), &reference).expect("hybrid");
+        let rows = |m: &nalgebra::DMatrix<f64>| -> Vec<Vec<f64>> {
+            (0..m.nrows())
+                .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+                .collect()
+        };
+        let json = format!(
+            "{{\"m\": {:?}, \"q_e\": {:?}, \"a_rho\": {:?}, \"z0\": {:?}, \"t_end\": 10.0, \"resets\": {resets}}}",
+            rows(&h.m),
+            h.q_e.iter().collect::<Vec<_>>(),
+            rows(&h.a_rho),
+            h.z0.iter().collect::<Vec<_>>()
+        );
+        std::fs::write(path, json).expect("write dump");
+        println!("wrote {path}");
+    }
+}

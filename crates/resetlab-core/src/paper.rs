@@ -1,0 +1,221 @@
+//! The paper's printed results (Tables tab:rms_iae_2 and tab:rms_iae_08) and their reproduction
+//! by exact simulation (MATH.md "Metrics").
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::presets::preset;
+use crate::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions};
+
+/// The reference frequencies of the tables (Hz).
+pub const TABLE_FREQS_HZ: [f64; 4] = [0.5, 0.8, 2.0, 4.0];
+
+/// IAE windows fitted to the paper's PID row (MATH.md): 2, 2, 1.5 and 0.5 s.
+pub const IAE_WINDOW_S: [f64; 4] = [2.0, 2.0, 1.5, 0.5];
+
+/// (controller, [(rms, iae); 4]) as printed, set 1 (tab:rms_iae_2).
+pub const PAPER_SET1: [(&str, [(f64, f64); 4]); 3] = [
+    (
+        "FOSRE CgLp",
+        [
+            (9.36e-6, 1.68e-5),
+            (1.47e-5, 2.68e-5),
+            (1.36e-5, 1.84e-5),
+            (1.31e-4, 5.99e-5),
+        ],
+    ),
+    (
+        "SOSRE CgLp",
+        [
+            (1.62e-5, 2.22e-5),
+            (3.64e-5, 4.30e-5),
+            (1.53e-5, 2.07e-5),
+            (4.76e-4, 1.44e-4),
+        ],
+    ),
+    (
+        "PID",
+        [
+            (2.51e-5, 4.52e-5),
+            (3.96e-5, 7.21e-5),
+            (3.66e-5, 4.94e-5),
+            (3.21e-4, 1.44e-4),
+        ],
+    ),
+];
+
+/// Set 2 (tab:rms_iae_08).
+pub const PAPER_SET2: [(&str, [(f64, f64); 4]); 3] = [
+    (
+        "FOSRE CgLp",
+        [
+            (9.37e-6, 1.68e-5),
+            (1.47e-5, 2.68e-5),
+            (1.60e-5, 2.11e-5),
+            (3.95e-4, 1.15e-4),
+        ],
+    ),
+    (
+        "SOSRE CgLp",
+        [
+            (1.47e-4, 1.63e-4),
+            (1.64e-5, 2.99e-5),
+            (9.34e-5, 6.13e-5),
+            (8.72e-4, 2.28e-4),
+        ],
+    ),
+    (
+        "PID",
+        [
+            (2.51e-5, 4.52e-5),
+            (3.96e-5, 7.21e-5),
+            (3.65e-5, 4.94e-5),
+            (3.21e-4, 1.44e-4),
+        ],
+    ),
+];
+
+/// One row of a reproduced table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TableRow {
+    pub controller: String,
+    pub preset: String,
+    pub freq_hz: f64,
+    pub rms: f64,
+    /// ∫|e| over the window of [`IAE_WINDOW_S`] at steady state (iae_per_period × window / period).
+    pub iae: f64,
+    pub iae_window_s: f64,
+    pub resets_per_period: f64,
+    pub paper_rms: f64,
+    pub paper_iae: f64,
+    /// The law actually used (a PID has no reset: it is always simulated as the linear loop).
+    pub reset_law: String,
+    /// For `two-reset`: e has no extra crossing between the resets.
+    pub valid: Option<bool>,
+    pub periodic: bool,
+}
+
+/// Reproduce Table tab:rms_iae_2 (set 1) or tab:rms_iae_08 (set 2) under a reset law.
+pub fn reproduce_table(set: u8, law: ResetLaw) -> Result<Vec<TableRow>> {
+    let (paper, prefix) = match set {
+        1 => (&PAPER_SET1, "set1"),
+        2 => (&PAPER_SET2, "set2"),
+        _ => {
+            return Err(Error::Parameter {
+                name: "table set",
+                requirement: "must be 1 or 2",
+                value: f64::from(set),
+            })
+        }
+    };
+    // Every row is independent: run them on scoped threads (the table is a batch job).
+    let mut jobs = Vec::new();
+    for (controller, values) in paper.iter() {
+        let kind = match *controller {
+            "FOSRE CgLp" => "fosre",
+            "SOSRE CgLp" => "sosre",
+            _ => "pid",
+        };
+        for k in 0..TABLE_FREQS_HZ.len() {
+            jobs.push((*controller, format!("{prefix}-{kind}"), k, values[k]));
+        }
+    }
+    let rows: Vec<Result<TableRow>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .iter()
+            .map(|(controller, name, k, paper_values)| {
+                scope.spawn(move || row(controller, name, *k, *paper_values, law))
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::Infeasible("a table row panicked".into())))
+            })
+            .collect()
+    });
+    rows.into_iter().collect()
+}
+
+fn row(
+    controller: &str,
+    name: &str,
+    k: usize,
+    paper_values: (f64, f64),
+    law: ResetLaw,
+) -> Result<TableRow> {
+    let built = preset(name)?.build()?;
+    let f = TABLE_FREQS_HZ[k];
+    let w = 2.0 * std::f64::consts::PI * f;
+    let row_law = if built.element.is_none() {
+        ResetLaw::Exact
+    } else {
+        law
+    };
+    // Long enough for the transient of the exact law to die out; two-reset needs one period.
+    let periods = match row_law {
+        ResetLaw::TwoReset => 2.0,
+        _ => (8.0f64).max(4.0 * f),
+    };
+    let mut opts = SimOptions::new(Reference::sine(1.0, w)?, periods / f, row_law);
+    opts.samples = (periods as usize) * 2000;
+    let r = simulate_closed_loop(&built, &opts)?;
+    let ss = r
+        .steady_state
+        .ok_or_else(|| Error::Infeasible("no steady state".into()))?;
+    Ok(TableRow {
+        controller: controller.to_string(),
+        preset: name.to_string(),
+        freq_hz: f,
+        rms: ss.rms,
+        iae: ss.iae_per_period * IAE_WINDOW_S[k] * f,
+        iae_window_s: IAE_WINDOW_S[k],
+        resets_per_period: ss.resets_per_period,
+        paper_rms: paper_values.0,
+        paper_iae: paper_values.1,
+        reset_law: row_law.label(),
+        valid: r.two_reset_valid,
+        periodic: ss.periodic,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pid_rows_are_the_analytic_sensitivity() {
+        let rows = reproduce_table(1, ResetLaw::TwoReset).unwrap();
+        let pid = preset("set1-pid").unwrap().build().unwrap();
+        let s = pid.closed_loop().unwrap().reference_to_error();
+        for r in rows.iter().filter(|r| r.controller == "PID") {
+            let expect = s
+                .freq_response(2.0 * std::f64::consts::PI * r.freq_hz)
+                .norm()
+                / 2f64.sqrt();
+            assert!((r.rms / expect - 1.0).abs() < 1e-9, "{r:?}");
+            // MATH.md: the paper's PID RMS is ≈ 1.15× smaller than the exact linear result.
+            let ratio = r.rms / r.paper_rms;
+            assert!(
+                (1.05..1.25).contains(&ratio),
+                "PID {} Hz ratio {ratio}",
+                r.freq_hz
+            );
+        }
+    }
+
+    #[test]
+    fn sosre_set1_at_two_hz_matches_the_paper() {
+        // At its ω_lb the SOSRE loop is linear in steady state: the one row where every law agrees.
+        let rows = reproduce_table(1, ResetLaw::TwoReset).unwrap();
+        let r = rows
+            .iter()
+            .find(|r| r.controller == "SOSRE CgLp" && r.freq_hz == 2.0)
+            .unwrap();
+        assert_eq!(r.valid, Some(true));
+        assert!((r.rms / r.paper_rms - 1.0).abs() < 0.05, "{r:?}");
+        assert_eq!(r.resets_per_period, 2.0);
+        assert!(reproduce_table(3, ResetLaw::Exact).is_err());
+    }
+}
