@@ -116,8 +116,8 @@ pub fn reproduce_table(set: u8, law: ResetLaw) -> Result<Vec<TableRow>> {
             "SOSRE CgLp" => "sosre",
             _ => "pid",
         };
-        for k in 0..TABLE_FREQS_HZ.len() {
-            jobs.push((*controller, format!("{prefix}-{kind}"), k, values[k]));
+        for (k, v) in values.iter().enumerate() {
+            jobs.push((*controller, format!("{prefix}-{kind}"), k, *v));
         }
     }
     let rows: Vec<Result<TableRow>> = std::thread::scope(|scope| {
