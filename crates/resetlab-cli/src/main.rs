@@ -80,29 +80,7 @@ enum Command {
         design: DesignArgs,
     },
     /// Exact hybrid time simulation of the closed loop (or of the element alone).
-    Simulate {
-        #[command(flatten)]
-        design: DesignArgs,
-        #[arg(long, value_enum)]
-        input: Input,
-        /// Reference frequency (Hz), for --input sine.
-        #[arg(long = "freq-hz", allow_hyphen_values = true)]
-        freq_hz: Option<f64>,
-        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
-        amplitude: f64,
-        /// Simulated time (s); default 10 periods of a sine, 0.2 s for a step.
-        #[arg(long = "t-end", allow_hyphen_values = true)]
-        t_end: Option<f64>,
-        /// Simulate the element alone driven by r (e = r, u = element output).
-        #[arg(long = "open-loop")]
-        open_loop: bool,
-        /// exact | dwell:SECONDS | sampled:HZ | two-reset
-        #[arg(long = "reset-law", default_value = "exact")]
-        reset_law: String,
-        /// Number of uniform output samples.
-        #[arg(long, default_value_t = 4000)]
-        samples: usize,
-    },
+    Simulate(SimulateArgs),
     /// The paper's RMS/IAE table (set 1: tab:rms_iae_2, set 2: tab:rms_iae_08), reproduced.
     Table {
         #[arg(long, value_enum)]
@@ -111,6 +89,31 @@ enum Command {
         #[arg(long = "reset-law", default_value = "two-reset")]
         reset_law: String,
     },
+}
+
+#[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    design: DesignArgs,
+    #[arg(long, value_enum)]
+    input: Input,
+    /// Reference frequency (Hz), for --input sine.
+    #[arg(long = "freq-hz", allow_hyphen_values = true)]
+    freq_hz: Option<f64>,
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    amplitude: f64,
+    /// Simulated time (s); default 10 periods of a sine, 0.2 s for a step.
+    #[arg(long = "t-end", allow_hyphen_values = true)]
+    t_end: Option<f64>,
+    /// Simulate the element alone driven by r (e = r, u = element output).
+    #[arg(long = "open-loop")]
+    open_loop: bool,
+    /// exact | dwell:SECONDS | sampled:HZ | two-reset
+    #[arg(long = "reset-law", default_value = "exact")]
+    reset_law: String,
+    /// Number of uniform output samples.
+    #[arg(long, default_value_t = 4000)]
+    samples: usize,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -385,38 +388,29 @@ fn run(cmd: Command) -> Result<Value, Fail> {
             Ok(json!({"set": set, "reset_law": reset_law, "rows": rows,
                       "note": "IAE over the windows 2, 2, 1.5, 0.5 s (0.5, 0.8, 2, 4 Hz) fitted to the paper's PID row; the paper's PID RMS is about 1.15x below the exact linear value (MATH.md)"}))
         }
-        Command::Simulate {
-            design,
-            input,
-            freq_hz,
-            amplitude,
-            t_end,
-            open_loop,
-            reset_law,
-            samples,
-        } => simulate(
-            design, input, freq_hz, amplitude, t_end, open_loop, &reset_law, samples,
-        ),
+        Command::Simulate(args) => simulate(args),
     }
 }
 
-fn simulate(
-    design: DesignArgs,
-    input: Input,
-    freq_hz: Option<f64>,
-    amplitude: f64,
-    t_end: Option<f64>,
-    open_loop: bool,
-    reset_law: &str,
-    samples: usize,
-) -> Result<Value, Fail> {
+fn simulate(args: SimulateArgs) -> Result<Value, Fail> {
+    let SimulateArgs {
+        design,
+        input,
+        freq_hz,
+        amplitude,
+        t_end,
+        open_loop,
+        reset_law,
+        samples,
+    } = args;
+    let reset_law = reset_law.as_str();
     let law = ResetLaw::parse(reset_law).map_err(|e| Fail(format!("--reset-law: {e}")))?;
     if !amplitude.is_finite() {
         return Err(Fail(format!(
             "--amplitude must be a finite number, got {amplitude}"
         )));
     }
-    if samples < 2 || samples > 1_000_000 {
+    if !(2..=1_000_000).contains(&samples) {
         return Err(Fail(format!(
             "--samples must be in 2 … 1000000, got {samples}"
         )));

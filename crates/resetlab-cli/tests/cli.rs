@@ -193,3 +193,99 @@ fn crone_corners_and_check_keys() {
     assert!(c["h_beta"]["holds"].is_boolean());
     assert_eq!(c["base_linear_stable"], Value::Bool(true));
 }
+
+#[test]
+fn simulate_and_table_follow_the_contract() {
+    let (code, v, _) = run(&[
+        "simulate",
+        "--preset",
+        "set1-sosre",
+        "--input",
+        "sine",
+        "--freq-hz",
+        "2",
+        "--t-end",
+        "2",
+        "--samples",
+        "200",
+    ]);
+    assert_eq!(code, 0);
+    for key in ["t", "r", "e", "u", "y", "resets_s"] {
+        assert!(v[key].is_array(), "{key}");
+    }
+    assert_eq!(v["steady_state"]["resets_per_period"].as_f64(), Some(2.0));
+    assert_eq!(v["steady_state"]["periodic"], Value::Bool(true));
+    let (code, v, _) = run(&[
+        "simulate",
+        "--preset",
+        "set1-pid",
+        "--input",
+        "step",
+        "--samples",
+        "500",
+    ]);
+    assert_eq!(code, 0);
+    assert!(v["step"]["overshoot_percent"].as_f64().unwrap() > 0.0);
+    let (code, v, _) = run(&[
+        "simulate",
+        "--preset",
+        "fosre",
+        "--input",
+        "sine",
+        "--freq-hz",
+        "1",
+        "--open-loop",
+        "--samples",
+        "100",
+    ]);
+    assert_eq!(code, 0);
+    // Open loop: e is the reference itself.
+    assert_eq!(nums(&v["e"]), nums(&v["r"]));
+    for bad in [
+        &["simulate", "--preset", "set1-pid", "--input", "sine"][..],
+        &[
+            "simulate",
+            "--preset",
+            "set1-pid",
+            "--input",
+            "sine",
+            "--freq-hz",
+            "1",
+            "--t-end",
+            "-1",
+        ],
+        &[
+            "simulate",
+            "--preset",
+            "set1-fosre",
+            "--input",
+            "sine",
+            "--freq-hz",
+            "1",
+            "--reset-law",
+            "dwell:-2",
+        ],
+        &["table", "--set", "3"],
+    ] {
+        let (code, _, err) = run(bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{bad:?}: {err}");
+    }
+    let (code, v, _) = run(&["table", "--set", "1"]);
+    assert_eq!(code, 0);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 12);
+    for r in rows {
+        for key in [
+            "controller",
+            "freq_hz",
+            "rms",
+            "iae",
+            "resets_per_period",
+            "paper_rms",
+            "paper_iae",
+        ] {
+            assert!(!r[key].is_null(), "{key}");
+        }
+    }
+}
