@@ -2,6 +2,8 @@
 //! JSON goes to stdout as one document, messages to stderr; bad input exits with status 2 and a
 //! one-line message naming the offending flag or value.
 
+mod figures;
+
 use std::f64::consts::PI;
 use std::process::ExitCode;
 
@@ -81,6 +83,14 @@ enum Command {
     },
     /// Exact hybrid time simulation of the closed loop (or of the element alone).
     Simulate(SimulateArgs),
+    /// Regenerate every paper figure with data: SVG plus CSV into DIR.
+    Figures {
+        #[arg(long)]
+        out: String,
+        /// Law for the closed-loop time responses (exact | dwell:S | sampled:HZ | two-reset).
+        #[arg(long = "reset-law", default_value = "two-reset")]
+        reset_law: String,
+    },
     /// The paper's RMS/IAE table (set 1: tab:rms_iae_2, set 2: tab:rms_iae_08), reproduced.
     Table {
         #[arg(long, value_enum)]
@@ -389,6 +399,18 @@ fn run(cmd: Command) -> Result<Value, Fail> {
                       "note": "IAE over the windows 2, 2, 1.5, 0.5 s (0.5, 0.8, 2, 4 Hz) fitted to the paper's PID row; the paper's PID RMS is about 1.15x below the exact linear value (MATH.md)"}))
         }
         Command::Simulate(args) => simulate(args),
+        Command::Figures { out, reset_law } => {
+            let law = ResetLaw::parse(&reset_law).map_err(|e| Fail(format!("--reset-law: {e}")))?;
+            let dir = std::path::Path::new(&out);
+            std::fs::create_dir_all(dir).map_err(|e| Fail(format!("--out {out}: {e}")))?;
+            let figs = figures::all_figures(law).map_err(Fail)?;
+            let mut files = Vec::new();
+            for f in &figs {
+                f.write(dir).map_err(Fail)?;
+                files.push(format!("{}.svg", f.file));
+            }
+            Ok(json!({"out": out, "figures": files}))
+        }
     }
 }
 

@@ -9,6 +9,7 @@ pub mod hosidf;
 pub mod lti;
 
 pub use error::{Error, Result};
+pub use num_complex::Complex64;
 pub mod closed_loop;
 pub mod design;
 pub mod paper;

@@ -1,0 +1,399 @@
+//! `resetlab figures --out DIR`: every paper figure that has data, as SVG plus CSV (long format:
+//! series, x, y with units in the header). The data come from resetlab-core; this module only
+//! draws and writes them.
+
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use resetlab_core::crone::Crone;
+use resetlab_core::design::HosidfOf;
+use resetlab_core::element::ResetElement;
+use resetlab_core::presets::preset;
+use resetlab_core::psi::{psi_response, PsiMethod};
+use resetlab_core::sim::{
+    open_loop_orbit, orbit_samples, simulate_closed_loop, Reference, ResetLaw, SimOptions,
+};
+
+const HZ: f64 = 2.0 * PI;
+
+/// One figure: labelled series on shared axes.
+pub struct Figure {
+    pub file: String,
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub log_x: bool,
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+    pub hline: Option<f64>,
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64))
+        .collect()
+}
+
+impl Figure {
+    fn bounds(&self) -> (f64, f64, f64, f64) {
+        let pts = self
+            .series
+            .iter()
+            .flat_map(|s| s.1.iter())
+            .filter(|p| p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if let Some(h) = self.hline {
+            y0 = y0.min(h);
+            y1 = y1.max(h);
+        }
+        let pad = ((y1 - y0) * 0.05).max(1e-12);
+        (x0, x1, y0 - pad, y1 + pad)
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<(), String> {
+        let mut csv = format!("series,{},{}\n", self.x_label, self.y_label);
+        for (name, pts) in &self.series {
+            for (x, y) in pts {
+                let _ = writeln!(csv, "{name},{x:e},{y:e}");
+            }
+        }
+        let csv_path = dir.join(format!("{}.csv", self.file));
+        std::fs::write(&csv_path, csv).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+        let svg_path = dir.join(format!("{}.svg", self.file));
+        self.svg(&svg_path)
+            .map_err(|e| format!("{}: {e}", svg_path.display()))
+    }
+
+    fn svg(&self, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
+        let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (x0, x1, y0, y1) = self.bounds();
+        let mut builder = ChartBuilder::on(&root);
+        let chart = builder
+            .caption(&self.title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70);
+        macro_rules! draw {
+            ($ch:expr) => {{
+                let mut ch = $ch;
+                ch.configure_mesh()
+                    .x_desc(self.x_label.as_str())
+                    .y_desc(self.y_label.as_str())
+                    .draw()?;
+                if let Some(h) = self.hline {
+                    ch.draw_series(LineSeries::new(vec![(x0, h), (x1, h)], BLACK.mix(0.4)))?;
+                }
+                for (i, (name, pts)) in self.series.iter().enumerate() {
+                    let c = COLORS[i % COLORS.len()];
+                    ch.draw_series(LineSeries::new(
+                        pts.iter().copied().filter(|p| p.1.is_finite()),
+                        c.stroke_width(2),
+                    ))?
+                    .label(name.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+                }
+                ch.configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()?;
+            }};
+        }
+        if self.log_x {
+            draw!(chart.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?);
+        } else {
+            draw!(chart.build_cartesian_2d(x0..x1, y0..y1)?);
+        }
+        root.present()?;
+        Ok(())
+    }
+}
+
+fn db(z: resetlab_core::Complex64) -> f64 {
+    20.0 * z.norm().max(1e-300).log10()
+}
+
+fn psi_sweep(
+    name: &str,
+    el: &ResetElement,
+    f: &[f64],
+) -> Result<(String, Vec<(f64, f64)>), String> {
+    let w: Vec<f64> = f.iter().map(|x| HZ * x).collect();
+    let r = psi_response(el, &w, PsiMethod::Exact).map_err(|e| e.to_string())?;
+    Ok((
+        name.into(),
+        f.iter()
+            .zip(&r.psi)
+            .map(|(x, p)| (*x, p.to_degrees()))
+            .collect(),
+    ))
+}
+
+fn fosre(w_ra_hz: f64, lambda: f64, w_l_hz: f64) -> Result<ResetElement, String> {
+    let c = Crone::new(lambda, HZ * w_l_hz, None, None).map_err(|e| e.to_string())?;
+    ResetElement::fosre(HZ * w_ra_hz, 1.0, 0.2, c).map_err(|e| e.to_string())
+}
+
+/// Build every figure.
+pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
+    let e = |x: resetlab_core::Error| x.to_string();
+    let f = log_grid_hz(0.01, 1000.0, 500);
+    let mut figs = Vec::new();
+    // fig:lambda and fig:w_l
+    let mut s = Vec::new();
+    for l in [-0.2, -0.4, -0.6, -0.8] {
+        s.push(psi_sweep(&format!("λ = {l}"), &fosre(3.18, l, 0.001)?, &f)?);
+    }
+    figs.push(Figure {
+        file: "fig_lambda".into(),
+        title: "ψ for several λ (ω_rα 3.18 Hz, β 1, ω_l 0.001 Hz)".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "ψ (deg)".into(),
+        log_x: true,
+        series: s,
+        hline: Some(0.0),
+    });
+    let mut s = Vec::new();
+    for wl in [0.01, 0.1, 1.0, 3.0, 10.0] {
+        s.push(psi_sweep(
+            &format!("ω_l = {wl} Hz"),
+            &fosre(3.18, -0.4, wl)?,
+            &f,
+        )?);
+    }
+    figs.push(Figure {
+        file: "fig_w_l".into(),
+        title: "ψ for several ω_l (ω_rα 3.18 Hz, β 1, λ −0.4)".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "ψ (deg)".into(),
+        log_x: true,
+        series: s,
+        hline: Some(0.0),
+    });
+    // fig:FOSRE_HOSIDF_bpp
+    let fb = log_grid_hz(0.1, 500.0, 500);
+    let wb: Vec<f64> = fb.iter().map(|x| HZ * x).collect();
+    let (mut mag, mut psi) = (Vec::new(), Vec::new());
+    for name in ["fig-fosre", "fig-sosre"] {
+        let b = preset(name).map_err(e)?.build().map_err(e)?;
+        let h = b.hosidf(HosidfOf::Cglp, &wb, &[1, 3]).map_err(e)?;
+        for hn in &h.harmonics {
+            mag.push((
+                format!("{name} n={}", hn.n),
+                fb.iter()
+                    .zip(&hn.values)
+                    .map(|(x, g)| (*x, db(*g)))
+                    .collect(),
+            ));
+        }
+        if let Some(el) = &b.element {
+            psi.push(psi_sweep(&format!("{name} ψ"), el, &fb)?);
+        }
+    }
+    figs.push(Figure {
+        file: "fig_FOSRE_HOSIDF_bpp".into(),
+        title: "HOSIDF of the FOSRE and SOSRE CgLp (n = 1, 3)".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "magnitude (dB)".into(),
+        log_x: true,
+        series: mag,
+        hline: None,
+    });
+    figs.push(Figure {
+        file: "fig_FOSRE_HOSIDF_bpp_psi".into(),
+        title: "ψ of the FOSRE and SOSRE CgLp".into(),
+        x_label: "frequency (Hz)".into(),
+        y_label: "ψ (deg)".into(),
+        log_x: true,
+        series: psi,
+        hline: Some(0.0),
+    });
+    // fig:open_loop and fig:open_loop_norm
+    for set in [1, 2] {
+        let (mut ol, mut norm) = (Vec::new(), Vec::new());
+        for kind in ["pid", "sosre", "fosre"] {
+            let name = format!("set{set}-{kind}");
+            let b = preset(&name).map_err(e)?.build().map_err(e)?;
+            if b.element.is_none() {
+                let l = b.linear_open_loop(&wb).map_err(e)?;
+                ol.push((
+                    format!("{name} L"),
+                    fb.iter().zip(&l).map(|(x, g)| (*x, db(*g))).collect(),
+                ));
+                continue;
+            }
+            let h = b.hosidf(HosidfOf::OpenLoop, &wb, &[1, 3, 5]).map_err(e)?;
+            for hn in &h.harmonics {
+                ol.push((
+                    format!("{name} n={}", hn.n),
+                    fb.iter()
+                        .zip(&hn.values)
+                        .map(|(x, g)| (*x, db(*g)))
+                        .collect(),
+                ));
+            }
+            for (n, v) in h.normalised().map_err(e)? {
+                if n > 1 {
+                    norm.push((
+                        format!("{name} |L{n}|/|L1|"),
+                        fb.iter()
+                            .zip(&v)
+                            .map(|(x, r)| (*x, 20.0 * r.max(1e-300).log10()))
+                            .collect(),
+                    ));
+                }
+            }
+        }
+        figs.push(Figure {
+            file: format!("fig_open_loop_set{set}"),
+            title: format!("Open-loop HOSIDF, set {set}"),
+            x_label: "frequency (Hz)".into(),
+            y_label: "magnitude (dB)".into(),
+            log_x: true,
+            series: ol,
+            hline: Some(0.0),
+        });
+        figs.push(Figure {
+            file: format!("fig_open_loop_norm_set{set}"),
+            title: format!("Normalised harmonics |L_n|/|L_1|, set {set} (−40 dB line)"),
+            x_label: "frequency (Hz)".into(),
+            y_label: "magnitude (dB)".into(),
+            log_x: true,
+            series: norm,
+            hline: Some(-40.0),
+        });
+    }
+    // fig:FOSRE_time_compare: x₂ under sin(2πt), element alone, with its base-linear twin.
+    let mut s = Vec::new();
+    for name in ["fig-fosre", "fig-sosre"] {
+        let d = preset(name).map_err(e)?;
+        let el = d.element.as_ref().ok_or("no element")?.build().map_err(e)?;
+        let orbit = open_loop_orbit(&el, HZ).map_err(e)?;
+        let o = orbit_samples(&el, &orbit, 1000).map_err(e)?;
+        s.push((
+            format!("{name} x2"),
+            o.t.iter().zip(&o.x_reset).map(|(t, x)| (*t, *x)).collect(),
+        ));
+        s.push((
+            format!("{name} x2 base-linear"),
+            o.t.iter()
+                .zip(&o.x_reset_linear)
+                .map(|(t, x)| (*t, *x))
+                .collect(),
+        ));
+    }
+    figs.push(Figure {
+        file: "fig_FOSRE_time_compare".into(),
+        title: "x2 of the FOSRE and SOSRE under sin(2πt), steady state".into(),
+        x_label: "time (s)".into(),
+        y_label: "x2".into(),
+        log_x: false,
+        series: s,
+        hline: Some(0.0),
+    });
+    // fig:simulation_error, fig:c_4_hz, fig:step
+    for set in [1, 2] {
+        for &fr in &[0.5, 0.8, 2.0, 4.0] {
+            let mut s = Vec::new();
+            let mut u = Vec::new();
+            for kind in ["pid", "sosre", "fosre"] {
+                let name = format!("set{set}-{kind}");
+                let b = preset(&name).map_err(e)?.build().map_err(e)?;
+                let row_law = if b.element.is_none() {
+                    ResetLaw::Exact
+                } else {
+                    law
+                };
+                let periods = if row_law == ResetLaw::TwoReset {
+                    2.0
+                } else {
+                    8.0
+                };
+                let mut opts = SimOptions::new(
+                    Reference::sine(1.0, HZ * fr).map_err(e)?,
+                    periods / fr,
+                    row_law,
+                );
+                opts.samples = 4000;
+                let r = simulate_closed_loop(&b, &opts).map_err(e)?;
+                let t_from = (periods - 2.0) / fr;
+                let pick = |v: &Vec<f64>| -> Vec<(f64, f64)> {
+                    r.t.iter()
+                        .zip(v)
+                        .filter(|(t, _)| **t >= t_from)
+                        .map(|(t, y)| (*t - t_from, *y))
+                        .collect()
+                };
+                s.push((name.clone(), pick(&r.e)));
+                u.push((name.clone(), pick(&r.u)));
+            }
+            let tag = format!("{fr}").replace('.', "_");
+            figs.push(Figure {
+                file: format!("fig_simulation_error_set{set}_{tag}hz"),
+                title: format!(
+                    "Steady-state error, set {set}, r = sin(2π·{fr} t), law {}",
+                    law.label()
+                ),
+                x_label: "time (s)".into(),
+                y_label: "e".into(),
+                log_x: false,
+                series: s,
+                hline: Some(0.0),
+            });
+            if set == 1 && fr == 4.0 {
+                figs.push(Figure {
+                    file: "fig_c_4_hz".into(),
+                    title: format!("Control input, set 1, r = sin(8πt), law {}", law.label()),
+                    x_label: "time (s)".into(),
+                    y_label: "u".into(),
+                    log_x: false,
+                    series: u,
+                    hline: None,
+                });
+            }
+        }
+    }
+    let mut s = Vec::new();
+    for kind in ["pid", "sosre", "fosre"] {
+        let name = format!("set1-{kind}");
+        let b = preset(&name).map_err(e)?.build().map_err(e)?;
+        let mut opts = SimOptions::new(Reference::step(1.0).map_err(e)?, 0.05, ResetLaw::Exact);
+        opts.samples = 2000;
+        let r = simulate_closed_loop(&b, &opts).map_err(e)?;
+        s.push((name, r.t.iter().zip(&r.y).map(|(t, y)| (*t, *y)).collect()));
+    }
+    figs.push(Figure {
+        file: "fig_step".into(),
+        title: "Step response, set 1 (exact law)".into(),
+        x_label: "time (s)".into(),
+        y_label: "y".into(),
+        log_x: false,
+        series: s,
+        hline: Some(1.0),
+    });
+    Ok(figs)
+}
