@@ -25,16 +25,18 @@ def ev(t, z):
 
 ev.terminal = True
 t, resets, t0 = 0.0, [], time.perf_counter()
+sign = np.sign(q @ z) or 1.0
 while t < t_end:
+    # the next crossing leaves the current sign: keeps one crossing from resetting twice
+    ev.direction = -sign
     sol = solve_ivp(rhs, (t, t_end), z, method="Radau", rtol=1e-10, atol=1e-14, jac=M,
-                    events=ev, first_step=1e-9)
+                    events=ev)
     if sol.status == 1 and len(sol.t_events[0]) > 0:
         te = sol.t_events[0][0]
         ze = sol.y_events[0][0].copy()
         ze[:k] = Ar @ ze[:k]
         resets.append(te)
-        # step a hair past the crossing so the event does not fire again at once
-        t, z = te + 1e-12, ze
+        t, z, sign = te, ze, -sign
     else:
         break
 dt = time.perf_counter() - t0

@@ -1,24 +1,79 @@
-//! The app state and its panels. The app only presents what resetlab-core computes.
+//! The app state, its analysis caches and its panels.
+//!
+//! Frequency-domain results (ψ, HOSIDF, margins) are recomputed in the frame a slider moves: a
+//! sweep takes about a millisecond. Time-domain results (exact hybrid simulations) are recomputed
+//! only when the design or the simulation settings changed and no slider is being dragged, and are
+//! cached otherwise, so dragging never stalls.
 
 use std::f64::consts::PI;
 
-use egui_plot::{HLine, Legend, Line, Plot, VLine};
+use egui_plot::{HLine, Legend, Plot, Points, VLine};
 use resetlab_core::design::{Design, ElementSpec, HosidfOf, Margins};
 use resetlab_core::presets::{preset, PRESETS};
 use resetlab_core::psi::{psi_response, PsiMethod};
+use resetlab_core::sim::{
+    open_loop_orbit, orbit_samples, simulate_closed_loop, step_metrics, HybridRun, OrbitSamples,
+    Reference, ResetLaw, SimOptions, SimResult, StepMetrics,
+};
+use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
 use serde::{Deserialize, Serialize};
 
-const HZ: f64 = 2.0 * PI;
+use crate::plots::{hz_axis, hz_label, log_line, time_label, time_line, DESIGN_COLORS};
 
-/// Everything needed to restore the view: the design and the plot choices.
+const HZ: f64 = 2.0 * PI;
+/// At most this many designs are pinned for comparison.
+pub const MAX_PINNED: usize = 3;
+
+/// Which plot the central panel shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Tab {
+    Psi,
+    Bode,
+    Normalised,
+    Time,
+    Results,
+}
+
+/// The simulation settings of the time-domain plots.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimSettings {
+    pub freq_hz: f64,
+    pub amplitude: f64,
+    /// `exact`, `dwell:S`, `sampled:HZ` or `two-reset`.
+    pub law: String,
+    pub periods: f64,
+}
+
+impl Default for SimSettings {
+    fn default() -> Self {
+        Self {
+            freq_hz: 2.0,
+            amplitude: 1.0,
+            law: "exact".into(),
+            periods: 6.0,
+        }
+    }
+}
+
+/// Everything needed to restore the view: the design, the comparison, the plot choices.
 #[derive(Serialize, Deserialize)]
 #[serde(default)]
 pub struct ResetLabApp {
     pub preset_name: String,
     pub design: Design,
     pub of: HosidfOf,
+    pub harmonics: [bool; 4],
+    pub tab: Tab,
+    pub sim: SimSettings,
+    pub pinned: Vec<(String, Design)>,
     #[serde(skip)]
-    analysis: Option<Result<Analysis, String>>,
+    freq: Option<Result<FreqAnalysis, String>>,
+    #[serde(skip)]
+    pinned_freq: Vec<Option<FreqAnalysis>>,
+    #[serde(skip)]
+    time: Option<Result<TimeAnalysis, String>>,
+    #[serde(skip)]
+    time_dirty: bool,
 }
 
 impl Default for ResetLabApp {
@@ -26,21 +81,70 @@ impl Default for ResetLabApp {
         let name = "fig-fosre";
         Self {
             preset_name: name.into(),
-            design: preset(name).expect("the default preset exists"),
+            design: preset(name).unwrap_or_else(|_| fallback_design()),
             of: HosidfOf::Cglp,
-            analysis: None,
+            harmonics: [true, true, true, false],
+            tab: Tab::Psi,
+            sim: SimSettings::default(),
+            pinned: Vec::new(),
+            freq: None,
+            pinned_freq: Vec::new(),
+            time: None,
+            time_dirty: true,
         }
     }
 }
 
-/// What the plots show, recomputed whenever the design changes.
-struct Analysis {
-    f_hz: Vec<f64>,
-    psi_exact_deg: Vec<f64>,
-    psi_crone_deg: Vec<f64>,
-    w_lb_hz: Vec<f64>,
-    harmonics_db: Vec<(usize, Vec<f64>)>,
-    margins: Option<Margins>,
+fn fallback_design() -> Design {
+    // Only reached if the preset table were broken; keeps the app alive with a message.
+    preset("set1-pid").unwrap_or_else(|_| unreachable_design())
+}
+
+fn unreachable_design() -> Design {
+    use resetlab_core::design::{ControllerSpec, PlantSpec};
+    Design {
+        name: "empty".into(),
+        description: String::new(),
+        element: None,
+        cglp: None,
+        controller: ControllerSpec {
+            kp: Some(1.0),
+            w_i_hz: 15.0,
+            w_d_hz: 32.0,
+            w_t_hz: 705.0,
+            w_f_hz: 1500.0,
+            w_c_hz: 150.0,
+        },
+        plant: PlantSpec::stage(),
+    }
+}
+
+/// Frequency-domain results of one design.
+#[derive(Clone)]
+pub struct FreqAnalysis {
+    pub f_hz: Vec<f64>,
+    pub psi_exact_deg: Vec<f64>,
+    pub psi_crone_deg: Vec<f64>,
+    pub w_lb_hz: Vec<f64>,
+    pub w_lb_crone_hz: Vec<f64>,
+    /// (n, magnitude dB, phase deg)
+    pub harmonics: Vec<(usize, Vec<f64>, Vec<f64>)>,
+    /// (n, |L_n|/|L_1| in dB)
+    pub normalised_db: Vec<(usize, Vec<f64>)>,
+    pub margins: Option<Margins>,
+    pub margins_error: Option<String>,
+    pub lemma1: Option<Lemma1Report>,
+    pub h_beta: Option<HBetaReport>,
+    pub base_linear_stable: Option<bool>,
+    pub of_used: HosidfOf,
+}
+
+/// Time-domain results.
+pub struct TimeAnalysis {
+    pub orbit: Option<OrbitSamples>,
+    pub closed: SimResult,
+    pub step: SimResult,
+    pub step_metrics: StepMetrics,
 }
 
 fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
@@ -49,49 +153,132 @@ fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn analyse(design: &Design, of: HosidfOf) -> Result<Analysis, String> {
+fn db(x: f64) -> f64 {
+    20.0 * x.max(1e-300).log10()
+}
+
+/// ψ, HOSIDF, margins and stability checks of a design.
+pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
     let built = design.build().map_err(|e| e.to_string())?;
     let f_hz = log_grid_hz(0.1, 1000.0, 400);
     let w: Vec<f64> = f_hz.iter().map(|f| HZ * f).collect();
-    let (mut psi_exact_deg, mut psi_crone_deg, mut w_lb_hz, mut harmonics_db) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut a = FreqAnalysis {
+        f_hz: f_hz.clone(),
+        psi_exact_deg: Vec::new(),
+        psi_crone_deg: Vec::new(),
+        w_lb_hz: Vec::new(),
+        w_lb_crone_hz: Vec::new(),
+        harmonics: Vec::new(),
+        normalised_db: Vec::new(),
+        margins: None,
+        margins_error: None,
+        lemma1: None,
+        h_beta: None,
+        base_linear_stable: None,
+        of_used: of,
+    };
+    match built.margins() {
+        Ok(m) => a.margins = Some(m),
+        Err(e) => a.margins_error = Some(e.to_string()),
+    }
+    a.h_beta = built.h_beta().ok();
+    a.base_linear_stable = built
+        .base_linear_closed_loop()
+        .and_then(|c| c.is_hurwitz())
+        .ok();
+    let ns = [1, 3, 5, 7];
     if let Some(el) = &built.element {
+        a.lemma1 = lemma1(el).ok();
         if el.reset_state.is_some() {
             let ex = psi_response(el, &w, PsiMethod::Exact).map_err(|e| e.to_string())?;
             let cr = psi_response(el, &w, PsiMethod::Crone).map_err(|e| e.to_string())?;
-            psi_exact_deg = ex.psi.iter().map(|p| p.to_degrees()).collect();
-            psi_crone_deg = cr.psi.iter().map(|p| p.to_degrees()).collect();
-            w_lb_hz = ex.w_lb.iter().map(|w| w / HZ).collect();
+            a.psi_exact_deg = ex.psi.iter().map(|p| p.to_degrees()).collect();
+            a.psi_crone_deg = cr.psi.iter().map(|p| p.to_degrees()).collect();
+            a.w_lb_hz = ex.w_lb.iter().map(|w| w / HZ).collect();
+            a.w_lb_crone_hz = cr.w_lb.iter().map(|w| w / HZ).collect();
         }
         let of = if built.lead.is_none() && of == HosidfOf::Cglp {
             HosidfOf::Element
         } else {
             of
         };
-        let h = built
-            .hosidf(of, &w, &[1, 3, 5, 7])
-            .map_err(|e| e.to_string())?;
-        harmonics_db = h
+        a.of_used = of;
+        let h = built.hosidf(of, &w, &ns).map_err(|e| e.to_string())?;
+        a.harmonics = h
             .harmonics
             .iter()
             .map(|hn| {
                 (
                     hn.n,
-                    hn.values
-                        .iter()
-                        .map(|g| 20.0 * g.norm().max(1e-300).log10())
-                        .collect(),
+                    hn.values.iter().map(|g| db(g.norm())).collect(),
+                    hn.values.iter().map(|g| g.arg().to_degrees()).collect(),
                 )
             })
             .collect();
+        a.normalised_db = h
+            .normalised()
+            .map_err(|e| e.to_string())?
+            .into_iter()
+            .filter(|(n, _)| *n > 1)
+            .map(|(n, v)| (n, v.into_iter().map(db).collect()))
+            .collect();
+    } else {
+        // A PID: its open loop is linear, the first harmonic is all there is.
+        let l = built.linear_open_loop(&w).map_err(|e| e.to_string())?;
+        a.harmonics = vec![(
+            1,
+            l.iter().map(|g| db(g.norm())).collect(),
+            l.iter().map(|g| g.arg().to_degrees()).collect(),
+        )];
+        a.of_used = HosidfOf::OpenLoop;
     }
-    Ok(Analysis {
-        f_hz,
-        psi_exact_deg,
-        psi_crone_deg,
-        w_lb_hz,
-        harmonics_db,
-        margins: built.margins().ok(),
+    Ok(a)
+}
+
+/// The time responses: element x₂ against its base-linear twin, the closed loop under the chosen
+/// law, and the step response.
+pub fn simulate(design: &Design, sim: &SimSettings) -> Result<TimeAnalysis, String> {
+    let err = |e: resetlab_core::Error| e.to_string();
+    let built = design.build().map_err(err)?;
+    let law = ResetLaw::parse(&sim.law).map_err(err)?;
+    let w = HZ * sim.freq_hz;
+    let orbit = match &built.element {
+        Some(el) => {
+            let o = open_loop_orbit(el, w).map_err(err)?;
+            Some(orbit_samples(el, &o, 600).map_err(err)?)
+        }
+        None => None,
+    };
+    let periods = sim.periods.clamp(1.0, 50.0);
+    let row_law = if built.element.is_none() {
+        ResetLaw::Exact
+    } else {
+        law
+    };
+    let mut opts = SimOptions::new(
+        Reference::sine(sim.amplitude, w).map_err(err)?,
+        periods / sim.freq_hz,
+        row_law,
+    );
+    opts.samples = 3000;
+    opts.max_resets = 50_000;
+    let closed = simulate_closed_loop(&built, &opts).map_err(err)?;
+    let mut step_opts = SimOptions::new(Reference::step(1.0).map_err(err)?, 0.05, ResetLaw::Exact);
+    step_opts.samples = 2000;
+    step_opts.max_resets = 50_000;
+    let step = simulate_closed_loop(&built, &step_opts).map_err(err)?;
+    let metrics = step_metrics(&HybridRun {
+        t: step.t.clone(),
+        r: step.r.clone(),
+        y: step.y.clone(),
+        u: step.u.clone(),
+        ..Default::default()
+    });
+    Ok(TimeAnalysis {
+        orbit,
+        closed,
+        step,
+        step_metrics: metrics,
     })
 }
 
@@ -102,12 +289,55 @@ impl ResetLabApp {
             .unwrap_or_default()
     }
 
-    fn load_preset(&mut self, name: &str) {
+    /// Load a named preset (also the "reset to preset" action).
+    pub fn load_preset(&mut self, name: &str) {
         if let Ok(d) = preset(name) {
             self.preset_name = name.into();
             self.design = d;
-            self.analysis = None;
+            self.invalidate();
         }
+    }
+
+    fn invalidate(&mut self) {
+        self.freq = None;
+        self.time_dirty = true;
+    }
+
+    /// The current frequency-domain analysis (computed on demand).
+    pub fn analysis(&mut self) -> &Result<FreqAnalysis, String> {
+        if self.freq.is_none() {
+            self.freq = Some(analyse(&self.design, self.of));
+        }
+        self.freq.get_or_insert_with(|| Err("not computed".into()))
+    }
+
+    /// The current time-domain analysis, if computed.
+    pub fn time_analysis(&self) -> Option<&Result<TimeAnalysis, String>> {
+        self.time.as_ref()
+    }
+
+    /// Draw the whole app into `ui` (used by eframe and by the UI tests).
+    pub fn show(&mut self, ui: &mut egui::Ui) {
+        let dragging = ui.ctx().input(|i| i.pointer.any_down());
+        let _ = self.analysis();
+        if self.pinned_freq.len() != self.pinned.len() {
+            self.pinned_freq = self
+                .pinned
+                .iter()
+                .map(|(_, d)| analyse(d, self.of).ok())
+                .collect();
+        }
+        let wants_time = matches!(self.tab, Tab::Time | Tab::Results);
+        if wants_time && (self.time_dirty || self.time.is_none()) && !dragging {
+            self.time = Some(simulate(&self.design, &self.sim));
+            self.time_dirty = false;
+        }
+        egui::Panel::left("controls")
+            .min_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.side_panel(ui));
+            });
+        egui::CentralPanel::default().show(ui, |ui| self.central(ui, dragging));
     }
 
     fn side_panel(&mut self, ui: &mut egui::Ui) {
@@ -129,6 +359,14 @@ impl ResetLabApp {
         if let Some(n) = chosen {
             self.load_preset(n);
         }
+        if ui
+            .button("Reset to preset")
+            .on_hover_text("Discard the slider changes and reload the preset")
+            .clicked()
+        {
+            let n = self.preset_name.clone();
+            self.load_preset(&n);
+        }
         ui.separator();
         let mut changed = false;
         if let Some(el) = &mut self.design.element {
@@ -136,82 +374,452 @@ impl ResetLabApp {
         } else {
             ui.label("Linear controller (PID): no reset element.");
         }
-        ui.separator();
-        ui.label("HOSIDF of");
-        for (of, label) in [
-            (HosidfOf::Element, "element"),
-            (HosidfOf::Cglp, "CgLp"),
-            (HosidfOf::OpenLoop, "open loop"),
-        ] {
-            changed |= ui.radio_value(&mut self.of, of, label).changed();
-        }
+        changed |= loop_sliders(ui, &mut self.design);
         if changed {
-            self.analysis = None;
+            self.invalidate();
         }
         ui.separator();
-        match &self.analysis {
-            Some(Ok(a)) => {
-                let lbs: Vec<String> = a.w_lb_hz.iter().map(|f| format!("{f:.4}")).collect();
-                ui.label(format!(
-                    "ω_lb: {} Hz",
-                    if lbs.is_empty() {
-                        "none".into()
-                    } else {
-                        lbs.join(", ")
+        ui.label("Simulation");
+        let mut sim_changed = false;
+        sim_changed |= ui
+            .add(
+                egui::Slider::new(&mut self.sim.freq_hz, 0.05..=200.0)
+                    .logarithmic(true)
+                    .text("reference frequency (Hz)"),
+            )
+            .on_hover_text("Frequency of the sine reference r(t) = A sin(2πft)")
+            .changed();
+        sim_changed |= ui
+            .add(egui::Slider::new(&mut self.sim.amplitude, 0.01..=10.0).text("amplitude"))
+            .on_hover_text("Amplitude A of the sine reference")
+            .changed();
+        sim_changed |= ui
+            .add(egui::Slider::new(&mut self.sim.periods, 1.0..=50.0).text("periods simulated"))
+            .on_hover_text("Simulated time in reference periods; metrics use the second half")
+            .changed();
+        egui::ComboBox::from_label("reset law")
+            .selected_text(&self.sim.law)
+            .show_ui(ui, |ui| {
+                for law in ["exact", "two-reset", "dwell:0.001", "sampled:10000"] {
+                    sim_changed |= ui
+                        .selectable_value(&mut self.sim.law, law.to_string(), law)
+                        .changed();
+                }
+            });
+        if sim_changed {
+            self.time_dirty = true;
+        }
+        ui.separator();
+        ui.label("Compare");
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(
+                    self.pinned.len() < MAX_PINNED,
+                    egui::Button::new("Pin design"),
+                )
+                .on_hover_text("Keep the current design as a reference curve (up to 3)")
+                .clicked()
+            {
+                let label = format!("{} #{}", self.preset_name, self.pinned.len() + 1);
+                self.pinned.push((label, self.design.clone()));
+                self.pinned_freq.clear();
+            }
+            if ui.button("Clear pins").clicked() {
+                self.pinned.clear();
+                self.pinned_freq.clear();
+            }
+        });
+        for (i, (name, _)) in self.pinned.iter().enumerate() {
+            ui.colored_label(DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()], name);
+        }
+    }
+
+    fn central(&mut self, ui: &mut egui::Ui, dragging: bool) {
+        ui.horizontal(|ui| {
+            for (tab, label) in [
+                (Tab::Psi, "ψ(ω)"),
+                (Tab::Bode, "HOSIDF Bode"),
+                (Tab::Normalised, "Normalised harmonics"),
+                (Tab::Time, "Time responses"),
+                (Tab::Results, "Results"),
+            ] {
+                ui.selectable_value(&mut self.tab, tab, label);
+            }
+        });
+        ui.separator();
+        let a = match &self.freq {
+            Some(Ok(a)) => a.clone(),
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::RED, format!("⚠ {e}"));
+                ui.label("Change the parameter named above, or reset to the preset.");
+                return;
+            }
+            None => return,
+        };
+        match self.tab {
+            Tab::Psi => self.psi_plot(ui, &a),
+            Tab::Bode => self.bode_plot(ui, &a),
+            Tab::Normalised => self.normalised_plot(ui, &a),
+            Tab::Time => self.time_plots(ui, dragging),
+            Tab::Results => self.results(ui, &a),
+        }
+    }
+
+    fn psi_plot(&self, ui: &mut egui::Ui, a: &FreqAnalysis) {
+        ui.label("ψ(ω) = arg X2/E of the base-linear element: the reset does nothing where ψ = 0 (ω_lb); the closer ψ is to 0, the smaller the harmonics.");
+        if a.psi_exact_deg.is_empty() {
+            ui.label("This design has no single resetting state: ψ is undefined.");
+            return;
+        }
+        Plot::new("psi")
+            .legend(Legend::default())
+            .x_axis_formatter(hz_axis)
+            .label_formatter(hz_label("°"))
+            .y_axis_label("ψ (deg)")
+            .show(ui, |p| {
+                p.hline(HLine::new("ψ = 0", 0.0));
+                for f in &a.w_lb_hz {
+                    p.vline(VLine::new(format!("ω_lb = {f:.3} Hz"), f.log10()));
+                }
+                p.line(log_line("ψ exact", &a.f_hz, &a.psi_exact_deg).color(DESIGN_COLORS[0]));
+                p.line(
+                    log_line("ψ CRONE", &a.f_hz, &a.psi_crone_deg)
+                        .color(DESIGN_COLORS[0])
+                        .style(egui_plot::LineStyle::dashed_dense()),
+                );
+                for (i, pa) in self.pinned_freq.iter().enumerate() {
+                    if let Some(pa) = pa {
+                        if !pa.psi_exact_deg.is_empty() {
+                            p.line(
+                                log_line(&self.pinned[i].0, &pa.f_hz, &pa.psi_exact_deg)
+                                    .color(DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()]),
+                            );
+                        }
                     }
-                ));
-                if let Some(m) = &a.margins {
-                    ui.label(format!("k_p = {:.4}", m.kp));
-                    if let Some(al) = m.alpha {
-                        ui.label(format!("α = {al:.4}"));
-                    }
-                    ui.label(format!("DF phase margin: {:.2}°", m.phase_margin_deg));
-                    ui.label(format!(
-                        "base-linear phase margin: {:.2}°",
-                        m.base_linear_phase_margin_deg
+                }
+            });
+    }
+
+    fn bode_plot(&mut self, ui: &mut egui::Ui, a: &FreqAnalysis) {
+        ui.horizontal(|ui| {
+            ui.label("HOSIDF of");
+            let mut changed = false;
+            for (of, label) in [
+                (HosidfOf::Element, "element"),
+                (HosidfOf::Cglp, "CgLp"),
+                (HosidfOf::OpenLoop, "open loop"),
+            ] {
+                changed |= ui.radio_value(&mut self.of, of, label).changed();
+            }
+            ui.separator();
+            for (i, n) in [1, 3, 5, 7].iter().enumerate() {
+                ui.checkbox(&mut self.harmonics[i], format!("n = {n}"));
+            }
+            if changed {
+                self.freq = None;
+                self.pinned_freq.clear();
+            }
+        });
+        let h = (ui.available_height() / 2.0 - 10.0).max(100.0);
+        let link = ui.scope_id().with("bode-x");
+        let show = |n: usize| {
+            [1, 3, 5, 7]
+                .iter()
+                .position(|&k| k == n)
+                .is_some_and(|i| self.harmonics[i])
+        };
+        let styles = [
+            egui_plot::LineStyle::Solid,
+            egui_plot::LineStyle::dashed_loose(),
+            egui_plot::LineStyle::dotted_dense(),
+            egui_plot::LineStyle::dashed_dense(),
+        ];
+        let curves = |p: &mut egui_plot::PlotUi<'_>, magnitude: bool| {
+            let mut all: Vec<(String, egui::Color32, &FreqAnalysis)> =
+                vec![("current".into(), DESIGN_COLORS[0], a)];
+            for (i, pa) in self.pinned_freq.iter().enumerate() {
+                if let Some(pa) = pa {
+                    all.push((
+                        self.pinned[i].0.clone(),
+                        DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()],
+                        pa,
                     ));
-                    ui.label(format!("crossover: {:.2} Hz", m.crossover_hz));
                 }
             }
-            Some(Err(e)) => {
-                ui.colored_label(egui::Color32::RED, e);
+            for (name, color, fa) in all {
+                for (k, (n, mag, ph)) in fa.harmonics.iter().enumerate() {
+                    if show(*n) {
+                        let y = if magnitude { mag } else { ph };
+                        p.line(
+                            log_line(format!("{name} n={n}"), &fa.f_hz, y)
+                                .color(color)
+                                .style(styles[k % styles.len()]),
+                        );
+                    }
+                }
             }
-            None => {}
+        };
+        Plot::new("bode-mag")
+            .height(h)
+            .legend(Legend::default())
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .x_axis_formatter(hz_axis)
+            .label_formatter(hz_label("dB"))
+            .y_axis_label("magnitude (dB)")
+            .show(ui, |p| curves(p, true));
+        Plot::new("bode-phase")
+            .height(h)
+            .link_axis(link, [true, false])
+            .link_cursor(link, [true, false])
+            .x_axis_formatter(hz_axis)
+            .label_formatter(hz_label("°"))
+            .y_axis_label("phase (deg)")
+            .show(ui, |p| curves(p, false));
+    }
+
+    fn normalised_plot(&self, ui: &mut egui::Ui, a: &FreqAnalysis) {
+        ui.label("|L_n|/|L_1|: below the −40 dB line the harmonics are negligible (the paper's rule of thumb).");
+        Plot::new("normalised")
+            .legend(Legend::default())
+            .x_axis_formatter(hz_axis)
+            .label_formatter(hz_label("dB"))
+            .y_axis_label("|G_n|/|G_1| (dB)")
+            .show(ui, |p| {
+                p.hline(HLine::new("−40 dB", -40.0));
+                for (n, v) in &a.normalised_db {
+                    p.line(log_line(format!("n = {n}"), &a.f_hz, v));
+                }
+                for (i, pa) in self.pinned_freq.iter().enumerate() {
+                    if let Some(pa) = pa {
+                        for (n, v) in &pa.normalised_db {
+                            p.line(
+                                log_line(format!("{} n = {n}", self.pinned[i].0), &pa.f_hz, v)
+                                    .color(DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()]),
+                            );
+                        }
+                    }
+                }
+            });
+    }
+
+    fn time_plots(&self, ui: &mut egui::Ui, dragging: bool) {
+        let t = match &self.time {
+            Some(Ok(t)) => t,
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::RED, format!("⚠ {e}"));
+                return;
+            }
+            None => {
+                ui.spinner();
+                return;
+            }
+        };
+        if self.time_dirty && dragging {
+            ui.label("(time responses update when you release the slider)");
         }
+        let h = (ui.available_height() / 3.0 - 20.0).max(90.0);
+        ui.label(format!(
+            "Closed loop, r = {} sin(2π·{} t), law {}: {} resets{}",
+            self.sim.amplitude,
+            self.sim.freq_hz,
+            t.closed.law,
+            t.closed.resets_s.len(),
+            t.closed
+                .stopped
+                .as_ref()
+                .map(|s| format!(" — {s}"))
+                .unwrap_or_default()
+        ));
+        let c = &t.closed;
+        Plot::new("closed-e")
+            .height(h)
+            .legend(Legend::default())
+            .label_formatter(time_label(""))
+            .y_axis_label("e")
+            .show(ui, |p| {
+                p.line(time_line("e (tracking error)", &c.t, &c.e));
+                let marks: Vec<[f64; 2]> =
+                    c.resets_s.iter().take(2000).map(|&t| [t, 0.0]).collect();
+                p.points(
+                    Points::new("resets", marks)
+                        .radius(2.0)
+                        .color(egui::Color32::RED),
+                );
+            });
+        Plot::new("closed-u")
+            .height(h)
+            .legend(Legend::default())
+            .label_formatter(time_label(""))
+            .y_axis_label("u")
+            .show(ui, |p| p.line(time_line("u (plant input)", &c.t, &c.u)));
+        ui.horizontal(|ui| {
+            let m = &t.step_metrics;
+            ui.label(format!(
+                "Step: overshoot {:.1} %, rise {} , settling (2 %) {}, peak |u| {:.3}",
+                m.overshoot_percent,
+                m.rise_time_s
+                    .map(|v| format!("{:.3} ms", v * 1e3))
+                    .unwrap_or_else(|| "–".into()),
+                m.settling_time_s
+                    .map(|v| format!("{:.3} ms", v * 1e3))
+                    .unwrap_or_else(|| "not settled".into()),
+                m.peak_control_input
+            ));
+        });
+        let half = (ui.available_width() / 2.0 - 8.0).max(100.0);
+        ui.horizontal(|ui| {
+            Plot::new("step")
+                .width(half)
+                .height(h)
+                .legend(Legend::default())
+                .label_formatter(time_label(""))
+                .show(ui, |p| {
+                    p.line(time_line("y (step response)", &t.step.t, &t.step.y));
+                    p.hline(HLine::new("r = 1", 1.0));
+                });
+            Plot::new("x2")
+                .width(half)
+                .height(h)
+                .legend(Legend::default())
+                .label_formatter(time_label(""))
+                .show(ui, |p| {
+                    if let Some(o) = &t.orbit {
+                        p.line(time_line(
+                            "x2 (element alone, steady state)",
+                            &o.t,
+                            &o.x_reset,
+                        ));
+                        p.line(time_line("x2 base-linear", &o.t, &o.x_reset_linear));
+                    }
+                });
+        });
+    }
+
+    fn results(&self, ui: &mut egui::Ui, a: &FreqAnalysis) {
+        egui::Grid::new("results").striped(true).show(ui, |ui| {
+            let lbs = |v: &[f64]| {
+                if v.is_empty() {
+                    "none".to_string()
+                } else {
+                    v.iter()
+                        .map(|f| format!("{f:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            };
+            ui.label("ω_lb (exact ψ)");
+            ui.label(format!("{} Hz", lbs(&a.w_lb_hz)));
+            ui.end_row();
+            ui.label("ω_lb (CRONE ψ)");
+            ui.label(format!("{} Hz", lbs(&a.w_lb_crone_hz)));
+            ui.end_row();
+            if let Some(m) = &a.margins {
+                ui.label("k_p");
+                ui.label(format!("{:.4}", m.kp));
+                ui.end_row();
+                if let Some(al) = m.alpha {
+                    ui.label("α");
+                    ui.label(format!("{al:.4}"));
+                    ui.end_row();
+                }
+                ui.label("DF phase margin");
+                ui.label(format!("{:.2}°", m.phase_margin_deg));
+                ui.end_row();
+                ui.label("base-linear phase margin");
+                ui.label(format!("{:.2}°", m.base_linear_phase_margin_deg));
+                ui.end_row();
+                ui.label("crossover");
+                ui.label(format!("{:.2} Hz", m.crossover_hz));
+                ui.end_row();
+            }
+            if let Some(e) = &a.margins_error {
+                ui.label("margins");
+                ui.colored_label(egui::Color32::RED, e);
+                ui.end_row();
+            }
+            if let Some(s) = a.base_linear_stable {
+                ui.label("base-linear loop");
+                ui.label(if s { "Hurwitz (stable)" } else { "UNSTABLE" });
+                ui.end_row();
+            }
+            if let Some(l) = &a.lemma1 {
+                ui.label("Lemma 1");
+                ui.label(format!(
+                    "{} (max ρ = {:.6}, ρ(A_ρ) = {:.3} as δ → 0)",
+                    if l.holds { "holds" } else { "fails" },
+                    l.max_spectral_radius,
+                    l.limit_delta_to_zero
+                ));
+                ui.end_row();
+            }
+            if let Some(h) = &a.h_beta {
+                ui.label("H_β");
+                let detail = match (h.beta_interval, h.certificate_freq) {
+                    (Some((lo, hi)), _) => format!("β ∈ ({lo:.4e}, {hi:.4e})"),
+                    (None, Some(w)) => format!("certificate at {:.2} Hz", w / HZ),
+                    _ => h.note.clone(),
+                };
+                ui.label(format!(
+                    "{}: {detail}",
+                    if h.holds { "holds" } else { "fails" }
+                ));
+                ui.end_row();
+            }
+            if let Some(Ok(t)) = &self.time {
+                if let Some(ss) = &t.closed.steady_state {
+                    ui.label("resets per period");
+                    ui.label(format!("{:.1} ({})", ss.resets_per_period, t.closed.law));
+                    ui.end_row();
+                    ui.label("steady-state RMS of e");
+                    ui.label(format!("{:.4e}", ss.rms));
+                    ui.end_row();
+                    ui.label("IAE per period");
+                    ui.label(format!("{:.4e}", ss.iae_per_period));
+                    ui.end_row();
+                }
+            }
+        });
     }
 }
 
-fn freq_slider(ui: &mut egui::Ui, v: &mut f64, label: &str, tip: &str) -> bool {
-    ui.add(
-        egui::Slider::new(v, 0.001..=1000.0)
-            .logarithmic(true)
-            .text(label),
-    )
-    .on_hover_text(tip)
-    .changed()
+/// A log slider in Hz with a tooltip.
+fn freq_slider(
+    ui: &mut egui::Ui,
+    v: &mut f64,
+    range: std::ops::RangeInclusive<f64>,
+    label: &str,
+    tip: &str,
+) -> bool {
+    ui.add(egui::Slider::new(v, range).logarithmic(true).text(label))
+        .on_hover_text(tip)
+        .changed()
 }
+
+fn gamma_slider(ui: &mut egui::Ui, gamma: &mut f64) -> bool {
+    ui.add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
+        .on_hover_text("γ: reset coefficient of the resetting state; γ → −1 gives more phase lead and larger jumps (harmonics)")
+        .changed()
+}
+
+fn beta_slider(ui: &mut egui::Ui, beta: &mut f64) -> bool {
+    ui.add(egui::Slider::new(beta, 0.0..=2.0).text("β"))
+        .on_hover_text("β: damping of the base-linear element; lowering it brings ψ(ω_c) towards −90° (tuning step 5)")
+        .changed()
+}
+
+const WRA_TIP: &str = "ω_rα: corner of the reset lag (ω_r = α ω_rα); for a SOSRE ω_lb = ω_rα, for a FOSRE it sets ω_lb through eq:w_lb";
 
 fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
     let mut changed = false;
-    let gamma_tip = "γ: reset coefficient; γ → −1 gives more phase lead and larger jumps";
-    let beta_tip = "β: damping of the base-linear element; lowering it moves ψ towards −90° faster";
-    let wra_tip = "ω_rα: corner frequency of the reset lag; sets ω_lb";
     match el {
         ElementSpec::Clegg => {
             ui.label("Clegg integrator: no parameters");
         }
-        ElementSpec::Gci { gamma } => {
-            changed |= ui
-                .add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
-                .on_hover_text(gamma_tip)
-                .changed();
-        }
+        ElementSpec::Gci { gamma } => changed |= gamma_slider(ui, gamma),
         ElementSpec::Fore { w_ra_hz, gamma } => {
-            changed |= freq_slider(ui, w_ra_hz, "ω_rα (Hz)", wra_tip);
-            changed |= ui
-                .add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
-                .on_hover_text(gamma_tip)
-                .changed();
+            changed |= freq_slider(ui, w_ra_hz, 0.01..=1000.0, "ω_rα (Hz)", WRA_TIP);
+            changed |= gamma_slider(ui, gamma);
         }
         ElementSpec::Sore {
             w_ra_hz,
@@ -223,15 +831,9 @@ fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
             beta,
             gamma,
         } => {
-            changed |= freq_slider(ui, w_ra_hz, "ω_rα (Hz)", wra_tip);
-            changed |= ui
-                .add(egui::Slider::new(beta, 0.0..=2.0).text("β"))
-                .on_hover_text(beta_tip)
-                .changed();
-            changed |= ui
-                .add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
-                .on_hover_text(gamma_tip)
-                .changed();
+            changed |= freq_slider(ui, w_ra_hz, 0.01..=1000.0, "ω_rα (Hz)", WRA_TIP);
+            changed |= beta_slider(ui, beta);
+            changed |= gamma_slider(ui, gamma);
         }
         ElementSpec::Fosre {
             w_ra_hz,
@@ -239,27 +841,38 @@ fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
             gamma,
             lambda,
             w_l_hz,
-            ..
+            w_h_hz,
+            crone_n,
         } => {
             changed |= ui
                 .add(egui::Slider::new(lambda, -0.99..=0.0).text("λ"))
-                .on_hover_text("λ → −1: more phase lead, larger harmonics at low frequencies")
+                .on_hover_text("λ → −1: more phase lead, larger harmonics at low frequencies; λ = 0 removes ω_lb")
                 .changed();
-            changed |= freq_slider(
+            changed |= freq_slider(ui, w_l_hz, 0.001..=100.0, "ω_l (Hz)",
+                "ω_l: lower corner of the fractional operator (s/ω_l+1)^λ; raising it brings ψ closer to 0 below ω_lb without losing phase at crossover");
+            changed |= freq_slider(ui, w_ra_hz, 0.01..=1000.0, "ω_rα (Hz)", WRA_TIP);
+            changed |= beta_slider(ui, beta);
+            changed |= gamma_slider(ui, gamma);
+            let mut wh = w_h_hz.unwrap_or(1e4 * *w_l_hz);
+            if freq_slider(
                 ui,
-                w_l_hz,
-                "ω_l (Hz)",
-                "ω_l: lower corner of the fractional operator; raising it brings ψ closer to 0 below ω_lb",
-            );
-            changed |= freq_slider(ui, w_ra_hz, "ω_rα (Hz)", wra_tip);
-            changed |= ui
-                .add(egui::Slider::new(beta, 0.0..=2.0).text("β"))
-                .on_hover_text(beta_tip)
-                .changed();
-            changed |= ui
-                .add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
-                .on_hover_text(gamma_tip)
-                .changed();
+                &mut wh,
+                1.0..=1e7,
+                "ω_h (Hz)",
+                "ω_h: upper corner of the CRONE band (default 10⁴ ω_l)",
+            ) {
+                *w_h_hz = Some(wh);
+                changed = true;
+            }
+            let mut n = crone_n.unwrap_or(resetlab_core::crone::Crone::default_order(*w_l_hz, wh));
+            if ui
+                .add(egui::Slider::new(&mut n, 1..=12).text("CRONE N"))
+                .on_hover_text("Number of CRONE zero/pole pairs (default: decades + 1)")
+                .changed()
+            {
+                *crone_n = Some(n);
+                changed = true;
+            }
         }
         ElementSpec::General { .. } => {
             ui.label("User element (edit its JSON)");
@@ -268,65 +881,50 @@ fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
     changed
 }
 
-fn log_line(name: &str, f_hz: &[f64], y: &[f64]) -> Line<'static> {
-    let pts: Vec<[f64; 2]> = f_hz
-        .iter()
-        .zip(y)
-        .filter(|(_, v)| v.is_finite())
-        .map(|(f, v)| [f.log10(), *v])
-        .collect();
-    Line::new(name.to_string(), pts)
-}
-
-fn log_axis_label(mark: egui_plot::GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
-    format!("{:.3} Hz", 10f64.powf(mark.value))
+fn loop_sliders(ui: &mut egui::Ui, d: &mut Design) -> bool {
+    let mut changed = false;
+    if let Some(c) = &mut d.cglp {
+        let mut alpha = c.alpha.unwrap_or(1.0);
+        let mut rule = c.alpha.is_none();
+        ui.horizontal(|ui| {
+            changed |= ui
+                .checkbox(&mut rule, "α from rule")
+                .on_hover_text("α gives the CgLp unit first-harmonic gain at ω_c (MATH.md)")
+                .changed();
+        });
+        if !rule {
+            changed |= ui
+                .add(
+                    egui::Slider::new(&mut alpha, 0.1..=10.0)
+                        .logarithmic(true)
+                        .text("α"),
+                )
+                .on_hover_text("α: ω_r = α ω_rα, the corner of the lead D(s)")
+                .changed();
+        }
+        c.alpha = if rule { None } else { Some(alpha) };
+    }
+    let ctl = &mut d.controller;
+    changed |= freq_slider(
+        ui,
+        &mut ctl.w_f_hz,
+        10.0..=1e5,
+        "ω_f (Hz)",
+        "ω_f: corner of the 2nd-order low-pass of D(s) (and of the PID)",
+    );
+    changed |= freq_slider(
+        ui,
+        &mut ctl.w_c_hz,
+        1.0..=1e4,
+        "ω_c (Hz)",
+        "ω_c: target crossover; k_p gives |L₁(jω_c)| = 1",
+    );
+    changed
 }
 
 impl eframe::App for ResetLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        if self.analysis.is_none() {
-            self.analysis = Some(analyse(&self.design, self.of));
-        }
-        egui::Panel::left("controls")
-            .min_size(280.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.side_panel(ui));
-            });
-        egui::CentralPanel::default().show(ui, |ui| {
-            let Some(Ok(a)) = &self.analysis else {
-                ui.label("Fix the design on the left to see its plots.");
-                return;
-            };
-            let h = (ui.available_height() / 2.0 - 20.0).max(120.0);
-            let link = ui.scope_id().with("freq-axis");
-            ui.label("ψ(ω) = ∠X2/E of the base-linear element (degrees)");
-            Plot::new("psi")
-                .height(h)
-                .legend(Legend::default())
-                .link_axis(link, [true, false])
-                .x_axis_formatter(log_axis_label)
-                .show(ui, |p| {
-                    p.hline(HLine::new("ψ = 0", 0.0));
-                    for f in &a.w_lb_hz {
-                        p.vline(VLine::new(format!("ω_lb = {f:.3} Hz"), f.log10()));
-                    }
-                    if !a.psi_exact_deg.is_empty() {
-                        p.line(log_line("ψ exact", &a.f_hz, &a.psi_exact_deg));
-                        p.line(log_line("ψ CRONE", &a.f_hz, &a.psi_crone_deg));
-                    }
-                });
-            ui.label("HOSIDF magnitude (dB)");
-            Plot::new("hosidf")
-                .height(h)
-                .legend(Legend::default())
-                .link_axis(link, [true, false])
-                .x_axis_formatter(log_axis_label)
-                .show(ui, |p| {
-                    for (n, db) in &a.harmonics_db {
-                        p.line(log_line(&format!("n = {n}"), &a.f_hz, db));
-                    }
-                });
-        });
+        self.show(ui);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -1,7 +1,7 @@
 //! resetlab desktop and web shell: one egui app, native through eframe's glow backend and on the
 //! web through Trunk.
 
-mod app;
+use resetlab::app;
 
 #[cfg(not(target_arch = "wasm32"))]
 fn main() -> eframe::Result {

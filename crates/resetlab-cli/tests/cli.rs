@@ -296,14 +296,30 @@ fn figures_writes_svg_and_csv_for_every_paper_figure() {
     let (code, v, err) = run(&["figures", "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let figs = v["figures"].as_array().unwrap();
-    for stem in ["fig_lambda", "fig_w_l", "fig_FOSRE_HOSIDF_bpp", "fig_open_loop_set1", "fig_open_loop_norm_set2",
-                 "fig_FOSRE_time_compare", "fig_simulation_error_set1_4hz", "fig_c_4_hz", "fig_step"] {
-        assert!(figs.iter().any(|f| f.as_str() == Some(&format!("{stem}.svg"))), "{stem}");
+    for stem in [
+        "fig_lambda",
+        "fig_w_l",
+        "fig_FOSRE_HOSIDF_bpp",
+        "fig_open_loop_set1",
+        "fig_open_loop_norm_set2",
+        "fig_FOSRE_time_compare",
+        "fig_simulation_error_set1_4hz",
+        "fig_c_4_hz",
+        "fig_step",
+    ] {
+        assert!(
+            figs.iter()
+                .any(|f| f.as_str() == Some(&format!("{stem}.svg"))),
+            "{stem}"
+        );
         let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
         assert!(svg.contains("<polyline"), "{stem} has no curve");
         let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
         assert!(csv.lines().count() > 100, "{stem} csv");
-        assert!(!csv.contains("NaN") && !csv.contains("inf"), "{stem} csv has non-finite values");
+        assert!(
+            !csv.contains("NaN") && !csv.contains("inf"),
+            "{stem} csv has non-finite values"
+        );
     }
     std::fs::remove_dir_all(dir).ok();
 }

@@ -1,0 +1,4 @@
+//! The resetlab app (egui): it only presents what resetlab-core computes.
+
+pub mod app;
+mod plots;
