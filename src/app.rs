@@ -235,7 +235,7 @@ pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
     Ok(a)
 }
 
-/// The time responses: element x₂ against its base-linear twin, the closed loop under the chosen
+/// The time responses: element x2 against its base-linear twin, the closed loop under the chosen
 /// law, and the step response.
 pub fn simulate(design: &Design, sim: &SimSettings) -> Result<TimeAnalysis, String> {
     let err = |e: resetlab_core::Error| e.to_string();
@@ -450,7 +450,7 @@ impl ResetLabApp {
         let a = match &self.freq {
             Some(Ok(a)) => a.clone(),
             Some(Err(e)) => {
-                ui.colored_label(egui::Color32::RED, format!("⚠ {e}"));
+                ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
                 ui.label("Change the parameter named above, or reset to the preset.");
                 return;
             }
@@ -579,14 +579,14 @@ impl ResetLabApp {
     }
 
     fn normalised_plot(&self, ui: &mut egui::Ui, a: &FreqAnalysis) {
-        ui.label("|L_n|/|L_1|: below the −40 dB line the harmonics are negligible (the paper's rule of thumb).");
+        ui.label("|L_n|/|L_1|: below the -40 dB line the harmonics are negligible (the paper's rule of thumb).");
         Plot::new("normalised")
             .legend(Legend::default())
             .x_axis_formatter(hz_axis)
             .label_formatter(hz_label("dB"))
             .y_axis_label("|G_n|/|G_1| (dB)")
             .show(ui, |p| {
-                p.hline(HLine::new("−40 dB", -40.0));
+                p.hline(HLine::new("-40 dB", -40.0));
                 for (n, v) in &a.normalised_db {
                     p.line(log_line(format!("n = {n}"), &a.f_hz, v));
                 }
@@ -607,7 +607,7 @@ impl ResetLabApp {
         let t = match &self.time {
             Some(Ok(t)) => t,
             Some(Err(e)) => {
-                ui.colored_label(egui::Color32::RED, format!("⚠ {e}"));
+                ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
                 return;
             }
             None => {
@@ -628,7 +628,7 @@ impl ResetLabApp {
             t.closed
                 .stopped
                 .as_ref()
-                .map(|s| format!(" — {s}"))
+                .map(|s| format!(" - {s}"))
                 .unwrap_or_default()
         ));
         let c = &t.closed;
@@ -660,7 +660,7 @@ impl ResetLabApp {
                 m.overshoot_percent,
                 m.rise_time_s
                     .map(|v| format!("{:.3} ms", v * 1e3))
-                    .unwrap_or_else(|| "–".into()),
+                    .unwrap_or_else(|| "-".into()),
                 m.settling_time_s
                     .map(|v| format!("{:.3} ms", v * 1e3))
                     .unwrap_or_else(|| "not settled".into()),
@@ -746,7 +746,7 @@ impl ResetLabApp {
             if let Some(l) = &a.lemma1 {
                 ui.label("Lemma 1");
                 ui.label(format!(
-                    "{} (max ρ = {:.6}, ρ(A_ρ) = {:.3} as δ → 0)",
+                    "{} (max ρ = {:.6}, ρ(A_ρ) = {:.3} as δ -> 0)",
                     if l.holds { "holds" } else { "fails" },
                     l.max_spectral_radius,
                     l.limit_delta_to_zero
@@ -756,7 +756,7 @@ impl ResetLabApp {
             if let Some(h) = &a.h_beta {
                 ui.label("H_β");
                 let detail = match (h.beta_interval, h.certificate_freq) {
-                    (Some((lo, hi)), _) => format!("β ∈ ({lo:.4e}, {hi:.4e})"),
+                    (Some((lo, hi)), _) => format!("β in ({lo:.4e}, {hi:.4e})"),
                     (None, Some(w)) => format!("certificate at {:.2} Hz", w / HZ),
                     _ => h.note.clone(),
                 };
@@ -798,13 +798,13 @@ fn freq_slider(
 
 fn gamma_slider(ui: &mut egui::Ui, gamma: &mut f64) -> bool {
     ui.add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
-        .on_hover_text("γ: reset coefficient of the resetting state; γ → −1 gives more phase lead and larger jumps (harmonics)")
+        .on_hover_text("γ: reset coefficient of the resetting state; γ -> -1 gives more phase lead and larger jumps (harmonics)")
         .changed()
 }
 
 fn beta_slider(ui: &mut egui::Ui, beta: &mut f64) -> bool {
     ui.add(egui::Slider::new(beta, 0.0..=2.0).text("β"))
-        .on_hover_text("β: damping of the base-linear element; lowering it brings ψ(ω_c) towards −90° (tuning step 5)")
+        .on_hover_text("β: damping of the base-linear element; lowering it brings ψ(ω_c) towards -90° (tuning step 5)")
         .changed()
 }
 
@@ -846,7 +846,7 @@ fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
         } => {
             changed |= ui
                 .add(egui::Slider::new(lambda, -0.99..=0.0).text("λ"))
-                .on_hover_text("λ → −1: more phase lead, larger harmonics at low frequencies; λ = 0 removes ω_lb")
+                .on_hover_text("λ -> -1: more phase lead, larger harmonics at low frequencies; λ = 0 removes ω_lb")
                 .changed();
             changed |= freq_slider(ui, w_l_hz, 0.001..=100.0, "ω_l (Hz)",
                 "ω_l: lower corner of the fractional operator (s/ω_l+1)^λ; raising it brings ψ closer to 0 below ω_lb without losing phase at crossover");
@@ -859,7 +859,7 @@ fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
                 &mut wh,
                 1.0..=1e7,
                 "ω_h (Hz)",
-                "ω_h: upper corner of the CRONE band (default 10⁴ ω_l)",
+                "ω_h: upper corner of the CRONE band (default 10^4 ω_l)",
             ) {
                 *w_h_hz = Some(wh);
                 changed = true;
@@ -917,7 +917,7 @@ fn loop_sliders(ui: &mut egui::Ui, d: &mut Design) -> bool {
         &mut ctl.w_c_hz,
         1.0..=1e4,
         "ω_c (Hz)",
-        "ω_c: target crossover; k_p gives |L₁(jω_c)| = 1",
+        "ω_c: target crossover; k_p gives |L1(jω_c)| = 1",
     );
     changed
 }

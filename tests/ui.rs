@@ -1,0 +1,94 @@
+//! UI tests with egui_kittest: sliders are driven by their labels, readouts are read back.
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use resetlab::app::{ResetLabApp, Tab};
+
+fn harness(app: ResetLabApp) -> Harness<'static, ResetLabApp> {
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    h
+}
+
+#[test]
+fn omega_lb_readout_follows_the_w_ra_slider() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-sosre");
+    app.tab = Tab::Results;
+    let mut h = harness(app);
+    // SOSRE: ω_lb = ω_rα = 2 Hz.
+    assert!(h.query_all_by_label_contains("2.0000 Hz").next().is_some());
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "ω_rα (Hz)");
+    slider.focus();
+    h.run();
+    for _ in 0..5 {
+        h.key_press(egui::Key::ArrowRight);
+        h.run();
+    }
+    assert!(
+        h.query_all_by_label_contains("2.0000 Hz").next().is_none(),
+        "ω_lb did not move"
+    );
+    // The readout equals the slider value (ω_lb = ω_rα for a SOSRE).
+    let w_ra = match &h.state().design.element {
+        Some(resetlab_core::design::ElementSpec::Sosre { w_ra_hz, .. }) => *w_ra_hz,
+        _ => panic!("not a SOSRE"),
+    };
+    assert!((w_ra - 2.0).abs() > 1e-6);
+    let expect = format!("{w_ra:.4} Hz");
+    assert!(h.query_all_by_label_contains(&expect).next().is_some());
+}
+
+#[test]
+fn every_preset_loads_without_error() {
+    for (name, _) in resetlab_core::presets::PRESETS {
+        let mut app = ResetLabApp::default();
+        app.load_preset(name);
+        for tab in [Tab::Psi, Tab::Bode, Tab::Normalised, Tab::Results] {
+            app.tab = tab;
+            let h = harness(std::mem::take(&mut app));
+            assert!(
+                h.query_by_label_contains("Error:").is_none(),
+                "{name} {tab:?}"
+            );
+            app = h.into_state();
+        }
+        assert!(app.analysis().is_ok(), "{name}");
+    }
+}
+
+#[test]
+fn extreme_values_give_a_message_not_a_panic() {
+    let mut app = ResetLabApp::default();
+    if let Some(resetlab_core::design::ElementSpec::Fosre { gamma, w_l_hz, .. }) =
+        &mut app.design.element
+    {
+        *gamma = 3.0;
+        *w_l_hz = f64::NAN;
+    }
+    app.tab = Tab::Bode;
+    let h = harness(app);
+    assert!(
+        h.query_by_label_contains("Error:").is_some(),
+        "no error message shown"
+    );
+}
+
+#[test]
+fn time_tab_simulates_and_reports_resets() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-sosre");
+    app.tab = Tab::Time;
+    let h = harness(app);
+    assert!(h.query_by_label_contains("law exact").is_some());
+    let t = h
+        .state()
+        .time_analysis()
+        .expect("computed")
+        .as_ref()
+        .expect("ok");
+    let ss = t.closed.steady_state.as_ref().expect("steady state");
+    assert_eq!(ss.resets_per_period, 2.0);
+}
