@@ -41,3 +41,8 @@ while t < t_end:
         break
 dt = time.perf_counter() - t0
 print(f"scipy Radau rtol 1e-10: {t_end} s simulated in {dt:.2f} s wall, {len(resets)} resets")
+ours = [t for t in d.get("reset_times", []) if t <= t_end]
+if ours:
+    n = min(len(ours), len(resets))
+    diff = max(abs(a - b) for a, b in zip(ours[:n], resets[:n])) if n else float("nan")
+    print(f"resetlab: {len(ours)} resets in the same window; max |difference| of the first {n}: {diff:.3e} s")

@@ -18,13 +18,11 @@ fn main() {
     let _ = simulate_closed_loop(&design, &opts).expect("warm-up");
     let reps = 5;
     let t0 = Instant::now();
-    let mut resets = 0;
+    let mut reset_times = Vec::new();
     for _ in 0..reps {
-        resets = simulate_closed_loop(&design, &opts)
-            .expect("sim")
-            .resets_s
-            .len();
+        reset_times = simulate_closed_loop(&design, &opts).expect("sim").resets_s;
     }
+    let resets = reset_times.len();
     let per = t0.elapsed().as_secs_f64() / reps as f64;
     println!(
         "closed-loop sim set1-fosre, 2 Hz sine, 10 s, exact law: {:.1} ms wall, {resets} resets ({:.0} per period)",
@@ -42,11 +40,12 @@ fn main() {
                 .collect()
         };
         let json = format!(
-            "{{\"m\": {:?}, \"q_e\": {:?}, \"a_rho\": {:?}, \"z0\": {:?}, \"t_end\": 10.0, \"resets\": {resets}}}",
+            "{{\"m\": {:?}, \"q_e\": {:?}, \"a_rho\": {:?}, \"z0\": {:?}, \"t_end\": 10.0, \"resets\": {resets}, \"reset_times\": {:?}}}",
             rows(&h.m),
             h.q_e.iter().collect::<Vec<_>>(),
             rows(&h.a_rho),
-            h.z0.iter().collect::<Vec<_>>()
+            h.z0.iter().collect::<Vec<_>>(),
+            reset_times
         );
         std::fs::write(path, json).expect("write dump");
         println!("wrote {path}");
