@@ -91,6 +91,18 @@ enum Command {
         #[arg(long = "reset-law", default_value = "two-reset")]
         reset_law: String,
     },
+    /// The paper's tuning guideline (Sec. 5), automated: a FOSRE CgLp for ω_lb, ω_c and a margin.
+    Tune {
+        /// Base design whose controller and plant are kept (default set1-fosre).
+        #[arg(long, default_value = "set1-fosre")]
+        preset: String,
+        #[arg(long = "w-lb-hz", allow_hyphen_values = true)]
+        w_lb_hz: f64,
+        #[arg(long = "w-c-hz", default_value_t = 150.0, allow_hyphen_values = true)]
+        w_c_hz: f64,
+        #[arg(long = "pm-deg", default_value_t = 45.0, allow_hyphen_values = true)]
+        pm_deg: f64,
+    },
     /// The paper's RMS/IAE table (set 1: tab:rms_iae_2, set 2: tab:rms_iae_08), reproduced.
     Table {
         #[arg(long, value_enum)]
@@ -399,6 +411,20 @@ fn run(cmd: Command) -> Result<Value, Fail> {
                       "note": "IAE over the windows 2, 2, 1.5, 0.5 s (0.5, 0.8, 2, 4 Hz) fitted to the paper's PID row; the paper's PID RMS is about 1.15x below the exact linear value (MATH.md)"}))
         }
         Command::Simulate(args) => simulate(args),
+        Command::Tune {
+            preset: name,
+            w_lb_hz,
+            w_c_hz,
+            pm_deg,
+        } => {
+            let req = resetlab_core::tune::TuneRequest {
+                w_lb_hz,
+                w_c_hz,
+                pm_deg,
+            };
+            let (design, report) = resetlab_core::tune::tune(preset(&name)?, req)?;
+            Ok(json!({"design": design, "report": report}))
+        }
         Command::Figures { out, reset_law } => {
             let law = ResetLaw::parse(&reset_law).map_err(|e| Fail(format!("--reset-law: {e}")))?;
             let dir = std::path::Path::new(&out);

@@ -323,3 +323,33 @@ fn figures_writes_svg_and_csv_for_every_paper_figure() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn tune_returns_a_design_that_round_trips() {
+    let (code, v, err) = run(&[
+        "tune",
+        "--w-lb-hz",
+        "2",
+        "--w-c-hz",
+        "150",
+        "--pm-deg",
+        "45",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let r = &v["report"];
+    assert!(r["psi_at_w_lb_rad"].as_f64().unwrap().abs() <= 1e-9);
+    assert!(r["psi_c_deg"].as_f64().unwrap() < -85.0);
+    assert!((r["phase_margin_deg"].as_f64().unwrap() - 45.0).abs() < 0.5);
+    let path = std::env::temp_dir().join(format!("resetlab-tuned-{}.json", std::process::id()));
+    std::fs::write(&path, v["design"].to_string()).unwrap();
+    let (code, d, _) = run(&["design", "--design", path.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(
+        (d["phase_margin_deg"].as_f64().unwrap() - r["phase_margin_deg"].as_f64().unwrap()).abs()
+            < 1e-9
+    );
+    std::fs::remove_file(path).ok();
+    let (code, _, err) = run(&["tune", "--w-lb-hz", "2", "--pm-deg", "80"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unreachable"), "{err}");
+}

@@ -17,3 +17,4 @@ pub mod presets;
 pub mod psi;
 pub mod sim;
 pub mod stability;
+pub mod tune;

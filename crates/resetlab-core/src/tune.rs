@@ -1,0 +1,453 @@
+//! The tuning guideline of Sec. 5 ("Tuning guidelines"), automated:
+//!
+//! - step 1: choose ω_lb; step 2: λ = −0.1; step 3: β = 1;
+//! - step 4: optimise ω_l and ω_rα to minimise |ψ(ω)| below ω_lb subject to ψ(ω_lb) = 0. The
+//!   constraint is eliminated with the closed-form inverse ω_rα(ω_lb) of eq:w_lb, leaving a 1-D
+//!   search over ω_l ∈ [10⁻³ ω_lb, ω_lb] (cost: RMS of ψ over two decades below ω_lb);
+//! - step 5: if ψ(ω_c) is not below −85°, β −= 0.1 and back to step 4;
+//! - step 6: when β reaches 0, λ −= 0.1 and back to step 3;
+//! - step 7: pick γ ∈ [−1, 1) for the phase margin (bisection on the DF margin, with the α and
+//!   k_p rules re-applied at every trial).
+//!
+//! [`Tuner`] runs the steps one at a time so that a UI can show progress without blocking a frame.
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+
+use crate::design::{CglpSpec, Design, ElementSpec};
+use crate::error::{positive, Error, Result};
+use crate::hosidf::harmonics_at;
+use crate::psi::w_ra_for_w_lb;
+
+const HZ: f64 = 2.0 * PI;
+/// ψ(ω_c) must be below this (step 5).
+pub const PSI_C_LIMIT_DEG: f64 = -85.0;
+
+/// What the user asks for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TuneRequest {
+    /// ω_lb (Hz): a working frequency, or the peak of the open loop's 3rd harmonic.
+    pub w_lb_hz: f64,
+    /// Crossover ω_c (Hz).
+    pub w_c_hz: f64,
+    /// Required DF phase margin (degrees).
+    pub pm_deg: f64,
+}
+
+/// One line of the trace.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TuneStep {
+    pub step: String,
+    pub lambda: f64,
+    pub beta: f64,
+    pub w_l_hz: f64,
+    pub w_ra_hz: f64,
+    pub gamma: Option<f64>,
+    /// RMS of ψ (deg) over ω_lb/100 … ω_lb
+    pub psi_cost_deg: f64,
+    pub psi_c_deg: f64,
+    pub phase_margin_deg: Option<f64>,
+}
+
+/// The outcome and its metrics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TuneReport {
+    pub request: TuneRequest,
+    pub trace: Vec<TuneStep>,
+    pub psi_at_w_lb_rad: f64,
+    pub psi_cost_deg: f64,
+    pub psi_c_deg: f64,
+    pub phase_margin_deg: f64,
+    /// max over ω_lb/10 … ω_lb of |L₃|/|L₁| of the open loop (dB): the low-frequency harmonic level.
+    pub low_freq_harmonic_db: f64,
+    pub kp: f64,
+    pub alpha: f64,
+}
+
+/// Progress of a [`Tuner`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum TuneProgress {
+    Running { fraction: f64, message: String },
+    Done(Box<(Design, TuneReport)>),
+    Failed(String),
+}
+
+enum Phase {
+    Shape,
+    Gamma { lo: f64, hi: f64, iter: usize },
+    Finished,
+}
+
+/// The guideline as a state machine: call [`Tuner::step`] until it is done.
+pub struct Tuner {
+    base: Design,
+    req: TuneRequest,
+    lambda: f64,
+    beta: f64,
+    w_l_hz: f64,
+    w_ra_hz: f64,
+    phase: Phase,
+    trace: Vec<TuneStep>,
+    shape_steps: usize,
+}
+
+fn psi_exact_deg(lambda: f64, beta: f64, w_ra: f64, w_l: f64, w: f64) -> f64 {
+    let den = num_complex::Complex64::new(2.0 * beta * w_ra, w)
+        + w_ra * w_ra * crate::crone::fractional(lambda, w_l, w);
+    -den.arg().to_degrees()
+}
+
+/// RMS of ψ over a log grid ω_lb/100 … ω_lb, for the ω_rα that puts ψ(ω_lb) = 0.
+fn psi_cost(lambda: f64, beta: f64, w_l: f64, w_lb: f64) -> Result<(f64, f64)> {
+    let w_ra = w_ra_for_w_lb(w_lb, lambda, w_l)?;
+    let n = 60;
+    let s: f64 = (0..n)
+        .map(|k| {
+            let w = w_lb * 10f64.powf(-2.0 + 2.0 * k as f64 / (n - 1) as f64);
+            psi_exact_deg(lambda, beta, w_ra, w_l, w).powi(2)
+        })
+        .sum();
+    Ok(((s / n as f64).sqrt(), w_ra))
+}
+
+impl Tuner {
+    /// Start from `base` (its controller and plant are kept; its element becomes a FOSRE CgLp).
+    pub fn new(base: Design, req: TuneRequest) -> Result<Self> {
+        positive("ω_lb (Hz)", req.w_lb_hz)?;
+        positive("ω_c (Hz)", req.w_c_hz)?;
+        if !(req.pm_deg.is_finite() && req.pm_deg > 0.0 && req.pm_deg < 90.0) {
+            return Err(Error::Parameter {
+                name: "phase margin (deg)",
+                requirement: "must lie in (0, 90)",
+                value: req.pm_deg,
+            });
+        }
+        if req.w_lb_hz >= req.w_c_hz {
+            return Err(Error::Infeasible(format!(
+                "ω_lb = {} Hz must lie below the crossover ω_c = {} Hz",
+                req.w_lb_hz, req.w_c_hz
+            )));
+        }
+        Ok(Self {
+            base,
+            req,
+            lambda: -0.1,
+            beta: 1.0,
+            w_l_hz: 0.0,
+            w_ra_hz: 0.0,
+            phase: Phase::Shape,
+            trace: Vec::new(),
+            shape_steps: 0,
+        })
+    }
+
+    fn design(&self, gamma: f64) -> Design {
+        let mut d = self.base.clone();
+        d.name = "tuned".into();
+        d.description = format!(
+            "FOSRE CgLp tuned for ω_lb = {} Hz, ω_c = {} Hz, PM {}° (Sec. 5 guideline)",
+            self.req.w_lb_hz, self.req.w_c_hz, self.req.pm_deg
+        );
+        d.element = Some(ElementSpec::Fosre {
+            w_ra_hz: self.w_ra_hz,
+            beta: self.beta,
+            gamma,
+            lambda: self.lambda,
+            w_l_hz: self.w_l_hz,
+            w_h_hz: None,
+            crone_n: None,
+        });
+        d.cglp = Some(CglpSpec { alpha: None });
+        d.controller.kp = None;
+        d.controller.w_c_hz = self.req.w_c_hz;
+        d
+    }
+
+    /// DF phase margin at γ with the α and k_p rules.
+    fn pm(&self, gamma: f64) -> Result<f64> {
+        Ok(self.design(gamma).build()?.margins()?.phase_margin_deg)
+    }
+
+    /// Steps 4–6 for the current (λ, β): optimise ω_l, then test ψ(ω_c).
+    fn shape(&mut self) -> Result<Option<TuneProgress>> {
+        let w_lb = HZ * self.req.w_lb_hz;
+        // Scan log ω_l over 10⁻³ … 1 × ω_lb, then refine by golden section around the best. The
+        // upper bound is part of the problem: with ω_l above ω_lb the fractional action (the lag
+        // that takes ψ towards −90° near crossover) is pushed out of band, ψ flattens everywhere
+        // and step 5 can never be met, so the unconstrained optimum is useless.
+        let cost = |lw: f64| psi_cost(self.lambda, self.beta, 10f64.powf(lw), w_lb).map(|c| c.0);
+        let (a0, b0) = ((w_lb * 1e-3).log10(), w_lb.log10());
+        let n = 50;
+        let grid: Vec<f64> = (0..n)
+            .map(|k| a0 + (b0 - a0) * k as f64 / (n - 1) as f64)
+            .collect();
+        let mut best = (f64::INFINITY, grid[0]);
+        for &g in &grid {
+            let c = cost(g)?;
+            if c < best.0 {
+                best = (c, g);
+            }
+        }
+        let step = (b0 - a0) / (n - 1) as f64;
+        let (mut a, mut b) = ((best.1 - step).max(a0), (best.1 + step).min(b0));
+        let gr = (5f64.sqrt() - 1.0) / 2.0;
+        for _ in 0..60 {
+            let c = b - gr * (b - a);
+            let d = a + gr * (b - a);
+            if cost(c)? < cost(d)? {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        let w_l = 10f64.powf(0.5 * (a + b));
+        let (c, w_ra) = psi_cost(self.lambda, self.beta, w_l, w_lb)?;
+        self.w_l_hz = w_l / HZ;
+        self.w_ra_hz = w_ra / HZ;
+        let psi_c = psi_exact_deg(self.lambda, self.beta, w_ra, w_l, HZ * self.req.w_c_hz);
+        self.trace.push(TuneStep {
+            step: format!(
+                "optimise ω_l, ω_rα for λ = {:.1}, β = {:.1}",
+                self.lambda, self.beta
+            ),
+            lambda: self.lambda,
+            beta: self.beta,
+            w_l_hz: self.w_l_hz,
+            w_ra_hz: self.w_ra_hz,
+            gamma: None,
+            psi_cost_deg: c,
+            psi_c_deg: psi_c,
+            phase_margin_deg: None,
+        });
+        self.shape_steps += 1;
+        if psi_c < PSI_C_LIMIT_DEG {
+            let hi_pm = self.pm(1.0 - 1e-9)?;
+            let lo_pm = self.pm(-1.0)?;
+            if self.req.pm_deg > lo_pm {
+                return Ok(Some(TuneProgress::Failed(format!(
+                    "phase margin {:.2}° is unreachable: γ = −1 (the most phase lead) gives {lo_pm:.2}°",
+                    self.req.pm_deg
+                ))));
+            }
+            if self.req.pm_deg < hi_pm {
+                return Ok(Some(TuneProgress::Failed(format!(
+                    "phase margin {:.2}° is unreachable: even γ → 1 (no reset) gives {hi_pm:.2}°; lower the base-linear margin",
+                    self.req.pm_deg
+                ))));
+            }
+            self.phase = Phase::Gamma {
+                lo: -1.0,
+                hi: 1.0 - 1e-9,
+                iter: 0,
+            };
+            return Ok(None);
+        }
+        // Step 5: decrease β; step 6: when β reaches 0, decrease λ and restart at β = 1.
+        self.beta = ((self.beta - 0.1) * 10.0).round() / 10.0;
+        if self.beta <= 1e-9 {
+            self.lambda = ((self.lambda - 0.1) * 10.0).round() / 10.0;
+            self.beta = 1.0;
+            if self.lambda <= -1.0 + 1e-9 {
+                return Ok(Some(TuneProgress::Failed(format!(
+                    "λ reached −1 without ψ(ω_c) < {PSI_C_LIMIT_DEG}° at ω_c = {} Hz: choose a higher ω_c or a lower ω_lb",
+                    self.req.w_c_hz
+                ))));
+            }
+        }
+        Ok(None)
+    }
+
+    /// One bisection step of step 7: PM grows as γ decreases (more phase lead).
+    fn gamma_step(&mut self, lo: f64, hi: f64, iter: usize) -> Result<Option<TuneProgress>> {
+        let mid = 0.5 * (lo + hi);
+        let pm = self.pm(mid)?;
+        let (lo, hi) = if pm > self.req.pm_deg {
+            (mid, hi)
+        } else {
+            (lo, mid)
+        };
+        if iter + 1 >= 40 || (hi - lo) < 1e-10 {
+            let gamma = 0.5 * (lo + hi);
+            return self.finish(gamma).map(Some);
+        }
+        self.phase = Phase::Gamma {
+            lo,
+            hi,
+            iter: iter + 1,
+        };
+        Ok(None)
+    }
+
+    fn finish(&mut self, gamma: f64) -> Result<TuneProgress> {
+        let design = self.design(gamma);
+        let built = design.build()?;
+        let m = built.margins()?;
+        let w_lb = HZ * self.req.w_lb_hz;
+        let el = built
+            .element
+            .as_ref()
+            .ok_or_else(|| Error::Infeasible("tuned design lost its element".into()))?;
+        let psi_lb = crate::psi::psi(el, w_lb, crate::psi::PsiMethod::Exact)?;
+        let (cost, _) = psi_cost(self.lambda, self.beta, HZ * self.w_l_hz, w_lb)?;
+        let psi_c = psi_exact_deg(
+            self.lambda,
+            self.beta,
+            HZ * self.w_ra_hz,
+            HZ * self.w_l_hz,
+            HZ * self.req.w_c_hz,
+        );
+        // Low-frequency harmonic level of the open loop, ω_lb/10 … ω_lb.
+        let tail = built.tail_state_space()?;
+        let mut level = f64::NEG_INFINITY;
+        for k in 0..40 {
+            let w = w_lb * 10f64.powf(-1.0 + k as f64 / 39.0);
+            let g = harmonics_at(el, w, &[1, 3])?;
+            let r =
+                (g[1] * tail.freq_response(3.0 * w)).norm() / (g[0] * tail.freq_response(w)).norm();
+            level = level.max(20.0 * r.max(1e-300).log10());
+        }
+        self.trace.push(TuneStep {
+            step: "choose γ for the phase margin".into(),
+            lambda: self.lambda,
+            beta: self.beta,
+            w_l_hz: self.w_l_hz,
+            w_ra_hz: self.w_ra_hz,
+            gamma: Some(gamma),
+            psi_cost_deg: cost,
+            psi_c_deg: psi_c,
+            phase_margin_deg: Some(m.phase_margin_deg),
+        });
+        self.phase = Phase::Finished;
+        let report = TuneReport {
+            request: self.req.clone(),
+            trace: self.trace.clone(),
+            psi_at_w_lb_rad: psi_lb,
+            psi_cost_deg: cost,
+            psi_c_deg: psi_c,
+            phase_margin_deg: m.phase_margin_deg,
+            low_freq_harmonic_db: level,
+            kp: m.kp,
+            alpha: m.alpha.unwrap_or(f64::NAN),
+        };
+        Ok(TuneProgress::Done(Box::new((design, report))))
+    }
+
+    /// Do one unit of work (an ω_l optimisation or one γ bisection step).
+    pub fn step(&mut self) -> TuneProgress {
+        let out = match self.phase {
+            Phase::Shape => self.shape(),
+            Phase::Gamma { lo, hi, iter } => self.gamma_step(lo, hi, iter),
+            Phase::Finished => Ok(Some(TuneProgress::Failed("the tuner has finished".into()))),
+        };
+        match out {
+            Ok(Some(p)) => {
+                if !matches!(p, TuneProgress::Running { .. }) {
+                    self.phase = Phase::Finished;
+                }
+                p
+            }
+            Ok(None) => {
+                let (fraction, message) = match self.phase {
+                    Phase::Shape => (
+                        0.5 * (self.shape_steps as f64 / 90.0).min(1.0),
+                        format!("λ = {:.1}, β = {:.1}: shaping ψ", self.lambda, self.beta),
+                    ),
+                    Phase::Gamma { iter, .. } => (
+                        0.5 + 0.5 * iter as f64 / 40.0,
+                        format!("choosing γ (bisection step {iter})"),
+                    ),
+                    Phase::Finished => (1.0, "done".into()),
+                };
+                TuneProgress::Running { fraction, message }
+            }
+            Err(e) => {
+                self.phase = Phase::Finished;
+                TuneProgress::Failed(e.to_string())
+            }
+        }
+    }
+
+    /// The trace so far.
+    pub fn trace(&self) -> &[TuneStep] {
+        &self.trace
+    }
+}
+
+/// Run the whole guideline.
+pub fn tune(base: Design, req: TuneRequest) -> Result<(Design, TuneReport)> {
+    let mut t = Tuner::new(base, req)?;
+    for _ in 0..10_000 {
+        match t.step() {
+            TuneProgress::Running { .. } => {}
+            TuneProgress::Done(b) => return Ok(*b),
+            TuneProgress::Failed(msg) => return Err(Error::Infeasible(msg)),
+        }
+    }
+    Err(Error::Infeasible("the tuner did not converge".into()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::presets::preset;
+
+    #[test]
+    fn tuned_design_meets_the_guideline() {
+        let req = TuneRequest {
+            w_lb_hz: 2.0,
+            w_c_hz: 150.0,
+            pm_deg: 45.0,
+        };
+        let (d, r) = tune(preset("set1-fosre").unwrap(), req).unwrap();
+        assert!(
+            r.psi_at_w_lb_rad.abs() <= 1e-9,
+            "ψ(ω_lb) = {}",
+            r.psi_at_w_lb_rad
+        );
+        assert!(r.psi_c_deg < PSI_C_LIMIT_DEG, "ψ(ω_c) = {}", r.psi_c_deg);
+        assert!(
+            (r.phase_margin_deg - 45.0).abs() < 0.5,
+            "PM {}",
+            r.phase_margin_deg
+        );
+        // The reported PM is the design's: rebuild and measure independently.
+        let m = d.build().unwrap().margins().unwrap();
+        assert!((m.phase_margin_deg - r.phase_margin_deg).abs() < 1e-9);
+        assert!(r.trace.len() >= 2);
+    }
+
+    #[test]
+    fn unreachable_requests_name_the_limit() {
+        let base = preset("set1-fosre").unwrap();
+        let e = tune(
+            base.clone(),
+            TuneRequest {
+                w_lb_hz: 2.0,
+                w_c_hz: 150.0,
+                pm_deg: 89.0,
+            },
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("γ = −1"), "{e}");
+        let e = tune(
+            base.clone(),
+            TuneRequest {
+                w_lb_hz: 200.0,
+                w_c_hz: 150.0,
+                pm_deg: 45.0,
+            },
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("below the crossover"), "{e}");
+        assert!(tune(
+            base,
+            TuneRequest {
+                w_lb_hz: f64::NAN,
+                w_c_hz: 150.0,
+                pm_deg: 45.0
+            }
+        )
+        .is_err());
+    }
+}
