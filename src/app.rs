@@ -16,6 +16,7 @@ use resetlab_core::sim::{
     Reference, ResetLaw, SimOptions, SimResult, StepMetrics,
 };
 use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
+use resetlab_core::tune::{TuneProgress, TuneReport, TuneRequest, Tuner};
 use serde::{Deserialize, Serialize};
 
 use crate::plots::{hz_axis, hz_label, log_line, time_label, time_line, DESIGN_COLORS};
@@ -32,6 +33,35 @@ pub enum Tab {
     Normalised,
     Time,
     Results,
+    Tune,
+}
+
+/// Inputs of the tuning assistant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TuneInputs {
+    pub w_lb_hz: f64,
+    pub w_c_hz: f64,
+    pub pm_deg: f64,
+}
+
+impl Default for TuneInputs {
+    fn default() -> Self {
+        Self {
+            w_lb_hz: 2.0,
+            w_c_hz: 150.0,
+            pm_deg: 45.0,
+        }
+    }
+}
+
+/// The assistant's state between frames.
+#[derive(Default)]
+pub enum TuneState {
+    #[default]
+    Idle,
+    Running(Box<Tuner>, f64, String),
+    Done(Box<(Design, TuneReport)>),
+    Failed(String),
 }
 
 /// The simulation settings of the time-domain plots.
@@ -66,6 +96,9 @@ pub struct ResetLabApp {
     pub tab: Tab,
     pub sim: SimSettings,
     pub pinned: Vec<(String, Design)>,
+    pub tune_inputs: TuneInputs,
+    #[serde(skip)]
+    pub tune_state: TuneState,
     #[serde(skip)]
     freq: Option<Result<FreqAnalysis, String>>,
     #[serde(skip)]
@@ -87,6 +120,8 @@ impl Default for ResetLabApp {
             tab: Tab::Psi,
             sim: SimSettings::default(),
             pinned: Vec::new(),
+            tune_inputs: TuneInputs::default(),
+            tune_state: TuneState::Idle,
             freq: None,
             pinned_freq: Vec::new(),
             time: None,
@@ -327,6 +362,7 @@ impl ResetLabApp {
                 .map(|(_, d)| analyse(d, self.of).ok())
                 .collect();
         }
+        self.step_tuner();
         let wants_time = matches!(self.tab, Tab::Time | Tab::Results);
         if wants_time && (self.time_dirty || self.time.is_none()) && !dragging {
             self.time = Some(simulate(&self.design, &self.sim));
@@ -442,6 +478,7 @@ impl ResetLabApp {
                 (Tab::Normalised, "Normalised harmonics"),
                 (Tab::Time, "Time responses"),
                 (Tab::Results, "Results"),
+                (Tab::Tune, "Tuning assistant"),
             ] {
                 ui.selectable_value(&mut self.tab, tab, label);
             }
@@ -462,6 +499,7 @@ impl ResetLabApp {
             Tab::Normalised => self.normalised_plot(ui, &a),
             Tab::Time => self.time_plots(ui, dragging),
             Tab::Results => self.results(ui, &a),
+            Tab::Tune => self.tune_panel(ui),
         }
     }
 
@@ -696,6 +734,138 @@ impl ResetLabApp {
         });
     }
 
+    /// Advance a running tuner by at most ~15 ms of work, so the frame never blocks.
+    pub fn step_tuner(&mut self) {
+        let start = web_time_now();
+        loop {
+            let TuneState::Running(t, f, m) = &mut self.tune_state else {
+                return;
+            };
+            match t.step() {
+                TuneProgress::Running { fraction, message } => {
+                    *f = fraction;
+                    *m = message;
+                    if web_time_now() - start > 0.015 {
+                        return;
+                    }
+                }
+                TuneProgress::Done(b) => {
+                    self.tune_state = TuneState::Done(b);
+                    return;
+                }
+                TuneProgress::Failed(msg) => {
+                    self.tune_state = TuneState::Failed(msg);
+                    return;
+                }
+            }
+        }
+    }
+
+    fn tune_panel(&mut self, ui: &mut egui::Ui) {
+        ui.label("Sec. 5 guideline: lambda = -0.1, beta = 1; optimise omega_l and omega_ra (psi(omega_lb) = 0); lower beta, then lambda, until psi(omega_c) < -85 deg; pick gamma for the phase margin.");
+        let inp = &mut self.tune_inputs;
+        ui.add(
+            egui::Slider::new(&mut inp.w_lb_hz, 0.05..=100.0)
+                .logarithmic(true)
+                .text("target ω_lb (Hz)"),
+        )
+        .on_hover_text("The frequency where the reset element must behave linearly");
+        ui.add(
+            egui::Slider::new(&mut inp.w_c_hz, 1.0..=5000.0)
+                .logarithmic(true)
+                .text("crossover ω_c (Hz)"),
+        )
+        .on_hover_text("Crossover frequency of the loop");
+        ui.add(egui::Slider::new(&mut inp.pm_deg, 1.0..=89.0).text("phase margin (deg)"))
+            .on_hover_text("Required first-harmonic (DF) phase margin");
+        let running = matches!(self.tune_state, TuneState::Running(..));
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(!running, egui::Button::new("Run tuning"))
+                .clicked()
+            {
+                let req = TuneRequest {
+                    w_lb_hz: self.tune_inputs.w_lb_hz,
+                    w_c_hz: self.tune_inputs.w_c_hz,
+                    pm_deg: self.tune_inputs.pm_deg,
+                };
+                self.tune_state = match Tuner::new(self.design.clone(), req) {
+                    Ok(t) => TuneState::Running(Box::new(t), 0.0, "starting".into()),
+                    Err(e) => TuneState::Failed(e.to_string()),
+                };
+            }
+            let mut apply = None;
+            if let TuneState::Done(b) = &self.tune_state {
+                if ui
+                    .button("Apply")
+                    .on_hover_text("Load the tuned design into the sliders")
+                    .clicked()
+                {
+                    apply = Some(b.0.clone());
+                }
+            }
+            if let Some(d) = apply {
+                self.design = d;
+                self.preset_name = "tuned".into();
+                self.invalidate();
+            }
+        });
+        let trace: Vec<resetlab_core::tune::TuneStep> = match &self.tune_state {
+            TuneState::Running(t, f, m) => {
+                ui.add(egui::ProgressBar::new(*f as f32).text(m.clone()));
+                ui.ctx().request_repaint();
+                t.trace().to_vec()
+            }
+            TuneState::Done(b) => {
+                let r = &b.1;
+                ui.label(format!(
+                    "Tuned: psi(omega_lb) = {:.2e} rad, psi(omega_c) = {:.2} deg, psi cost {:.3} deg, DF phase margin {:.2}°, low-frequency |L3|/|L1| {:.1} dB",
+                    r.psi_at_w_lb_rad, r.psi_c_deg, r.psi_cost_deg, r.phase_margin_deg, r.low_freq_harmonic_db
+                ));
+                r.trace.clone()
+            }
+            TuneState::Failed(msg) => {
+                ui.colored_label(egui::Color32::RED, format!("Error: {msg}"));
+                Vec::new()
+            }
+            TuneState::Idle => Vec::new(),
+        };
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            egui::Grid::new("trace").striped(true).show(ui, |ui| {
+                for h in [
+                    "step",
+                    "λ",
+                    "β",
+                    "ω_l (Hz)",
+                    "ω_rα (Hz)",
+                    "γ",
+                    "psi cost (deg)",
+                    "psi(ω_c) (deg)",
+                    "PM (deg)",
+                ] {
+                    ui.strong(h);
+                }
+                ui.end_row();
+                for s in &trace {
+                    ui.label(&s.step);
+                    ui.label(format!("{:.1}", s.lambda));
+                    ui.label(format!("{:.1}", s.beta));
+                    ui.label(format!("{:.4}", s.w_l_hz));
+                    ui.label(format!("{:.4}", s.w_ra_hz));
+                    ui.label(s.gamma.map(|g| format!("{g:.4}")).unwrap_or_default());
+                    ui.label(format!("{:.3}", s.psi_cost_deg));
+                    ui.label(format!("{:.2}", s.psi_c_deg));
+                    ui.label(
+                        s.phase_margin_deg
+                            .map(|p| format!("{p:.2}"))
+                            .unwrap_or_default(),
+                    );
+                    ui.end_row();
+                }
+            });
+        });
+    }
+
     fn results(&self, ui: &mut egui::Ui, a: &FreqAnalysis) {
         egui::Grid::new("results").striped(true).show(ui, |ui| {
             let lbs = |v: &[f64]| {
@@ -780,6 +950,26 @@ impl ResetLabApp {
                 }
             }
         });
+    }
+}
+
+/// Seconds from an arbitrary origin (works natively and in the browser).
+fn web_time_now() -> f64 {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.performance())
+            .map(|p| p.now() / 1000.0)
+            .unwrap_or(0.0)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use std::sync::OnceLock;
+        static START: OnceLock<std::time::Instant> = OnceLock::new();
+        START
+            .get_or_init(std::time::Instant::now)
+            .elapsed()
+            .as_secs_f64()
     }
 }
 

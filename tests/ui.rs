@@ -92,3 +92,36 @@ fn time_tab_simulates_and_reports_resets() {
     let ss = t.closed.steady_state.as_ref().expect("steady state");
     assert_eq!(ss.resets_per_period, 2.0);
 }
+
+#[test]
+fn tuning_result_applied_reproduces_its_metrics_in_results() {
+    use resetlab::app::TuneState;
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.tab = Tab::Tune;
+    let mut h = harness(app);
+    h.get_by_label("Run tuning").click();
+    for _ in 0..2000 {
+        h.step();
+        if !matches!(h.state().tune_state, TuneState::Running(..)) {
+            break;
+        }
+    }
+    h.run();
+    let pm = match &h.state().tune_state {
+        TuneState::Done(b) => b.1.phase_margin_deg,
+        TuneState::Failed(e) => panic!("tuning failed: {e}"),
+        _ => panic!("tuning did not finish"),
+    };
+    assert!((pm - 45.0).abs() < 0.5);
+    h.get_by_label("Apply").click();
+    h.run();
+    h.state_mut().tab = Tab::Results;
+    h.run();
+    let shown = format!("{pm:.2}°");
+    assert!(
+        h.query_all_by_label_contains(&shown).next().is_some(),
+        "results panel does not show the tuned margin {shown}"
+    );
+    assert_eq!(h.state().preset_name, "tuned");
+}
