@@ -107,6 +107,8 @@ pub struct ResetLabApp {
     time: Option<Result<TimeAnalysis, String>>,
     #[serde(skip)]
     time_dirty: bool,
+    #[serde(skip)]
+    first_frame_logged: bool,
 }
 
 impl Default for ResetLabApp {
@@ -126,6 +128,7 @@ impl Default for ResetLabApp {
             pinned_freq: Vec::new(),
             time: None,
             time_dirty: true,
+            first_frame_logged: false,
         }
     }
 }
@@ -374,6 +377,11 @@ impl ResetLabApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.side_panel(ui));
             });
         egui::CentralPanel::default().show(ui, |ui| self.central(ui, dragging));
+        if !self.first_frame_logged {
+            // A marker for the headless-browser test (and a sign of life in the console).
+            log::info!("resetlab: first frame");
+            self.first_frame_logged = true;
+        }
     }
 
     fn side_panel(&mut self, ui: &mut egui::Ui) {
