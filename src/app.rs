@@ -109,6 +109,12 @@ pub struct ResetLabApp {
     time_dirty: bool,
     #[serde(skip)]
     first_frame_logged: bool,
+    /// A message for the user (a bad link, a saved file, ...).
+    #[serde(skip)]
+    pub notice: Option<String>,
+    #[serde(skip)]
+    json_text: String,
+    pub show_explain: bool,
 }
 
 impl Default for ResetLabApp {
@@ -129,6 +135,9 @@ impl Default for ResetLabApp {
             time: None,
             time_dirty: true,
             first_frame_logged: false,
+            notice: None,
+            json_text: String::new(),
+            show_explain: true,
         }
     }
 }
@@ -322,9 +331,48 @@ pub fn simulate(design: &Design, sim: &SimSettings) -> Result<TimeAnalysis, Stri
 
 impl ResetLabApp {
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
-        cc.storage
+        let mut app: Self = cc
+            .storage
             .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
-            .unwrap_or_default()
+            .unwrap_or_default();
+        if let Some(fragment) = url_fragment() {
+            app.apply_fragment(&fragment);
+        }
+        app
+    }
+
+    /// The shareable state of the app.
+    pub fn shared_state(&self) -> crate::share::SharedState {
+        crate::share::SharedState {
+            preset_name: self.preset_name.clone(),
+            design: self.design.clone(),
+            of: self.of,
+            harmonics: self.harmonics,
+            tab: self.tab,
+            sim: self.sim.clone(),
+        }
+    }
+
+    /// Restore a shared state from a URL fragment; a bad one gives a message and the default preset.
+    pub fn apply_fragment(&mut self, fragment: &str) {
+        if fragment.trim_start_matches('#').is_empty() {
+            return;
+        }
+        match crate::share::decode(fragment) {
+            Ok(s) => {
+                self.preset_name = s.preset_name;
+                self.design = s.design;
+                self.of = s.of;
+                self.harmonics = s.harmonics;
+                self.tab = s.tab;
+                self.sim = s.sim;
+                self.invalidate();
+            }
+            Err(msg) => {
+                *self = Self::default();
+                self.notice = Some(msg);
+            }
+        }
     }
 
     /// Load a named preset (also the "reset to preset" action).
@@ -454,6 +502,69 @@ impl ResetLabApp {
             self.time_dirty = true;
         }
         ui.separator();
+        ui.label("Share and export");
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .button("Copy link")
+                .on_hover_text("Copy a link that restores this design and view exactly")
+                .clicked()
+            {
+                let link = format!(
+                    "{}#{}",
+                    page_base_url(),
+                    crate::share::encode(&self.shared_state())
+                );
+                ui.ctx().copy_text(link);
+                self.notice = Some("link copied to the clipboard".into());
+            }
+            if ui
+                .button("Export CSV")
+                .on_hover_text("Every series of the current plot, with units in the header")
+                .clicked()
+            {
+                let csv = self.current_csv();
+                self.notice = Some(save_text(
+                    &format!("resetlab-{:?}.csv", self.tab).to_lowercase(),
+                    &csv,
+                ));
+            }
+            if ui
+                .button("Save design JSON")
+                .on_hover_text("The design in the CLI's schema (resetlab ... --design FILE)")
+                .clicked()
+            {
+                let json = serde_json::to_string_pretty(&self.design).unwrap_or_default();
+                self.notice = Some(save_text("resetlab-design.json", &json));
+            }
+        });
+        ui.collapsing("Load design JSON", |ui| {
+            ui.add(
+                egui::TextEdit::multiline(&mut self.json_text)
+                    .desired_rows(4)
+                    .hint_text("paste a design JSON here"),
+            );
+            if ui.button("Load").clicked() {
+                match serde_json::from_str::<Design>(&self.json_text) {
+                    Ok(d) => match d.build() {
+                        Ok(_) => {
+                            self.design = d;
+                            self.preset_name = "loaded".into();
+                            self.invalidate();
+                            self.notice = Some("design loaded".into());
+                        }
+                        Err(e) => {
+                            self.notice = Some(format!("Error: the design does not build: {e}"))
+                        }
+                    },
+                    Err(e) => self.notice = Some(format!("Error: not a design JSON: {e}")),
+                }
+            }
+        });
+        if let Some(n) = &self.notice {
+            ui.label(n.clone());
+        }
+        ui.checkbox(&mut self.show_explain, "Explain the plots");
+        ui.separator();
         ui.label("Compare");
         ui.horizontal(|ui| {
             if ui
@@ -491,6 +602,9 @@ impl ResetLabApp {
                 ui.selectable_value(&mut self.tab, tab, label);
             }
         });
+        if self.show_explain {
+            explain(ui, self.tab);
+        }
         ui.separator();
         let a = match &self.freq {
             Some(Ok(a)) => a.clone(),
@@ -742,6 +856,61 @@ impl ResetLabApp {
         });
     }
 
+    /// Every series of the current plot as CSV (long format, units in the header).
+    pub fn current_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let mut out = String::new();
+        let Some(Ok(a)) = &self.freq else {
+            return out;
+        };
+        let mut freq = |head: &str, series: Vec<(String, &Vec<f64>)>| {
+            let _ = writeln!(out, "series,frequency (Hz),{head}");
+            for (name, ys) in series {
+                for (f, y) in a.f_hz.iter().zip(ys) {
+                    let _ = writeln!(out, "{name},{f:e},{y:e}");
+                }
+            }
+        };
+        match self.tab {
+            Tab::Psi => freq(
+                "psi (deg)",
+                vec![
+                    ("psi exact".into(), &a.psi_exact_deg),
+                    ("psi CRONE".into(), &a.psi_crone_deg),
+                ],
+            ),
+            Tab::Bode => {
+                let mut v = Vec::new();
+                for (n, m, p) in &a.harmonics {
+                    v.push((format!("n={n} magnitude (dB)"), m));
+                    v.push((format!("n={n} phase (deg)"), p));
+                }
+                freq("value", v)
+            }
+            Tab::Normalised => freq(
+                "|Ln|/|L1| (dB)",
+                a.normalised_db
+                    .iter()
+                    .map(|(n, v)| (format!("n={n}"), v))
+                    .collect(),
+            ),
+            Tab::Time | Tab::Results | Tab::Tune => {
+                if let Some(Ok(t)) = &self.time {
+                    let _ = writeln!(out, "t (s),r,e,u (plant input),y");
+                    let c = &t.closed;
+                    for i in 0..c.t.len() {
+                        let _ = writeln!(
+                            out,
+                            "{:e},{:e},{:e},{:e},{:e}",
+                            c.t[i], c.r[i], c.e[i], c.u[i], c.y[i]
+                        );
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Advance a running tuner by at most ~15 ms of work, so the frame never blocks.
     pub fn step_tuner(&mut self) {
         let start = web_time_now();
@@ -958,6 +1127,84 @@ impl ResetLabApp {
                 }
             }
         });
+    }
+}
+
+/// What each plot shows, its equation, and what to try (the "Explain" panel).
+fn explain(ui: &mut egui::Ui, tab: Tab) {
+    let text = match tab {
+        Tab::Psi => "psi(w) = arg X2(jw)/E(jw) with no reset (Remark 1). FOSRE: X2/E = 1/(s + 2 beta w_ra + w_ra^2 (s/w_l+1)^lambda).\nWhere psi = 0 (w_lb, eq:w_lb) the reset has no effect and the higher harmonics vanish.\nTry: move lambda towards -1 (psi leaves 0 at low frequency) or raise w_l (psi flattens below w_lb).",
+        Tab::Bode => "HOSIDF: G1 = C(jwI-A)^-1 (I + j Theta_D) B + D, Gn = C(jnwI-A)^-1 j Theta_D B (odd n); the CgLp and open loop multiply by D(jnw) and L(jnw).\nThe first harmonic is the describing function; the others are what the DF neglects.\nTry: compare n = 3 of the FOSRE and the SOSRE presets below 10 Hz (pin one of them).",
+        Tab::Normalised => "|Ln|/|L1| of the open loop (fig:open_loop_norm). Below -40 dB the harmonics are negligible (the paper's rule of thumb).\nThe dip is at w_lb; the peaks near w_n/3, w_n/5 come from the plant resonance.\nTry: tune w_lb onto the 3rd-harmonic peak (set 2 of the paper).",
+        Tab::Time => "Exact hybrid simulation: between resets the loop is linear (matrix exponentials); resets at the zero crossings of e (red dots).\nThe reset law decides the result: 'exact' chatters on the paper's loops, 'two-reset' is the ideal orbit.\nTry: SOSRE set 1 at 2 Hz (its w_lb): exactly two resets per period.",
+        Tab::Results => "Margins from the first harmonic (DF) and from the base-linear loop; Lemma 1: sup rho(A_rho e^(A delta)) < 1; H_beta: Re[(beta Cp, 0, 1)(jwI - Acl)^-1 B0] > 0.\nk_p gives |L1(jw_c)| = 1; alpha gives the CgLp unit gain at w_c (MATH.md).\nTry: lower gamma and watch the DF margin grow while the base-linear one stays.",
+        Tab::Tune => "The seven steps of Sec. 5, automated: psi(w_lb) = 0 exactly by the closed-form inverse of eq:w_lb, psi(w_c) < -85 deg, gamma by bisection on the DF margin.\nUnreachable requests stop with the limit that was hit.\nTry: ask for 80 deg and read the limit; then Apply a 45 deg design.",
+    };
+    egui::CollapsingHeader::new("Explain")
+        .default_open(false)
+        .show(ui, |ui| {
+            ui.label(text);
+        });
+}
+
+/// The page URL without its fragment (web), or a placeholder base natively.
+fn page_base_url() -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.location().href().ok())
+            .map(|h| h.split('#').next().unwrap_or_default().to_string())
+            .unwrap_or_default()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        "resetlab://".to_string()
+    }
+}
+
+/// The URL fragment the page was opened with (web), or `RESETLAB_STATE` natively.
+fn url_fragment() -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window().and_then(|w| w.location().hash().ok())
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::env::var("RESETLAB_STATE").ok()
+    }
+}
+
+/// Save text: a file in the working directory natively, a download in the browser.
+fn save_text(name: &str, text: &str) -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        use wasm_bindgen::JsCast as _;
+        let result = (|| -> Option<()> {
+            let doc = web_sys::window()?.document()?;
+            let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
+            let blob = web_sys::Blob::new_with_str_sequence(&parts).ok()?;
+            let url = web_sys::Url::create_object_url_with_blob(&blob).ok()?;
+            let a = doc
+                .create_element("a")
+                .ok()?
+                .dyn_into::<web_sys::HtmlAnchorElement>()
+                .ok()?;
+            a.set_href(&url);
+            a.set_download(name);
+            a.click();
+            web_sys::Url::revoke_object_url(&url).ok()
+        })();
+        match result {
+            Some(()) => format!("downloaded {name}"),
+            None => format!("Error: could not download {name}"),
+        }
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        match std::fs::write(name, text) {
+            Ok(()) => format!("saved {name}"),
+            Err(e) => format!("Error: could not save {name}: {e}"),
+        }
     }
 }
 

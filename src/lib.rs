@@ -2,3 +2,4 @@
 
 pub mod app;
 mod plots;
+pub mod share;

@@ -125,3 +125,49 @@ fn tuning_result_applied_reproduces_its_metrics_in_results() {
     );
     assert_eq!(h.state().preset_name, "tuned");
 }
+
+#[test]
+fn share_link_restores_the_state_exactly_and_bad_links_explain() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set2-fosre");
+    if let Some(resetlab_core::design::ElementSpec::Fosre { lambda, .. }) = &mut app.design.element
+    {
+        *lambda = -0.35;
+    }
+    app.tab = Tab::Normalised;
+    app.sim.freq_hz = 0.8;
+    let fragment = resetlab::share::encode(&app.shared_state());
+    assert!(
+        fragment.starts_with("v1=") && fragment.len() < 2000,
+        "{}",
+        fragment.len()
+    );
+    let mut other = ResetLabApp::default();
+    other.apply_fragment(&format!("#{fragment}"));
+    assert_eq!(other.shared_state(), app.shared_state());
+    assert!(other.notice.is_none());
+    for bad in ["#v1=%%%garbage", "#v9=abc", "#v1=eyJub3QiOiJhIGRlc2lnbiJ9"] {
+        let mut b = ResetLabApp::default();
+        b.load_preset("set1-sosre");
+        b.apply_fragment(bad);
+        assert!(
+            b.notice.as_deref().unwrap_or("").contains("default preset"),
+            "{bad}"
+        );
+        assert_eq!(b.preset_name, "fig-fosre", "{bad}");
+    }
+}
+
+#[test]
+fn csv_export_has_units_and_finite_values() {
+    let mut app = ResetLabApp::default();
+    let _ = app.analysis();
+    for tab in [Tab::Psi, Tab::Bode, Tab::Normalised] {
+        app.tab = tab;
+        let csv = app.current_csv();
+        let header = csv.lines().next().unwrap_or("");
+        assert!(header.contains("(Hz)"), "{tab:?}: {header}");
+        assert!(csv.lines().count() > 300, "{tab:?}");
+        assert!(!csv.contains("NaN") && !csv.contains("inf"), "{tab:?}");
+    }
+}

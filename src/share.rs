@@ -1,0 +1,50 @@
+//! Share the whole design and view state in a URL fragment: `#v1=<base64url(JSON)>`.
+//! Versioned so that a later schema can still read (or clearly refuse) old links.
+
+use base64::engine::general_purpose::URL_SAFE_NO_PAD;
+use base64::Engine as _;
+use serde::{Deserialize, Serialize};
+
+use crate::app::{SimSettings, Tab};
+use resetlab_core::design::{Design, HosidfOf};
+
+/// The part of the app state a link carries.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SharedState {
+    pub preset_name: String,
+    pub design: Design,
+    pub of: HosidfOf,
+    pub harmonics: [bool; 4],
+    pub tab: Tab,
+    pub sim: SimSettings,
+}
+
+const PREFIX: &str = "v1=";
+
+/// The fragment (without '#') for a state.
+pub fn encode(state: &SharedState) -> String {
+    let json = serde_json::to_string(state).unwrap_or_default();
+    format!("{PREFIX}{}", URL_SAFE_NO_PAD.encode(json.as_bytes()))
+}
+
+/// Parse a fragment (with or without '#'); a clear message for anything unknown or garbled.
+pub fn decode(fragment: &str) -> Result<SharedState, String> {
+    let f = fragment.trim_start_matches('#');
+    let Some(payload) = f.strip_prefix(PREFIX) else {
+        let version = f.split('=').next().unwrap_or("");
+        return Err(format!(
+            "this link's state format '{version}' is not known (expected v1); showing the default preset"
+        ));
+    };
+    let bytes = URL_SAFE_NO_PAD
+        .decode(payload)
+        .map_err(|e| format!("the link is damaged ({e}); showing the default preset"))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| "the link is damaged (not UTF-8); showing the default preset".to_string())?;
+    let state: SharedState = serde_json::from_str(&text)
+        .map_err(|e| format!("the link's design is invalid ({e}); showing the default preset"))?;
+    state.design.build().map_err(|e| {
+        format!("the link's design does not build ({e}); showing the default preset")
+    })?;
+    Ok(state)
+}
