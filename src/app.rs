@@ -228,14 +228,8 @@ pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
         Ok(m) => a.margins = Some(m),
         Err(e) => a.margins_error = Some(e.to_string()),
     }
-    a.h_beta = built.h_beta().ok();
-    a.base_linear_stable = built
-        .base_linear_closed_loop()
-        .and_then(|c| c.is_hurwitz())
-        .ok();
     let ns = [1, 3, 5, 7];
     if let Some(el) = &built.element {
-        a.lemma1 = lemma1(el).ok();
         if el.reset_state.is_some() {
             let ex = psi_response(el, &w, PsiMethod::Exact).map_err(|e| e.to_string())?;
             let cr = psi_response(el, &w, PsiMethod::Crone).map_err(|e| e.to_string())?;
@@ -280,6 +274,19 @@ pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
         a.of_used = HosidfOf::OpenLoop;
     }
     Ok(a)
+}
+
+/// The stability checks (Results tab only: they cost more than the plots).
+pub fn stability_checks(design: &Design, a: &mut FreqAnalysis) {
+    let Ok(built) = design.build() else {
+        return;
+    };
+    a.h_beta = built.h_beta().ok();
+    a.base_linear_stable = built
+        .base_linear_closed_loop()
+        .and_then(|c| c.is_hurwitz())
+        .ok();
+    a.lemma1 = built.element.as_ref().and_then(|el| lemma1(el).ok());
 }
 
 /// The time responses: element x2 against its base-linear twin, the closed loop under the chosen
@@ -384,6 +391,11 @@ impl ResetLabApp {
         }
     }
 
+    /// Mark the analyses stale after the design was edited in place (what a slider does).
+    pub fn load_preset_keep_design(&mut self) {
+        self.invalidate();
+    }
+
     fn invalidate(&mut self) {
         self.freq = None;
         self.time_dirty = true;
@@ -414,6 +426,13 @@ impl ResetLabApp {
                 .collect();
         }
         self.step_tuner();
+        if self.tab == Tab::Results {
+            if let Some(Ok(a)) = &mut self.freq {
+                if a.base_linear_stable.is_none() && !dragging {
+                    stability_checks(&self.design, a);
+                }
+            }
+        }
         let wants_time = matches!(self.tab, Tab::Time | Tab::Results);
         if wants_time && (self.time_dirty || self.time.is_none()) && !dragging {
             self.time = Some(simulate(&self.design, &self.sim));

@@ -579,7 +579,8 @@ impl BuiltDesign {
 /// (crossover ω, phase margin in degrees) of a first-harmonic loop.
 pub(crate) fn crossover_and_margin(l: impl Fn(f64) -> Result<Complex64>) -> Result<(f64, f64)> {
     let (lo, hi) = (HZ * 1e-2, HZ * 1e5);
-    let steps = 1400;
+    // 50 points per decade find every crossing band; bisection then gives full precision.
+    let steps = 350;
     let grid = |k: usize| lo * (hi / lo).powf(k as f64 / steps as f64);
     let mut found = None;
     let mut prev = l(grid(0))?.norm().ln();

@@ -1,0 +1,68 @@
+//! Frame times of the app while a slider is dragged (release build, egui_kittest harness: UI
+//! layout plus every recomputation, without GPU painting).
+//! Run: `cargo bench -p resetlab --bench frames`.
+
+use std::time::Instant;
+
+use egui_kittest::Harness;
+use resetlab::app::{ResetLabApp, Tab};
+use resetlab_core::design::ElementSpec;
+
+fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
+    let mut app = ResetLabApp::default();
+    app.load_preset(preset);
+    app.tab = tab;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    let mut times = Vec::new();
+    for k in 0..60 {
+        // What a drag does each frame: move ω_rα, invalidate, redraw.
+        let f = 1.0 + 0.05 * k as f64;
+        {
+            let app = h.state_mut();
+            if let Some(ElementSpec::Fosre { w_ra_hz, .. } | ElementSpec::Sosre { w_ra_hz, .. }) =
+                &mut app.design.element
+            {
+                *w_ra_hz = f;
+            }
+            app.load_preset_keep_design();
+        }
+        let t0 = Instant::now();
+        h.step();
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(|a, b| a.total_cmp(b));
+    (times[times.len() / 2], times[times.len() - 1])
+}
+
+fn main() {
+    for (tab, name) in [
+        (Tab::Psi, "psi"),
+        (Tab::Bode, "HOSIDF Bode"),
+        (Tab::Normalised, "normalised"),
+        (
+            Tab::Results,
+            "results (every frame a release: simulations + stability checks rerun)",
+        ),
+    ] {
+        let (med, max) = drag_w_ra(tab, "fig-fosre");
+        println!(
+            "frame while dragging ω_rα, fig-fosre, tab {name}: median {med:.2} ms, max {max:.2} ms"
+        );
+    }
+    // Releasing the slider on the time tab recomputes the simulations once.
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.tab = Tab::Time;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    let t0 = Instant::now();
+    h.step();
+    println!(
+        "time-responses tab, set1-fosre (exact law, 6 periods at 2 Hz + step): first frame {:.1} ms",
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+}
