@@ -974,6 +974,16 @@ impl ResetLabApp {
         .on_hover_text("Crossover frequency of the loop");
         ui.add(egui::Slider::new(&mut inp.pm_deg, 1.0..=89.0).text("phase margin (deg)"))
             .on_hover_text("Required first-harmonic (DF) phase margin");
+        if ui
+            .button("Locate 3rd-harmonic peak")
+            .on_hover_text("Set the target omega_lb to the peak of the current design's open-loop |L3| (the paper's set 2 choice)")
+            .clicked()
+        {
+            match resetlab_core::tune::third_harmonic_peak_hz(&self.design) {
+                Ok(f) => self.tune_inputs.w_lb_hz = f,
+                Err(e) => self.tune_state = TuneState::Failed(e.to_string()),
+            }
+        }
         let running = matches!(self.tune_state, TuneState::Running(..));
         ui.horizontal(|ui| {
             if ui

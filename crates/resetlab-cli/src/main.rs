@@ -96,8 +96,16 @@ enum Command {
         /// Base design whose controller and plant are kept (default set1-fosre).
         #[arg(long, default_value = "set1-fosre")]
         preset: String,
-        #[arg(long = "w-lb-hz", allow_hyphen_values = true)]
-        w_lb_hz: f64,
+        /// Target ω_lb (Hz); or use --l3-peak.
+        #[arg(
+            long = "w-lb-hz",
+            allow_hyphen_values = true,
+            required_unless_present = "l3_peak"
+        )]
+        w_lb_hz: Option<f64>,
+        /// Put ω_lb on the peak of the base design's open-loop 3rd harmonic (the paper's set 2).
+        #[arg(long = "l3-peak", conflicts_with = "w_lb_hz")]
+        l3_peak: bool,
         #[arg(long = "w-c-hz", default_value_t = 150.0, allow_hyphen_values = true)]
         w_c_hz: f64,
         #[arg(long = "pm-deg", default_value_t = 45.0, allow_hyphen_values = true)]
@@ -414,15 +422,22 @@ fn run(cmd: Command) -> Result<Value, Fail> {
         Command::Tune {
             preset: name,
             w_lb_hz,
+            l3_peak,
             w_c_hz,
             pm_deg,
         } => {
+            let base = preset(&name)?;
+            let w_lb_hz = match (w_lb_hz, l3_peak) {
+                (Some(f), _) => f,
+                (None, _) => resetlab_core::tune::third_harmonic_peak_hz(&base)
+                    .map_err(|e| Fail(format!("--l3-peak: {e}")))?,
+            };
             let req = resetlab_core::tune::TuneRequest {
                 w_lb_hz,
                 w_c_hz,
                 pm_deg,
             };
-            let (design, report) = resetlab_core::tune::tune(preset(&name)?, req)?;
+            let (design, report) = resetlab_core::tune::tune(base, req)?;
             Ok(json!({"design": design, "report": report}))
         }
         Command::Figures { out, reset_law } => {

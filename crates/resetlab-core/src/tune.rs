@@ -374,6 +374,42 @@ impl Tuner {
     }
 }
 
+/// The frequency (Hz) of the peak of the open loop's 3rd harmonic |L₃| below ω_c/3 — the paper's
+/// other choice of ω_lb (set 2: cancel that peak). Scans 0.01 Hz … ω_c/3, refines by golden section.
+pub fn third_harmonic_peak_hz(design: &Design) -> Result<f64> {
+    let built = design.build()?;
+    let el = built.element.as_ref().ok_or_else(|| {
+        Error::Infeasible("a linear design (PID) has no 3rd harmonic to locate".into())
+    })?;
+    let tail = built.tail_state_space()?;
+    let l3 = |w: f64| -> Result<f64> {
+        Ok((harmonics_at(el, w, &[3])?[0] * tail.freq_response(3.0 * w)).norm())
+    };
+    let (lo, hi) = ((HZ * 0.01).ln(), (built.w_c / 3.0).ln());
+    let n = 400;
+    let mut best = (f64::NEG_INFINITY, lo);
+    for k in 0..n {
+        let x = lo + (hi - lo) * k as f64 / (n - 1) as f64;
+        let v = l3(x.exp())?;
+        if v > best.0 {
+            best = (v, x);
+        }
+    }
+    let step = (hi - lo) / (n - 1) as f64;
+    let (mut a, mut b) = (best.1 - step, best.1 + step);
+    let gr = (5f64.sqrt() - 1.0) / 2.0;
+    for _ in 0..60 {
+        let c = b - gr * (b - a);
+        let d = a + gr * (b - a);
+        if l3(c.exp())? > l3(d.exp())? {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    Ok((0.5 * (a + b)).exp() / HZ)
+}
+
 /// Run the whole guideline.
 pub fn tune(base: Design, req: TuneRequest) -> Result<(Design, TuneReport)> {
     let mut t = Tuner::new(base, req)?;
@@ -415,6 +451,23 @@ mod tests {
         let m = d.build().unwrap().margins().unwrap();
         assert!((m.phase_margin_deg - r.phase_margin_deg).abs() < 1e-9);
         assert!(r.trace.len() >= 2);
+    }
+
+    #[test]
+    fn third_harmonic_peak_is_a_maximum_of_l3() {
+        // The paper (Sec. 6): with the stage's 2.5 Hz resonance the 3rd harmonic peaks near 0.8 Hz.
+        let d = preset("set1-sosre").unwrap();
+        let f = third_harmonic_peak_hz(&d).unwrap();
+        assert!((0.6..1.0).contains(&f), "peak at {f} Hz");
+        let b = d.build().unwrap();
+        let el = b.element.as_ref().unwrap();
+        let tail = b.tail_state_space().unwrap();
+        let l3 = |fz: f64| {
+            let w = HZ * fz;
+            (harmonics_at(el, w, &[3]).unwrap()[0] * tail.freq_response(3.0 * w)).norm()
+        };
+        assert!(l3(f) >= l3(f * 1.01) && l3(f) >= l3(f / 1.01));
+        assert!(third_harmonic_peak_hz(&preset("set1-pid").unwrap()).is_err());
     }
 
     #[test]
