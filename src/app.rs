@@ -12,8 +12,8 @@ use resetlab_core::design::{Design, ElementSpec, HosidfOf, Margins};
 use resetlab_core::presets::{preset, PRESETS};
 use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::sim::{
-    open_loop_orbit, orbit_samples, simulate_closed_loop, step_metrics, HybridRun, OrbitSamples,
-    Reference, ResetLaw, SimOptions, SimResult, StepMetrics,
+    open_loop_orbit, orbit_samples, simulate_closed_loop, OrbitSamples, Reference, ResetLaw,
+    SimOptions, SimResult, StepMetrics,
 };
 use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
 use resetlab_core::tune::{TuneProgress, TuneReport, TuneRequest, Tuner};
@@ -321,13 +321,7 @@ pub fn simulate(design: &Design, sim: &SimSettings) -> Result<TimeAnalysis, Stri
     step_opts.samples = 2000;
     step_opts.max_resets = 50_000;
     let step = simulate_closed_loop(&built, &step_opts).map_err(err)?;
-    let metrics = step_metrics(&HybridRun {
-        t: step.t.clone(),
-        r: step.r.clone(),
-        y: step.y.clone(),
-        u: step.u.clone(),
-        ..Default::default()
-    });
+    let metrics = step.step_metrics();
     Ok(TimeAnalysis {
         orbit,
         closed,

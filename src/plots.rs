@@ -42,17 +42,22 @@ pub fn hz_axis(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String
     }
 }
 
+/// The hovered curve's name (empty off a curve) and point.
+fn hovered<'a>(pos: &'a egui_plot::HoverPosition<'a>) -> (&'a str, &'a egui_plot::PlotPoint) {
+    match pos {
+        egui_plot::HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (plot_name, position),
+        egui_plot::HoverPosition::Elsewhere { position } => ("", position),
+    }
+}
+
 /// Hover readout of a log-frequency plot, with units.
 pub fn hz_label(unit: &'static str) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> {
     move |pos| {
-        let (name, p) = match pos {
-            egui_plot::HoverPosition::NearDataPoint {
-                plot_name,
-                position,
-                ..
-            } => (*plot_name, position),
-            egui_plot::HoverPosition::Elsewhere { position } => ("", position),
-        };
+        let (name, p) = hovered(pos);
         let f = 10f64.powf(p.x);
         Some(
             format!("{name}\n{f:.4} Hz\n{:.4} {unit}", p.y)
@@ -65,14 +70,7 @@ pub fn hz_label(unit: &'static str) -> impl Fn(&egui_plot::HoverPosition<'_>) ->
 /// Hover readout of a time plot.
 pub fn time_label(unit: &'static str) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> {
     move |pos| {
-        let (name, p) = match pos {
-            egui_plot::HoverPosition::NearDataPoint {
-                plot_name,
-                position,
-                ..
-            } => (*plot_name, position),
-            egui_plot::HoverPosition::Elsewhere { position } => ("", position),
-        };
+        let (name, p) = hovered(pos);
         Some(
             format!("{name}\n{:.6} s\n{:.4e} {unit}", p.x, p.y)
                 .trim_start()

@@ -15,8 +15,7 @@ use resetlab_core::design::{Design, HosidfOf, Override};
 use resetlab_core::presets::{preset, PRESETS};
 use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::sim::{
-    simulate_closed_loop, simulate_open_loop, step_metrics, HybridRun, Reference, ResetLaw,
-    SimOptions,
+    simulate_closed_loop, simulate_open_loop, Reference, ResetLaw, SimOptions,
 };
 use resetlab_core::stability::lemma1;
 
@@ -524,14 +523,7 @@ fn simulate(args: SimulateArgs) -> Result<Value, Fail> {
         out["steady_state"] = serde_json::to_value(ss)?;
     }
     if matches!(input, Input::Step) {
-        let run = HybridRun {
-            t: res.t.clone(),
-            r: res.r.clone(),
-            y: res.y.clone(),
-            u: res.u.clone(),
-            ..Default::default()
-        };
-        out["step"] = serde_json::to_value(step_metrics(&run))?;
+        out["step"] = serde_json::to_value(res.step_metrics())?;
     }
     Ok(out)
 }

@@ -59,17 +59,17 @@ pub struct StepMetrics {
     pub peak_control_input: f64,
 }
 
-/// Step metrics from the samples of a step run (reference r constant).
-pub fn step_metrics(run: &HybridRun) -> StepMetrics {
-    let target = run.r.last().copied().unwrap_or(0.0);
+/// Step metrics from uniform samples t, r (constant), y and the control input u.
+pub fn step_metrics(t: &[f64], r: &[f64], y: &[f64], u: &[f64]) -> StepMetrics {
+    let target = r.last().copied().unwrap_or(0.0);
     let scale = if target != 0.0 { target } else { 1.0 };
-    let yn: Vec<f64> = run.y.iter().map(|y| y / scale).collect();
+    let yn: Vec<f64> = y.iter().map(|y| y / scale).collect();
     let peak = yn.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let cross = |level: f64| -> Option<f64> {
         yn.windows(2).enumerate().find_map(|(i, w)| {
             (w[0] < level && w[1] >= level).then(|| {
                 let f = (level - w[0]) / (w[1] - w[0]);
-                run.t[i] + f * (run.t[i + 1] - run.t[i])
+                t[i] + f * (t[i + 1] - t[i])
             })
         })
     };
@@ -80,13 +80,13 @@ pub fn step_metrics(run: &HybridRun) -> StepMetrics {
     let last_out = yn.iter().rposition(|y| (y - 1.0).abs() > 0.02);
     let settling = match last_out {
         None => Some(0.0),
-        Some(i) if i + 1 < yn.len() => Some(run.t[i + 1]),
+        Some(i) if i + 1 < yn.len() => Some(t[i + 1]),
         Some(_) => None,
     };
     StepMetrics {
         overshoot_percent: ((peak - 1.0) * 100.0).max(0.0),
         rise_time_s: rise,
         settling_time_s: settling,
-        peak_control_input: run.u.iter().fold(0.0f64, |a, u| a.max(u.abs())),
+        peak_control_input: u.iter().fold(0.0f64, |a, u| a.max(u.abs())),
     }
 }

@@ -126,6 +126,13 @@ pub struct SimResult {
     pub law: String,
 }
 
+impl SimResult {
+    /// Overshoot, rise and settling time, peak control input (for a step reference).
+    pub fn step_metrics(&self) -> StepMetrics {
+        step_metrics(&self.t, &self.r, &self.y, &self.u)
+    }
+}
+
 /// Closed-loop simulation of a design (Fig. closed-loop), from the base-linear steady state of a
 /// sine reference (so a linear loop is periodic from t = 0) or from rest for a step.
 pub fn simulate_closed_loop(design: &BuiltDesign, opts: &SimOptions) -> Result<SimResult> {

@@ -192,14 +192,9 @@ fn step_metrics_of_a_first_order_response() {
     // y = 1 − e^{−t}: rise 10→90 % = ln 9, 2 % settling = ln 50, no overshoot.
     let n = 200_001;
     let t: Vec<f64> = (0..n).map(|i| 10.0 * i as f64 / (n - 1) as f64).collect();
-    let run = HybridRun {
-        y: t.iter().map(|t| 1.0 - (-t).exp()).collect(),
-        r: vec![1.0; n],
-        u: t.iter().map(|t| (-t).exp()).collect(),
-        t,
-        ..Default::default()
-    };
-    let m = step_metrics(&run);
+    let y: Vec<f64> = t.iter().map(|t| 1.0 - (-t).exp()).collect();
+    let u: Vec<f64> = t.iter().map(|t| (-t).exp()).collect();
+    let m = step_metrics(&t, &vec![1.0; n], &y, &u);
     assert!((m.rise_time_s.unwrap() - 9f64.ln()).abs() < 1e-6);
     assert!((m.settling_time_s.unwrap() - 50f64.ln()).abs() < 1e-4);
     assert_eq!(m.overshoot_percent, 0.0);
