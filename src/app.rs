@@ -6,6 +6,7 @@
 //! cached otherwise, so dragging never stalls.
 
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex};
 
 use egui_plot::{HLine, Legend, Plot, Points, VLine};
 use resetlab_core::design::{Design, ElementSpec, HosidfOf, Margins};
@@ -114,6 +115,12 @@ pub struct ResetLabApp {
     pub notice: Option<String>,
     #[serde(skip)]
     json_text: String,
+    /// Where the current plot is drawn (for the PNG export).
+    #[serde(skip)]
+    plot_rect: Option<egui::Rect>,
+    /// A requested screenshot, filled in by the integration a frame later.
+    #[serde(skip)]
+    screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
     pub show_explain: bool,
 }
 
@@ -137,6 +144,8 @@ impl Default for ResetLabApp {
             first_frame_logged: false,
             notice: None,
             json_text: String::new(),
+            plot_rect: None,
+            screenshot: Arc::new(Mutex::new(None)),
             show_explain: true,
         }
     }
@@ -438,6 +447,7 @@ impl ResetLabApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.side_panel(ui));
             });
         egui::CentralPanel::default().show(ui, |ui| self.central(ui, dragging));
+        self.finish_png_export(ui.ctx());
         if !self.first_frame_logged {
             // A marker for the headless-browser test (and a sign of life in the console).
             log::info!("resetlab: first frame");
@@ -542,6 +552,20 @@ impl ResetLabApp {
                 ));
             }
             if ui
+                .button("Export PNG")
+                .on_hover_text("The current plot as a PNG image")
+                .clicked()
+            {
+                let slot = self.screenshot.clone();
+                let ctx = ui.ctx().clone();
+                ui.ctx().request_screenshot(move |img| {
+                    if let Ok(mut s) = slot.lock() {
+                        *s = Some(img);
+                    }
+                    ctx.request_repaint();
+                });
+            }
+            if ui
                 .button("Save design JSON")
                 .on_hover_text("The design in the CLI's schema (resetlab ... --design FILE)")
                 .clicked()
@@ -619,6 +643,7 @@ impl ResetLabApp {
             explain(ui, self.tab);
         }
         ui.separator();
+        self.plot_rect = Some(ui.available_rect_before_wrap());
         let a = match &self.freq {
             Some(Ok(a)) => a.clone(),
             Some(Err(e)) => {
@@ -866,6 +891,26 @@ impl ResetLabApp {
                         p.line(time_line("x2 base-linear", &o.t, &o.x_reset_linear));
                     }
                 });
+        });
+    }
+
+    /// When a requested screenshot has arrived: crop it to the plot, encode PNG, save it.
+    fn finish_png_export(&mut self, ctx: &egui::Context) {
+        let img = self.screenshot.lock().ok().and_then(|mut s| s.take());
+        let Some(img) = img else {
+            return;
+        };
+        let region = match self.plot_rect {
+            Some(r) => img.region(&r, Some(ctx.pixels_per_point())),
+            None => (*img).clone(),
+        };
+        self.notice = Some(match encode_png(&region) {
+            Ok(bytes) => save_bytes(
+                &format!("resetlab-{:?}.png", self.tab).to_lowercase(),
+                &bytes,
+                "image/png",
+            ),
+            Err(e) => format!("Error: PNG encoding failed: {e}"),
         });
     }
 
@@ -1197,15 +1242,37 @@ fn url_fragment() -> Option<String> {
     }
 }
 
-/// Save text: a file in the working directory natively, a download in the browser.
-fn save_text(name: &str, text: &str) -> String {
+/// RGBA PNG of an egui image.
+pub fn encode_png(img: &egui::ColorImage) -> Result<Vec<u8>, String> {
+    let [w, h] = img.size;
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        let data: Vec<u8> = img
+            .pixels
+            .iter()
+            .flat_map(|c| c.to_srgba_unmultiplied())
+            .collect();
+        writer.write_image_data(&data).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// Save bytes: a file natively, a download in the browser.
+fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> String {
     #[cfg(target_arch = "wasm32")]
     {
         use wasm_bindgen::JsCast as _;
         let result = (|| -> Option<()> {
             let doc = web_sys::window()?.document()?;
-            let parts = js_sys::Array::of1(&wasm_bindgen::JsValue::from_str(text));
-            let blob = web_sys::Blob::new_with_str_sequence(&parts).ok()?;
+            let arr = js_sys::Uint8Array::from(bytes);
+            let parts = js_sys::Array::of1(&arr);
+            let opts = web_sys::BlobPropertyBag::new();
+            opts.set_type(mime);
+            let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).ok()?;
             let url = web_sys::Url::create_object_url_with_blob(&blob).ok()?;
             let a = doc
                 .create_element("a")
@@ -1224,11 +1291,17 @@ fn save_text(name: &str, text: &str) -> String {
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
-        match std::fs::write(name, text) {
+        let _ = mime;
+        match std::fs::write(name, bytes) {
             Ok(()) => format!("saved {name}"),
             Err(e) => format!("Error: could not save {name}: {e}"),
         }
     }
+}
+
+/// Save text: a file in the working directory natively, a download in the browser.
+fn save_text(name: &str, text: &str) -> String {
+    save_bytes(name, text.as_bytes(), "text/plain")
 }
 
 /// Seconds from an arbitrary origin (works natively and in the browser).

@@ -171,3 +171,15 @@ fn csv_export_has_units_and_finite_values() {
         assert!(!csv.contains("NaN") && !csv.contains("inf"), "{tab:?}");
     }
 }
+
+#[test]
+fn png_encoding_round_trips_an_image() {
+    // The export path: an egui image → PNG bytes with the PNG signature and the right size.
+    let img = egui::ColorImage::new([7, 5], vec![egui::Color32::from_rgb(10, 200, 30); 35]);
+    let bytes = resetlab::app::encode_png(&img).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (7, 5));
+}
