@@ -118,6 +118,8 @@ pub struct ResetLabApp {
     /// Where the current plot is drawn (for the PNG export).
     #[serde(skip)]
     plot_rect: Option<egui::Rect>,
+    #[serde(skip)]
+    paper_table: Option<Result<Vec<resetlab_core::paper::TableRow>, String>>,
     /// A requested screenshot, filled in by the integration a frame later.
     #[serde(skip)]
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
@@ -145,6 +147,7 @@ impl Default for ResetLabApp {
             notice: None,
             json_text: String::new(),
             plot_rect: None,
+            paper_table: None,
             screenshot: Arc::new(Mutex::new(None)),
             show_explain: true,
         }
@@ -483,7 +486,7 @@ impl ResetLabApp {
             self.load_preset(&n);
         }
         ui.separator();
-        let mut changed = false;
+        let mut changed = element_type_combo(ui, &mut self.design);
         if let Some(el) = &mut self.design.element {
             changed |= element_sliders(ui, el);
         } else {
@@ -658,7 +661,10 @@ impl ResetLabApp {
             Tab::Bode => self.bode_plot(ui, &a),
             Tab::Normalised => self.normalised_plot(ui, &a),
             Tab::Time => self.time_plots(ui, dragging),
-            Tab::Results => self.results(ui, &a),
+            Tab::Results => {
+                self.results(ui, &a);
+                self.paper_table_panel(ui);
+            }
             Tab::Tune => self.tune_panel(ui),
         }
     }
@@ -1111,6 +1117,76 @@ impl ResetLabApp {
         });
     }
 
+    fn paper_table_panel(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.label(
+                "The paper's RMS/IAE tables, reproduced under the reset law of the side panel:",
+            );
+            for set in [1u8, 2] {
+                if ui.button(format!("Set {set}")).clicked() {
+                    let law = ResetLaw::parse(&self.sim.law).unwrap_or(ResetLaw::TwoReset);
+                    self.paper_table = Some(
+                        resetlab_core::paper::reproduce_table(set, law).map_err(|e| e.to_string()),
+                    );
+                }
+            }
+        });
+        match &self.paper_table {
+            Some(Ok(rows)) => {
+                egui::ScrollArea::vertical()
+                    .id_salt("paper-table")
+                    .show(ui, |ui| {
+                        egui::Grid::new("paper").striped(true).show(ui, |ui| {
+                            for h in [
+                                "controller",
+                                "f (Hz)",
+                                "RMS",
+                                "paper RMS",
+                                "IAE",
+                                "paper IAE",
+                                "resets/period",
+                                "law",
+                                "orbit valid",
+                            ] {
+                                ui.strong(h);
+                            }
+                            ui.end_row();
+                            for r in rows {
+                                ui.label(&r.controller);
+                                ui.label(format!("{}", r.freq_hz));
+                                ui.label(format!(
+                                    "{:.3e} ({:+.0} %)",
+                                    r.rms,
+                                    100.0 * (r.rms / r.paper_rms - 1.0)
+                                ));
+                                ui.label(format!("{:.2e}", r.paper_rms));
+                                ui.label(format!(
+                                    "{:.3e} ({:+.0} %)",
+                                    r.iae,
+                                    100.0 * (r.iae / r.paper_iae - 1.0)
+                                ));
+                                ui.label(format!("{:.2e}", r.paper_iae));
+                                ui.label(format!("{:.1}", r.resets_per_period));
+                                ui.label(&r.reset_law);
+                                ui.label(match r.valid {
+                                    Some(true) => "yes",
+                                    Some(false) => "no: extra crossings",
+                                    None => "",
+                                });
+                                ui.end_row();
+                            }
+                        });
+                    });
+                ui.label("IAE over 2, 2, 1.5, 0.5 s windows; the paper's PID RMS is ~1.15x below the exact linear value (docs/paper-reproduction.md).");
+            }
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
+            }
+            None => {}
+        }
+    }
+
     fn results(&self, ui: &mut egui::Ui, a: &FreqAnalysis) {
         egui::Grid::new("results").striped(true).show(ui, |ui| {
             let lbs = |v: &[f64]| {
@@ -1322,6 +1398,79 @@ fn web_time_now() -> f64 {
             .elapsed()
             .as_secs_f64()
     }
+}
+
+/// The element type: switching keeps ω_rα, β, γ where both types have them.
+fn element_type_combo(ui: &mut egui::Ui, d: &mut Design) -> bool {
+    let current = d
+        .element
+        .as_ref()
+        .map(|e| e.kind_name())
+        .unwrap_or("none (PID)");
+    let mut chosen = None;
+    egui::ComboBox::from_label("element type")
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            for kind in ["clegg", "gci", "fore", "sore", "sosre", "fosre"] {
+                if ui.selectable_label(current == kind, kind).clicked() && current != kind {
+                    chosen = Some(kind);
+                }
+            }
+        });
+    let Some(kind) = chosen else {
+        return false;
+    };
+    let (w_ra_hz, beta, gamma) = match &d.element {
+        Some(ElementSpec::Fosre {
+            w_ra_hz,
+            beta,
+            gamma,
+            ..
+        })
+        | Some(ElementSpec::Sore {
+            w_ra_hz,
+            beta,
+            gamma,
+        })
+        | Some(ElementSpec::Sosre {
+            w_ra_hz,
+            beta,
+            gamma,
+        }) => (*w_ra_hz, *beta, *gamma),
+        Some(ElementSpec::Fore { w_ra_hz, gamma }) => (*w_ra_hz, 1.0, *gamma),
+        Some(ElementSpec::Gci { gamma }) => (2.0, 1.0, *gamma),
+        _ => (2.0, 1.0, 0.2),
+    };
+    d.element = Some(match kind {
+        "clegg" => ElementSpec::Clegg,
+        "gci" => ElementSpec::Gci { gamma },
+        "fore" => ElementSpec::Fore { w_ra_hz, gamma },
+        "sore" => ElementSpec::Sore {
+            w_ra_hz,
+            beta,
+            gamma,
+        },
+        "sosre" => ElementSpec::Sosre {
+            w_ra_hz,
+            beta,
+            gamma,
+        },
+        _ => ElementSpec::Fosre {
+            w_ra_hz,
+            beta,
+            gamma,
+            lambda: -0.4,
+            w_l_hz: 2.5,
+            w_h_hz: None,
+            crone_n: None,
+        },
+    });
+    // A CgLp lead exists for FORE, SORE, SOSRE and FOSRE lags only.
+    d.cglp = match kind {
+        "clegg" | "gci" => None,
+        _ => Some(d.cglp.clone().unwrap_or_default()),
+    };
+    true
 }
 
 /// A log slider in Hz with a tooltip.

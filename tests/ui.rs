@@ -183,3 +183,26 @@ fn png_encoding_round_trips_an_image() {
     let info = reader.info();
     assert_eq!((info.width, info.height), (7, 5));
 }
+
+#[test]
+fn element_type_switch_and_paper_table_in_results() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-sosre");
+    app.tab = Tab::Results;
+    let mut h = harness(app);
+    h.get_by_label("Set 1").click();
+    h.run();
+    // The SOSRE row at its ω_lb: two resets per period, like the paper.
+    assert!(h.query_all_by_label_contains("SOSRE CgLp").next().is_some());
+    assert!(h.query_all_by_label_contains("1.523e-5").next().is_some());
+    // Switch the element type from the combo box: the design becomes a FOSRE and still builds.
+    h.get_by_label("element type").click();
+    h.run();
+    h.get_by_label("fosre").click();
+    h.run();
+    assert_eq!(
+        h.state().design.element.as_ref().map(|e| e.kind_name()),
+        Some("fosre")
+    );
+    assert!(h.query_all_by_label_contains("Error:").next().is_none());
+}
