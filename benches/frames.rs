@@ -52,17 +52,14 @@ fn main() {
             "frame while dragging ω_rα, fig-fosre, tab {name}: median {med:.2} ms, max {max:.2} ms"
         );
     }
-    // Releasing the slider on the time tab recomputes the simulations once.
-    let mut app = ResetLabApp::default();
-    app.load_preset("set1-fosre");
-    app.tab = Tab::Time;
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    // Releasing a slider on the time tab recomputes the simulations once (off the drag path).
+    let design = resetlab_core::presets::preset("set1-fosre").expect("preset");
+    let settings = resetlab::app::SimSettings::default();
     let t0 = Instant::now();
-    h.step();
+    let r = resetlab::app::simulate(&design, &settings).expect("simulate");
     println!(
-        "time-responses tab, set1-fosre (exact law, 6 periods at 2 Hz + step): first frame {:.1} ms",
+        "time responses on release, set1-fosre (exact law, 6 periods at 2 Hz, {} resets, + step + orbit): {:.1} ms",
+        r.closed.resets_s.len(),
         t0.elapsed().as_secs_f64() * 1e3
     );
 }
