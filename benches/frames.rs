@@ -27,7 +27,7 @@ fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
             {
                 *w_ra_hz = f;
             }
-            app.load_preset_keep_design();
+            app.invalidate();
         }
         let t0 = Instant::now();
         h.step();

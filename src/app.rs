@@ -1,6 +1,6 @@
 //! The app state, its analysis caches and its panels.
 //!
-//! Frequency-domain results (ψ, HOSIDF, margins) are recomputed in the frame a slider moves: a
+//! Frequency-domain plot data (ψ, HOSIDF) are recomputed in the frame a slider moves: a
 //! sweep takes about a millisecond. Time-domain results (exact hybrid simulations) are recomputed
 //! only when the design or the simulation settings changed and no slider is being dragged, and are
 //! cached otherwise, so dragging never stalls.
@@ -131,7 +131,8 @@ impl Default for ResetLabApp {
         let name = "fig-fosre";
         Self {
             preset_name: name.into(),
-            design: preset(name).unwrap_or_else(|_| fallback_design()),
+            // A constant name from the preset table (tested: every preset builds).
+            design: preset(name).expect("the default preset exists"),
             of: HosidfOf::Cglp,
             harmonics: [true, true, true, false],
             tab: Tab::Psi,
@@ -154,30 +155,6 @@ impl Default for ResetLabApp {
     }
 }
 
-fn fallback_design() -> Design {
-    // Only reached if the preset table were broken; keeps the app alive with a message.
-    preset("set1-pid").unwrap_or_else(|_| unreachable_design())
-}
-
-fn unreachable_design() -> Design {
-    use resetlab_core::design::{ControllerSpec, PlantSpec};
-    Design {
-        name: "empty".into(),
-        description: String::new(),
-        element: None,
-        cglp: None,
-        controller: ControllerSpec {
-            kp: Some(1.0),
-            w_i_hz: 15.0,
-            w_d_hz: 32.0,
-            w_t_hz: 705.0,
-            w_f_hz: 1500.0,
-            w_c_hz: 150.0,
-        },
-        plant: PlantSpec::stage(),
-    }
-}
-
 /// Frequency-domain results of one design.
 #[derive(Clone)]
 pub struct FreqAnalysis {
@@ -190,12 +167,19 @@ pub struct FreqAnalysis {
     pub harmonics: Vec<(usize, Vec<f64>, Vec<f64>)>,
     /// (n, |L_n|/|L_1| in dB)
     pub normalised_db: Vec<(usize, Vec<f64>)>,
-    pub margins: Option<Margins>,
-    pub margins_error: Option<String>,
+    pub of_used: HosidfOf,
+    /// Margins and stability checks: computed for the Results tab only, once per design and never
+    /// while a slider is dragged (they cost more than all the plots together).
+    pub checks: Option<Checks>,
+}
+
+/// What the Results tab shows beyond the plots' data.
+#[derive(Clone)]
+pub struct Checks {
+    pub margins: Result<Margins, String>,
     pub lemma1: Option<Lemma1Report>,
     pub h_beta: Option<HBetaReport>,
     pub base_linear_stable: Option<bool>,
-    pub of_used: HosidfOf,
 }
 
 /// Time-domain results.
@@ -216,7 +200,7 @@ fn db(x: f64) -> f64 {
     20.0 * x.max(1e-300).log10()
 }
 
-/// ψ, HOSIDF, margins and stability checks of a design.
+/// ψ and the HOSIDF of a design (what the plots need).
 pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
     let built = design.build().map_err(|e| e.to_string())?;
     let f_hz = log_grid_hz(0.1, 1000.0, 400);
@@ -229,17 +213,9 @@ pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
         w_lb_crone_hz: Vec::new(),
         harmonics: Vec::new(),
         normalised_db: Vec::new(),
-        margins: None,
-        margins_error: None,
-        lemma1: None,
-        h_beta: None,
-        base_linear_stable: None,
         of_used: of,
+        checks: None,
     };
-    match built.margins() {
-        Ok(m) => a.margins = Some(m),
-        Err(e) => a.margins_error = Some(e.to_string()),
-    }
     let ns = [1, 3, 5, 7];
     if let Some(el) = &built.element {
         if el.reset_state.is_some() {
@@ -288,17 +264,28 @@ pub fn analyse(design: &Design, of: HosidfOf) -> Result<FreqAnalysis, String> {
     Ok(a)
 }
 
-/// The stability checks (Results tab only: they cost more than the plots).
-pub fn stability_checks(design: &Design, a: &mut FreqAnalysis) {
-    let Ok(built) = design.build() else {
-        return;
+/// Margins and stability checks of a design (the Results tab).
+pub fn checks(design: &Design) -> Checks {
+    let built = match design.build() {
+        Ok(b) => b,
+        Err(e) => {
+            return Checks {
+                margins: Err(e.to_string()),
+                lemma1: None,
+                h_beta: None,
+                base_linear_stable: None,
+            }
+        }
     };
-    a.h_beta = built.h_beta().ok();
-    a.base_linear_stable = built
-        .base_linear_closed_loop()
-        .and_then(|c| c.is_hurwitz())
-        .ok();
-    a.lemma1 = built.element.as_ref().and_then(|el| lemma1(el).ok());
+    Checks {
+        margins: built.margins().map_err(|e| e.to_string()),
+        h_beta: built.h_beta().ok(),
+        base_linear_stable: built
+            .base_linear_closed_loop()
+            .and_then(|c| c.is_hurwitz())
+            .ok(),
+        lemma1: built.element.as_ref().and_then(|el| lemma1(el).ok()),
+    }
 }
 
 /// The time responses: element x2 against its base-linear twin, the closed loop under the chosen
@@ -398,11 +385,7 @@ impl ResetLabApp {
     }
 
     /// Mark the analyses stale after the design was edited in place (what a slider does).
-    pub fn load_preset_keep_design(&mut self) {
-        self.invalidate();
-    }
-
-    fn invalidate(&mut self) {
+    pub fn invalidate(&mut self) {
         self.freq = None;
         self.time_dirty = true;
     }
@@ -434,8 +417,8 @@ impl ResetLabApp {
         self.step_tuner();
         if self.tab == Tab::Results {
             if let Some(Ok(a)) = &mut self.freq {
-                if a.base_linear_stable.is_none() && !dragging {
-                    stability_checks(&self.design, a);
+                if a.checks.is_none() && !dragging {
+                    a.checks = Some(checks(&self.design));
                 }
             }
         }
@@ -1205,7 +1188,10 @@ impl ResetLabApp {
             ui.label("ω_lb (CRONE ψ)");
             ui.label(format!("{} Hz", lbs(&a.w_lb_crone_hz)));
             ui.end_row();
-            if let Some(m) = &a.margins {
+            let Some(c) = &a.checks else {
+                return;
+            };
+            if let Ok(m) = &c.margins {
                 ui.label("k_p");
                 ui.label(format!("{:.4}", m.kp));
                 ui.end_row();
@@ -1224,17 +1210,17 @@ impl ResetLabApp {
                 ui.label(format!("{:.2} Hz", m.crossover_hz));
                 ui.end_row();
             }
-            if let Some(e) = &a.margins_error {
+            if let Err(e) = &c.margins {
                 ui.label("margins");
                 ui.colored_label(egui::Color32::RED, e);
                 ui.end_row();
             }
-            if let Some(s) = a.base_linear_stable {
+            if let Some(s) = c.base_linear_stable {
                 ui.label("base-linear loop");
                 ui.label(if s { "Hurwitz (stable)" } else { "UNSTABLE" });
                 ui.end_row();
             }
-            if let Some(l) = &a.lemma1 {
+            if let Some(l) = &c.lemma1 {
                 ui.label("Lemma 1");
                 ui.label(format!(
                     "{} (max ρ = {:.6}, ρ(A_ρ) = {:.3} as δ -> 0)",
@@ -1244,7 +1230,7 @@ impl ResetLabApp {
                 ));
                 ui.end_row();
             }
-            if let Some(h) = &a.h_beta {
+            if let Some(h) = &c.h_beta {
                 ui.label("H_β");
                 let detail = match (h.beta_interval, h.certificate_freq) {
                     (Some((lo, hi)), _) => format!("β in ({lo:.4e}, {hi:.4e})"),

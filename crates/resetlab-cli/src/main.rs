@@ -197,7 +197,8 @@ struct DesignArgs {
 type List = Vec<f64>;
 type Orders = Vec<usize>;
 
-fn parse_list(s: &str) -> Result<List, String> {
+/// The comma-separated items of a LIST argument (CLI.md), never empty.
+fn list_items(s: &str) -> Result<Vec<&str>, String> {
     let items: Vec<&str> = s
         .split(',')
         .map(str::trim)
@@ -206,7 +207,11 @@ fn parse_list(s: &str) -> Result<List, String> {
     if items.is_empty() {
         return Err("the list is empty".into());
     }
-    items
+    Ok(items)
+}
+
+fn parse_list(s: &str) -> Result<List, String> {
+    list_items(s)?
         .iter()
         .map(|t| {
             t.parse::<f64>()
@@ -216,15 +221,7 @@ fn parse_list(s: &str) -> Result<List, String> {
 }
 
 fn parse_orders(s: &str) -> Result<Orders, String> {
-    let items: Vec<&str> = s
-        .split(',')
-        .map(str::trim)
-        .filter(|t| !t.is_empty())
-        .collect();
-    if items.is_empty() {
-        return Err("the list is empty".into());
-    }
-    items
+    list_items(s)?
         .iter()
         .map(|t| match t.parse::<usize>() {
             Ok(n) if n >= 1 => Ok(n),

@@ -212,17 +212,6 @@ impl ElementSpec {
             }
         }
     }
-
-    /// ω_rα in Hz, where the element has one.
-    pub fn w_ra_hz(&self) -> Option<f64> {
-        match self {
-            ElementSpec::Fore { w_ra_hz, .. }
-            | ElementSpec::Sore { w_ra_hz, .. }
-            | ElementSpec::Sosre { w_ra_hz, .. }
-            | ElementSpec::Fosre { w_ra_hz, .. } => Some(*w_ra_hz),
-            _ => None,
-        }
-    }
 }
 
 impl Design {

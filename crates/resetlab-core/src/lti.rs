@@ -135,16 +135,6 @@ impl StateSpace {
         }
     }
 
-    /// Output scaled by k.
-    pub fn scaled(&self, k: f64) -> StateSpace {
-        StateSpace {
-            a: self.a.clone(),
-            b: self.b.clone(),
-            c: &self.c * k,
-            d: self.d * k,
-        }
-    }
-
     /// Eigenvalues of A (the poles, for a minimal realisation).
     pub fn poles(&self) -> Result<Vec<Complex64>> {
         eigenvalues(&self.a)

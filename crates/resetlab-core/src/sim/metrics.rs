@@ -26,7 +26,7 @@ pub fn steady_state(run: &HybridRun, period: f64) -> SteadyState {
     let m = (period / run.dt_out).round().max(1.0) as usize;
     let len = run.e.len();
     let whole = if len > 0 { (len - 1) / m } else { 0 };
-    let periods = (whole / 2).max(1).min(whole.max(1));
+    let periods = (whole / 2).max(1);
     let j_end = whole * m;
     let j0 = j_end.saturating_sub(periods * m);
     let window = &run.e[j0..j_end.min(len)];

@@ -1,7 +1,5 @@
 use std::f64::consts::PI;
 
-use num_complex::Complex64;
-
 use super::*;
 use crate::presets::preset;
 
@@ -219,5 +217,4 @@ fn bad_simulation_input_is_an_error() {
         ResetLaw::parse("dwell:0.001").unwrap(),
         ResetLaw::Dwell { tau_s: 0.001 }
     );
-    let _ = Complex64::new(0.0, 0.0);
 }
