@@ -123,6 +123,9 @@ pub struct ResetLabApp {
     /// A requested screenshot, filled in by the integration a frame later.
     #[serde(skip)]
     screenshot: Arc<Mutex<Option<Arc<egui::ColorImage>>>>,
+    /// A file dialog's result, filled in by its thread (natively) or promise (web).
+    #[serde(skip)]
+    opened: crate::files::OpenSlot,
     pub show_explain: bool,
 }
 
@@ -150,6 +153,7 @@ impl Default for ResetLabApp {
             plot_rect: None,
             paper_table: None,
             screenshot: Arc::new(Mutex::new(None)),
+            opened: Default::default(),
             show_explain: true,
         }
     }
@@ -353,21 +357,23 @@ impl ResetLabApp {
         }
     }
 
+    fn apply_shared(&mut self, s: crate::share::SharedState) {
+        self.preset_name = s.preset_name;
+        self.design = s.design;
+        self.of = s.of;
+        self.harmonics = s.harmonics;
+        self.tab = s.tab;
+        self.sim = s.sim;
+        self.invalidate();
+    }
+
     /// Restore a shared state from a URL fragment; a bad one gives a message and the default preset.
     pub fn apply_fragment(&mut self, fragment: &str) {
         if fragment.trim_start_matches('#').is_empty() {
             return;
         }
         match crate::share::decode(fragment) {
-            Ok(s) => {
-                self.preset_name = s.preset_name;
-                self.design = s.design;
-                self.of = s.of;
-                self.harmonics = s.harmonics;
-                self.tab = s.tab;
-                self.sim = s.sim;
-                self.invalidate();
-            }
+            Ok(s) => self.apply_shared(s),
             Err(msg) => {
                 *self = Self::default();
                 self.notice = Some(msg);
@@ -381,6 +387,49 @@ impl ResetLabApp {
             self.preset_name = name.into();
             self.design = d;
             self.invalidate();
+        }
+    }
+
+    /// Load a design JSON (the CLI's schema) or a shared link's state from text the user gave:
+    /// a file, a drop or a paste. Anything else leaves the design alone and says why.
+    pub fn load_text(&mut self, source: &str, text: &str) {
+        let trimmed = text.trim();
+        if let Some(at) = trimmed
+            .find("#v1=")
+            .map(|i| i + 1)
+            .or_else(|| trimmed.starts_with("v1=").then_some(0))
+        {
+            match crate::share::decode(&trimmed[at..]) {
+                Ok(s) => {
+                    self.apply_shared(s);
+                    self.notice = Some(format!("state restored from {source}"));
+                }
+                Err(e) => self.notice = Some(format!("Error: {source}: {e}")),
+            }
+            return;
+        }
+        self.notice = Some(match serde_json::from_str::<Design>(trimmed) {
+            Ok(d) => match d.build() {
+                Ok(_) => {
+                    self.design = d;
+                    self.preset_name = "loaded".into();
+                    self.invalidate();
+                    format!("design loaded from {source}")
+                }
+                Err(e) => format!("Error: {source}: the design does not build: {e}"),
+            },
+            Err(e) => format!("Error: {source} is not a design JSON: {e}"),
+        });
+    }
+
+    /// Load what a file dialog or a drop delivered.
+    fn load_opened(&mut self, opened: crate::files::Opened) {
+        match opened {
+            Ok((name, bytes)) => match String::from_utf8(bytes) {
+                Ok(text) => self.load_text(&name, &text),
+                Err(_) => self.notice = Some(format!("Error: {name} is not a text file")),
+            },
+            Err(e) => self.notice = Some(format!("Error: {e}")),
         }
     }
 
@@ -403,9 +452,32 @@ impl ResetLabApp {
         self.time.as_ref()
     }
 
+    /// Files from a finished dialog or dropped on the window this frame.
+    fn take_files(&mut self, ctx: &egui::Context) {
+        // One design at a time: of several files dropped together the last one wins.
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        for file in &dropped {
+            crate::files::read_dropped(file, &self.opened, ctx);
+        }
+        if let Some(opened) = self.opened.take() {
+            self.load_opened(opened);
+        }
+        if ctx.input(|i| !i.raw.hovered_files.is_empty()) {
+            egui::Area::new(egui::Id::unique("drop-hint"))
+                .order(egui::Order::Foreground)
+                .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+                .show(ctx, |ui| {
+                    egui::Frame::popup(ui.style()).show(ui, |ui| {
+                        ui.heading("Drop a design JSON to load it");
+                    });
+                });
+        }
+    }
+
     /// Draw the whole app into `ui` (used by eframe and by the UI tests).
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let dragging = ui.ctx().input(|i| i.pointer.any_down());
+        self.take_files(ui.ctx());
         let _ = self.analysis();
         if self.pinned_freq.len() != self.pinned.len() {
             self.pinned_freq = self
@@ -560,26 +632,33 @@ impl ResetLabApp {
                 self.notice = Some(save_text("resetlab-design.json", &json));
             }
         });
-        ui.collapsing("Load design JSON", |ui| {
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .button("Open design JSON...")
+                .on_hover_text(
+                    "Choose a design JSON file (the CLI's schema); or drop one on the window",
+                )
+                .clicked()
+            {
+                crate::files::pick_json(self.opened.clone(), ui.ctx().clone());
+                self.notice = Some("choosing a file...".into());
+            }
+        });
+        ui.collapsing("Paste a design JSON or a link", |ui| {
             ui.add(
                 egui::TextEdit::multiline(&mut self.json_text)
                     .desired_rows(4)
-                    .hint_text("paste a design JSON here"),
+                    .hint_text("a design JSON, or a link made with Copy link"),
             );
             if ui.button("Load").clicked() {
-                match serde_json::from_str::<Design>(&self.json_text) {
-                    Ok(d) => match d.build() {
-                        Ok(_) => {
-                            self.design = d;
-                            self.preset_name = "loaded".into();
-                            self.invalidate();
-                            self.notice = Some("design loaded".into());
-                        }
-                        Err(e) => {
-                            self.notice = Some(format!("Error: the design does not build: {e}"))
-                        }
-                    },
-                    Err(e) => self.notice = Some(format!("Error: not a design JSON: {e}")),
+                let text = std::mem::take(&mut self.json_text);
+                self.load_text("pasted text", &text);
+                if self
+                    .notice
+                    .as_deref()
+                    .is_some_and(|n| n.starts_with("Error"))
+                {
+                    self.json_text = text;
                 }
             }
         });

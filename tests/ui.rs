@@ -206,3 +206,96 @@ fn element_type_switch_and_paper_table_in_results() {
     );
     assert!(h.query_all_by_label_contains("Error:").next().is_none());
 }
+
+/// A file as eframe hands it over after a drop (native: read from its path).
+#[derive(Debug)]
+struct TestFile(std::path::PathBuf);
+
+impl egui::DroppedFile for TestFile {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+fn drop_file(h: &mut Harness<'static, ResetLabApp>, path: std::path::PathBuf) {
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(TestFile(path)));
+    h.run();
+}
+
+#[test]
+fn dropped_design_file_loads_and_bad_files_explain() {
+    let dir = std::env::temp_dir().join(format!("resetlab-ui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A design in the CLI's schema, as `resetlab design --preset set2-sosre` would read it.
+    let wanted = resetlab_core::presets::preset("set2-sosre").unwrap();
+    let good = dir.join("set2.json");
+    std::fs::write(&good, serde_json::to_string_pretty(&wanted).unwrap()).unwrap();
+    let mut app = ResetLabApp::default();
+    app.tab = Tab::Results;
+    let mut h = harness(app);
+    drop_file(&mut h, good);
+    assert_eq!(h.state().design, wanted);
+    assert_eq!(h.state().preset_name, "loaded");
+    assert!(h
+        .query_all_by_label_contains("design loaded from set2.json")
+        .next()
+        .is_some());
+    // The loaded SOSRE's ω_lb (= its ω_rα) is what Results shows.
+    let w_ra = match &wanted.element {
+        Some(resetlab_core::design::ElementSpec::Sosre { w_ra_hz, .. }) => *w_ra_hz,
+        _ => panic!("not a SOSRE"),
+    };
+    assert!(h
+        .query_all_by_label_contains(&format!("{w_ra:.4} Hz"))
+        .next()
+        .is_some());
+
+    // Not JSON, a JSON that is not a design, a design that does not build, a missing file:
+    // each names the file and leaves the design alone.
+    let mut broken = serde_json::to_value(&wanted).unwrap();
+    broken["controller"]["w_c_hz"] = serde_json::json!(-5.0);
+    for (name, text) in [
+        ("notes.json", "this is not json".to_string()),
+        ("other.json", r#"{"hello": 1}"#.to_string()),
+        ("broken.json", broken.to_string()),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        drop_file(&mut h, p);
+        let notice = h.state().notice.clone().unwrap_or_default();
+        assert!(
+            notice.starts_with("Error: ") && notice.contains(name),
+            "{notice}"
+        );
+        assert_eq!(h.state().design, wanted, "{name} changed the design");
+    }
+    drop_file(&mut h, dir.join("missing.json"));
+    let notice = h.state().notice.clone().unwrap_or_default();
+    assert!(notice.contains("could not read missing.json"), "{notice}");
+    assert_eq!(h.state().design, wanted);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn pasted_link_restores_the_shared_state() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.tab = Tab::Bode;
+    app.sim.freq_hz = 3.5;
+    let link = format!(
+        "http://127.0.0.1:8765/#{}",
+        resetlab::share::encode(&app.shared_state())
+    );
+    let mut other = ResetLabApp::default();
+    other.load_text("pasted text", &link);
+    assert_eq!(other.shared_state(), app.shared_state());
+    assert_eq!(
+        other.notice.as_deref(),
+        Some("state restored from pasted text")
+    );
+}
