@@ -41,3 +41,9 @@ if [ "$colours" -lt 50 ] || [ "$(echo "$plot_sd < 0.02" | bc)" = 1 ]; then
   echo "web test FAILED: the page looks blank"; exit 1
 fi
 echo "web test passed"
+
+# Files and links in the real browser: open a design JSON written by the CLI, save it back as a
+# download, refuse a non-design, explain a damaged link (playwright-core from .tools, see .ci/run).
+DESIGN="$OUT/set2-sosre.json"
+cargo run -q -p resetlab-cli -- preset set2-sosre > "$DESIGN"
+node .ci/web-files.js "http://127.0.0.1:$PORT/" "$DESIGN" "$OUT"

@@ -11,7 +11,7 @@ use resetlab_core::design::ElementSpec;
 fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
     let mut app = ResetLabApp::default();
     app.load_preset(preset);
-    app.tab = tab;
+    app.shared.tab = tab;
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
@@ -23,7 +23,7 @@ fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
         {
             let app = h.state_mut();
             if let Some(ElementSpec::Fosre { w_ra_hz, .. } | ElementSpec::Sosre { w_ra_hz, .. }) =
-                &mut app.design.element
+                &mut app.shared.design.element
             {
                 *w_ra_hz = f;
             }

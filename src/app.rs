@@ -21,8 +21,13 @@ use resetlab_core::tune::{TuneProgress, TuneReport, TuneRequest, Tuner};
 use serde::{Deserialize, Serialize};
 
 use crate::plots::{hz_axis, hz_label, log_line, time_label, time_line, DESIGN_COLORS};
+use crate::share::SharedState;
 
 const HZ: f64 = 2.0 * PI;
+const SAVE_SHORTCUT: egui::KeyboardShortcut =
+    egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::S);
+const OPEN_SHORTCUT: egui::KeyboardShortcut =
+    egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::O);
 /// At most this many designs are pinned for comparison.
 pub const MAX_PINNED: usize = 3;
 
@@ -90,12 +95,8 @@ impl Default for SimSettings {
 #[derive(Serialize, Deserialize)]
 #[serde(default)]
 pub struct ResetLabApp {
-    pub preset_name: String,
-    pub design: Design,
-    pub of: HosidfOf,
-    pub harmonics: [bool; 4],
-    pub tab: Tab,
-    pub sim: SimSettings,
+    /// What a link carries (and what "reset to preset" and loading a file replace).
+    pub shared: SharedState,
     pub pinned: Vec<(String, Design)>,
     pub tune_inputs: TuneInputs,
     #[serde(skip)]
@@ -110,6 +111,9 @@ pub struct ResetLabApp {
     time_dirty: bool,
     #[serde(skip)]
     first_frame_logged: bool,
+    /// The notice last written to the log, so each new one is logged once.
+    #[serde(skip)]
+    logged_notice: Option<String>,
     /// A message for the user (a bad link, a saved file, ...).
     #[serde(skip)]
     pub notice: Option<String>,
@@ -133,13 +137,15 @@ impl Default for ResetLabApp {
     fn default() -> Self {
         let name = "fig-fosre";
         Self {
-            preset_name: name.into(),
-            // A constant name from the preset table (tested: every preset builds).
-            design: preset(name).expect("the default preset exists"),
-            of: HosidfOf::Cglp,
-            harmonics: [true, true, true, false],
-            tab: Tab::Psi,
-            sim: SimSettings::default(),
+            shared: SharedState {
+                preset_name: name.into(),
+                // A constant name from the preset table (tested: every preset builds).
+                design: preset(name).expect("the default preset exists"),
+                of: HosidfOf::Cglp,
+                harmonics: [true, true, true, false],
+                tab: Tab::Psi,
+                sim: SimSettings::default(),
+            },
             pinned: Vec::new(),
             tune_inputs: TuneInputs::default(),
             tune_state: TuneState::Idle,
@@ -148,6 +154,7 @@ impl Default for ResetLabApp {
             time: None,
             time_dirty: true,
             first_frame_logged: false,
+            logged_notice: None,
             notice: None,
             json_text: String::new(),
             plot_rect: None,
@@ -345,25 +352,8 @@ impl ResetLabApp {
         app
     }
 
-    /// The shareable state of the app.
-    pub fn shared_state(&self) -> crate::share::SharedState {
-        crate::share::SharedState {
-            preset_name: self.preset_name.clone(),
-            design: self.design.clone(),
-            of: self.of,
-            harmonics: self.harmonics,
-            tab: self.tab,
-            sim: self.sim.clone(),
-        }
-    }
-
-    fn apply_shared(&mut self, s: crate::share::SharedState) {
-        self.preset_name = s.preset_name;
-        self.design = s.design;
-        self.of = s.of;
-        self.harmonics = s.harmonics;
-        self.tab = s.tab;
-        self.sim = s.sim;
+    fn apply_shared(&mut self, s: SharedState) {
+        self.shared = s;
         self.invalidate();
     }
 
@@ -384,8 +374,8 @@ impl ResetLabApp {
     /// Load a named preset (also the "reset to preset" action).
     pub fn load_preset(&mut self, name: &str) {
         if let Ok(d) = preset(name) {
-            self.preset_name = name.into();
-            self.design = d;
+            self.shared.preset_name = name.into();
+            self.shared.design = d;
             self.invalidate();
         }
     }
@@ -411,8 +401,8 @@ impl ResetLabApp {
         self.notice = Some(match serde_json::from_str::<Design>(trimmed) {
             Ok(d) => match d.build() {
                 Ok(_) => {
-                    self.design = d;
-                    self.preset_name = "loaded".into();
+                    self.shared.design = d;
+                    self.shared.preset_name = "loaded".into();
                     self.invalidate();
                     format!("design loaded from {source}")
                 }
@@ -442,7 +432,7 @@ impl ResetLabApp {
     /// The current frequency-domain analysis (computed on demand).
     pub fn analysis(&mut self) -> &Result<FreqAnalysis, String> {
         if self.freq.is_none() {
-            self.freq = Some(analyse(&self.design, self.of));
+            self.freq = Some(analyse(&self.shared.design, self.shared.of));
         }
         self.freq.get_or_insert_with(|| Err("not computed".into()))
     }
@@ -483,20 +473,20 @@ impl ResetLabApp {
             self.pinned_freq = self
                 .pinned
                 .iter()
-                .map(|(_, d)| analyse(d, self.of).ok())
+                .map(|(_, d)| analyse(d, self.shared.of).ok())
                 .collect();
         }
         self.step_tuner();
-        if self.tab == Tab::Results {
+        if self.shared.tab == Tab::Results {
             if let Some(Ok(a)) = &mut self.freq {
                 if a.checks.is_none() && !dragging {
-                    a.checks = Some(checks(&self.design));
+                    a.checks = Some(checks(&self.shared.design));
                 }
             }
         }
-        let wants_time = matches!(self.tab, Tab::Time | Tab::Results);
+        let wants_time = matches!(self.shared.tab, Tab::Time | Tab::Results);
         if wants_time && (self.time_dirty || self.time.is_none()) && !dragging {
-            self.time = Some(simulate(&self.design, &self.sim));
+            self.time = Some(simulate(&self.shared.design, &self.shared.sim));
             self.time_dirty = false;
         }
         egui::Panel::left("controls")
@@ -511,17 +501,24 @@ impl ResetLabApp {
             log::info!("resetlab: first frame");
             self.first_frame_logged = true;
         }
+        if self.notice != self.logged_notice {
+            // The browser test reads these from the console (egui draws no DOM text).
+            if let Some(n) = &self.notice {
+                log::info!("resetlab: notice: {n}");
+            }
+            self.logged_notice = self.notice.clone();
+        }
     }
 
     fn side_panel(&mut self, ui: &mut egui::Ui) {
         ui.heading("resetlab");
         let mut chosen = None;
         egui::ComboBox::from_label("Preset")
-            .selected_text(&self.preset_name)
+            .selected_text(&self.shared.preset_name)
             .show_ui(ui, |ui| {
                 for (name, desc) in PRESETS {
                     if ui
-                        .selectable_label(self.preset_name == *name, *name)
+                        .selectable_label(self.shared.preset_name == *name, *name)
                         .on_hover_text(*desc)
                         .clicked()
                     {
@@ -537,17 +534,17 @@ impl ResetLabApp {
             .on_hover_text("Discard the slider changes and reload the preset")
             .clicked()
         {
-            let n = self.preset_name.clone();
+            let n = self.shared.preset_name.clone();
             self.load_preset(&n);
         }
         ui.separator();
-        let mut changed = element_type_combo(ui, &mut self.design);
-        if let Some(el) = &mut self.design.element {
+        let mut changed = element_type_combo(ui, &mut self.shared.design);
+        if let Some(el) = &mut self.shared.design.element {
             changed |= element_sliders(ui, el);
         } else {
             ui.label("Linear controller (PID): no reset element.");
         }
-        changed |= loop_sliders(ui, &mut self.design);
+        changed |= loop_sliders(ui, &mut self.shared.design);
         if changed {
             self.invalidate();
         }
@@ -556,26 +553,29 @@ impl ResetLabApp {
         let mut sim_changed = false;
         sim_changed |= ui
             .add(
-                egui::Slider::new(&mut self.sim.freq_hz, 0.05..=200.0)
+                egui::Slider::new(&mut self.shared.sim.freq_hz, 0.05..=200.0)
                     .logarithmic(true)
                     .text("reference frequency (Hz)"),
             )
             .on_hover_text("Frequency of the sine reference r(t) = A sin(2πft)")
             .changed();
         sim_changed |= ui
-            .add(egui::Slider::new(&mut self.sim.amplitude, 0.01..=10.0).text("amplitude"))
+            .add(egui::Slider::new(&mut self.shared.sim.amplitude, 0.01..=10.0).text("amplitude"))
             .on_hover_text("Amplitude A of the sine reference")
             .changed();
         sim_changed |= ui
-            .add(egui::Slider::new(&mut self.sim.periods, 1.0..=50.0).text("periods simulated"))
+            .add(
+                egui::Slider::new(&mut self.shared.sim.periods, 1.0..=50.0)
+                    .text("periods simulated"),
+            )
             .on_hover_text("Simulated time in reference periods; metrics use the second half")
             .changed();
         egui::ComboBox::from_label("reset law")
-            .selected_text(&self.sim.law)
+            .selected_text(&self.shared.sim.law)
             .show_ui(ui, |ui| {
                 for law in ["exact", "two-reset", "dwell:0.001", "sampled:10000"] {
                     sim_changed |= ui
-                        .selectable_value(&mut self.sim.law, law.to_string(), law)
+                        .selectable_value(&mut self.shared.sim.law, law.to_string(), law)
                         .changed();
                 }
             });
@@ -584,17 +584,20 @@ impl ResetLabApp {
         }
         ui.separator();
         ui.label("Share and export");
+        // Ctrl+S / Ctrl+O (Cmd on macOS); eframe keeps the browser from taking them on the web.
+        let (save_key, open_key) = ui.ctx().input_mut(|i| {
+            (
+                i.consume_shortcut(&SAVE_SHORTCUT),
+                i.consume_shortcut(&OPEN_SHORTCUT),
+            )
+        });
         ui.horizontal_wrapped(|ui| {
             if ui
                 .button("Copy link")
                 .on_hover_text("Copy a link that restores this design and view exactly")
                 .clicked()
             {
-                let link = format!(
-                    "{}#{}",
-                    page_base_url(),
-                    crate::share::encode(&self.shared_state())
-                );
+                let link = format!("{}#{}", page_base_url(), crate::share::encode(&self.shared));
                 ui.ctx().copy_text(link);
                 self.notice = Some("link copied to the clipboard".into());
             }
@@ -605,7 +608,7 @@ impl ResetLabApp {
             {
                 let csv = self.current_csv();
                 self.notice = Some(save_text(
-                    &format!("resetlab-{:?}.csv", self.tab).to_lowercase(),
+                    &format!("resetlab-{:?}.csv", self.shared.tab).to_lowercase(),
                     &csv,
                 ));
             }
@@ -625,10 +628,13 @@ impl ResetLabApp {
             }
             if ui
                 .button("Save design JSON")
-                .on_hover_text("The design in the CLI's schema (resetlab ... --design FILE)")
+                .on_hover_text(
+                    "The design in the CLI's schema (resetlab ... --design FILE); Ctrl+S",
+                )
                 .clicked()
+                || save_key
             {
-                let json = serde_json::to_string_pretty(&self.design).unwrap_or_default();
+                let json = serde_json::to_string_pretty(&self.shared.design).unwrap_or_default();
                 self.notice = Some(save_text("resetlab-design.json", &json));
             }
         });
@@ -636,9 +642,10 @@ impl ResetLabApp {
             if ui
                 .button("Open design JSON...")
                 .on_hover_text(
-                    "Choose a design JSON file (the CLI's schema); or drop one on the window",
+                    "Choose a design JSON file (the CLI's schema); Ctrl+O; or drop one on the window",
                 )
                 .clicked()
+                || open_key
             {
                 crate::files::pick_json(self.opened.clone(), ui.ctx().clone());
                 self.notice = Some("choosing a file...".into());
@@ -677,8 +684,8 @@ impl ResetLabApp {
                 .on_hover_text("Keep the current design as a reference curve (up to 3)")
                 .clicked()
             {
-                let label = format!("{} #{}", self.preset_name, self.pinned.len() + 1);
-                self.pinned.push((label, self.design.clone()));
+                let label = format!("{} #{}", self.shared.preset_name, self.pinned.len() + 1);
+                self.pinned.push((label, self.shared.design.clone()));
                 self.pinned_freq.clear();
             }
             if ui.button("Clear pins").clicked() {
@@ -701,11 +708,11 @@ impl ResetLabApp {
                 (Tab::Results, "Results"),
                 (Tab::Tune, "Tuning assistant"),
             ] {
-                ui.selectable_value(&mut self.tab, tab, label);
+                ui.selectable_value(&mut self.shared.tab, tab, label);
             }
         });
         if self.show_explain {
-            explain(ui, self.tab);
+            explain(ui, self.shared.tab);
         }
         ui.separator();
         self.plot_rect = Some(ui.available_rect_before_wrap());
@@ -718,7 +725,7 @@ impl ResetLabApp {
             }
             None => return,
         };
-        match self.tab {
+        match self.shared.tab {
             Tab::Psi => self.psi_plot(ui, &a),
             Tab::Bode => self.bode_plot(ui, &a),
             Tab::Normalised => self.normalised_plot(ui, &a),
@@ -775,11 +782,11 @@ impl ResetLabApp {
                 (HosidfOf::Cglp, "CgLp"),
                 (HosidfOf::OpenLoop, "open loop"),
             ] {
-                changed |= ui.radio_value(&mut self.of, of, label).changed();
+                changed |= ui.radio_value(&mut self.shared.of, of, label).changed();
             }
             ui.separator();
             for (i, n) in [1, 3, 5, 7].iter().enumerate() {
-                ui.checkbox(&mut self.harmonics[i], format!("n = {n}"));
+                ui.checkbox(&mut self.shared.harmonics[i], format!("n = {n}"));
             }
             if changed {
                 self.freq = None;
@@ -792,7 +799,7 @@ impl ResetLabApp {
             [1, 3, 5, 7]
                 .iter()
                 .position(|&k| k == n)
-                .is_some_and(|i| self.harmonics[i])
+                .is_some_and(|i| self.shared.harmonics[i])
         };
         let styles = [
             egui_plot::LineStyle::Solid,
@@ -887,8 +894,8 @@ impl ResetLabApp {
         let h = (ui.available_height() / 3.0 - 20.0).max(90.0);
         ui.label(format!(
             "Closed loop, r = {} sin(2π·{} t), law {}: {} resets{}",
-            self.sim.amplitude,
-            self.sim.freq_hz,
+            self.shared.sim.amplitude,
+            self.shared.sim.freq_hz,
             t.closed.law,
             t.closed.resets_s.len(),
             t.closed
@@ -974,7 +981,7 @@ impl ResetLabApp {
         };
         self.notice = Some(match encode_png(&region) {
             Ok(bytes) => save_bytes(
-                &format!("resetlab-{:?}.png", self.tab).to_lowercase(),
+                &format!("resetlab-{:?}.png", self.shared.tab).to_lowercase(),
                 &bytes,
                 "image/png",
             ),
@@ -997,7 +1004,7 @@ impl ResetLabApp {
                 }
             }
         };
-        match self.tab {
+        match self.shared.tab {
             Tab::Psi => freq(
                 "psi (deg)",
                 vec![
@@ -1086,7 +1093,7 @@ impl ResetLabApp {
             .on_hover_text("Set the target omega_lb to the peak of the current design's open-loop |L3| (the paper's set 2 choice)")
             .clicked()
         {
-            match resetlab_core::tune::third_harmonic_peak_hz(&self.design) {
+            match resetlab_core::tune::third_harmonic_peak_hz(&self.shared.design) {
                 Ok(f) => self.tune_inputs.w_lb_hz = f,
                 Err(e) => self.tune_state = TuneState::Failed(e.to_string()),
             }
@@ -1102,7 +1109,7 @@ impl ResetLabApp {
                     w_c_hz: self.tune_inputs.w_c_hz,
                     pm_deg: self.tune_inputs.pm_deg,
                 };
-                self.tune_state = match Tuner::new(self.design.clone(), req) {
+                self.tune_state = match Tuner::new(self.shared.design.clone(), req) {
                     Ok(t) => TuneState::Running(Box::new(t), 0.0, "starting".into()),
                     Err(e) => TuneState::Failed(e.to_string()),
                 };
@@ -1118,8 +1125,8 @@ impl ResetLabApp {
                 }
             }
             if let Some(d) = apply {
-                self.design = d;
-                self.preset_name = "tuned".into();
+                self.shared.design = d;
+                self.shared.preset_name = "tuned".into();
                 self.invalidate();
             }
         });
@@ -1187,7 +1194,7 @@ impl ResetLabApp {
             );
             for set in [1u8, 2] {
                 if ui.button(format!("Set {set}")).clicked() {
-                    let law = ResetLaw::parse(&self.sim.law).unwrap_or(ResetLaw::TwoReset);
+                    let law = ResetLaw::parse(&self.shared.sim.law).unwrap_or(ResetLaw::TwoReset);
                     self.paper_table = Some(
                         resetlab_core::paper::reproduce_table(set, law).map_err(|e| e.to_string()),
                     );

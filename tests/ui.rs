@@ -16,7 +16,7 @@ fn harness(app: ResetLabApp) -> Harness<'static, ResetLabApp> {
 fn omega_lb_readout_follows_the_w_ra_slider() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
-    app.tab = Tab::Results;
+    app.shared.tab = Tab::Results;
     let mut h = harness(app);
     // SOSRE: ω_lb = ω_rα = 2 Hz.
     assert!(h.query_all_by_label_contains("2.0000 Hz").next().is_some());
@@ -32,7 +32,7 @@ fn omega_lb_readout_follows_the_w_ra_slider() {
         "ω_lb did not move"
     );
     // The readout equals the slider value (ω_lb = ω_rα for a SOSRE).
-    let w_ra = match &h.state().design.element {
+    let w_ra = match &h.state().shared.design.element {
         Some(resetlab_core::design::ElementSpec::Sosre { w_ra_hz, .. }) => *w_ra_hz,
         _ => panic!("not a SOSRE"),
     };
@@ -47,7 +47,7 @@ fn every_preset_loads_without_error() {
         let mut app = ResetLabApp::default();
         app.load_preset(name);
         for tab in [Tab::Psi, Tab::Bode, Tab::Normalised, Tab::Results] {
-            app.tab = tab;
+            app.shared.tab = tab;
             let h = harness(std::mem::take(&mut app));
             assert!(
                 h.query_by_label_contains("Error:").is_none(),
@@ -63,12 +63,12 @@ fn every_preset_loads_without_error() {
 fn extreme_values_give_a_message_not_a_panic() {
     let mut app = ResetLabApp::default();
     if let Some(resetlab_core::design::ElementSpec::Fosre { gamma, w_l_hz, .. }) =
-        &mut app.design.element
+        &mut app.shared.design.element
     {
         *gamma = 3.0;
         *w_l_hz = f64::NAN;
     }
-    app.tab = Tab::Bode;
+    app.shared.tab = Tab::Bode;
     let h = harness(app);
     assert!(
         h.query_by_label_contains("Error:").is_some(),
@@ -80,7 +80,7 @@ fn extreme_values_give_a_message_not_a_panic() {
 fn time_tab_simulates_and_reports_resets() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
-    app.tab = Tab::Time;
+    app.shared.tab = Tab::Time;
     let h = harness(app);
     assert!(h.query_by_label_contains("law exact").is_some());
     let t = h
@@ -98,7 +98,7 @@ fn tuning_result_applied_reproduces_its_metrics_in_results() {
     use resetlab::app::TuneState;
     let mut app = ResetLabApp::default();
     app.load_preset("set1-fosre");
-    app.tab = Tab::Tune;
+    app.shared.tab = Tab::Tune;
     let mut h = harness(app);
     h.get_by_label("Run tuning").click();
     for _ in 0..2000 {
@@ -116,27 +116,28 @@ fn tuning_result_applied_reproduces_its_metrics_in_results() {
     assert!((pm - 45.0).abs() < 0.5);
     h.get_by_label("Apply").click();
     h.run();
-    h.state_mut().tab = Tab::Results;
+    h.state_mut().shared.tab = Tab::Results;
     h.run();
     let shown = format!("{pm:.2}°");
     assert!(
         h.query_all_by_label_contains(&shown).next().is_some(),
         "results panel does not show the tuned margin {shown}"
     );
-    assert_eq!(h.state().preset_name, "tuned");
+    assert_eq!(h.state().shared.preset_name, "tuned");
 }
 
 #[test]
 fn share_link_restores_the_state_exactly_and_bad_links_explain() {
     let mut app = ResetLabApp::default();
     app.load_preset("set2-fosre");
-    if let Some(resetlab_core::design::ElementSpec::Fosre { lambda, .. }) = &mut app.design.element
+    if let Some(resetlab_core::design::ElementSpec::Fosre { lambda, .. }) =
+        &mut app.shared.design.element
     {
         *lambda = -0.35;
     }
-    app.tab = Tab::Normalised;
-    app.sim.freq_hz = 0.8;
-    let fragment = resetlab::share::encode(&app.shared_state());
+    app.shared.tab = Tab::Normalised;
+    app.shared.sim.freq_hz = 0.8;
+    let fragment = resetlab::share::encode(&app.shared);
     assert!(
         fragment.starts_with("v1=") && fragment.len() < 2000,
         "{}",
@@ -144,7 +145,7 @@ fn share_link_restores_the_state_exactly_and_bad_links_explain() {
     );
     let mut other = ResetLabApp::default();
     other.apply_fragment(&format!("#{fragment}"));
-    assert_eq!(other.shared_state(), app.shared_state());
+    assert_eq!(other.shared, app.shared);
     assert!(other.notice.is_none());
     for bad in ["#v1=%%%garbage", "#v9=abc", "#v1=eyJub3QiOiJhIGRlc2lnbiJ9"] {
         let mut b = ResetLabApp::default();
@@ -154,7 +155,7 @@ fn share_link_restores_the_state_exactly_and_bad_links_explain() {
             b.notice.as_deref().unwrap_or("").contains("default preset"),
             "{bad}"
         );
-        assert_eq!(b.preset_name, "fig-fosre", "{bad}");
+        assert_eq!(b.shared.preset_name, "fig-fosre", "{bad}");
     }
 }
 
@@ -163,7 +164,7 @@ fn csv_export_has_units_and_finite_values() {
     let mut app = ResetLabApp::default();
     let _ = app.analysis();
     for tab in [Tab::Psi, Tab::Bode, Tab::Normalised] {
-        app.tab = tab;
+        app.shared.tab = tab;
         let csv = app.current_csv();
         let header = csv.lines().next().unwrap_or("");
         assert!(header.contains("(Hz)"), "{tab:?}: {header}");
@@ -188,7 +189,7 @@ fn png_encoding_round_trips_an_image() {
 fn element_type_switch_and_paper_table_in_results() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
-    app.tab = Tab::Results;
+    app.shared.tab = Tab::Results;
     let mut h = harness(app);
     h.get_by_label("Set 1").click();
     h.run();
@@ -201,7 +202,12 @@ fn element_type_switch_and_paper_table_in_results() {
     h.get_by_label("fosre").click();
     h.run();
     assert_eq!(
-        h.state().design.element.as_ref().map(|e| e.kind_name()),
+        h.state()
+            .shared
+            .design
+            .element
+            .as_ref()
+            .map(|e| e.kind_name()),
         Some("fosre")
     );
     assert!(h.query_all_by_label_contains("Error:").next().is_none());
@@ -236,11 +242,11 @@ fn dropped_design_file_loads_and_bad_files_explain() {
     let good = dir.join("set2.json");
     std::fs::write(&good, serde_json::to_string_pretty(&wanted).unwrap()).unwrap();
     let mut app = ResetLabApp::default();
-    app.tab = Tab::Results;
+    app.shared.tab = Tab::Results;
     let mut h = harness(app);
     drop_file(&mut h, good);
-    assert_eq!(h.state().design, wanted);
-    assert_eq!(h.state().preset_name, "loaded");
+    assert_eq!(h.state().shared.design, wanted);
+    assert_eq!(h.state().shared.preset_name, "loaded");
     assert!(h
         .query_all_by_label_contains("design loaded from set2.json")
         .next()
@@ -272,12 +278,12 @@ fn dropped_design_file_loads_and_bad_files_explain() {
             notice.starts_with("Error: ") && notice.contains(name),
             "{notice}"
         );
-        assert_eq!(h.state().design, wanted, "{name} changed the design");
+        assert_eq!(h.state().shared.design, wanted, "{name} changed the design");
     }
     drop_file(&mut h, dir.join("missing.json"));
     let notice = h.state().notice.clone().unwrap_or_default();
     assert!(notice.contains("could not read missing.json"), "{notice}");
-    assert_eq!(h.state().design, wanted);
+    assert_eq!(h.state().shared.design, wanted);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -285,15 +291,15 @@ fn dropped_design_file_loads_and_bad_files_explain() {
 fn pasted_link_restores_the_shared_state() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-fosre");
-    app.tab = Tab::Bode;
-    app.sim.freq_hz = 3.5;
+    app.shared.tab = Tab::Bode;
+    app.shared.sim.freq_hz = 3.5;
     let link = format!(
         "http://127.0.0.1:8765/#{}",
-        resetlab::share::encode(&app.shared_state())
+        resetlab::share::encode(&app.shared)
     );
     let mut other = ResetLabApp::default();
     other.load_text("pasted text", &link);
-    assert_eq!(other.shared_state(), app.shared_state());
+    assert_eq!(other.shared, app.shared);
     assert_eq!(
         other.notice.as_deref(),
         Some("state restored from pasted text")
