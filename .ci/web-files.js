@@ -14,6 +14,15 @@ if (!url || !designPath || !outDir) {
   process.exit(2);
 }
 
+// JSON with sorted keys: the CLI prints keys sorted, the app in field order.
+function canonical(v) {
+  if (Array.isArray(v)) return `[${v.map(canonical).join(',')}]`;
+  if (v && typeof v === 'object') {
+    return `{${Object.keys(v).sort().map((k) => `${JSON.stringify(k)}:${canonical(v[k])}`).join(',')}}`;
+  }
+  return JSON.stringify(v);
+}
+
 function fail(msg) {
   console.error(`web files test FAILED: ${msg}`);
   process.exit(1);
@@ -69,7 +78,7 @@ function fail(msg) {
   await (await download).saveAs(saved);
   const want = JSON.parse(fs.readFileSync(designPath, 'utf8'));
   const got = JSON.parse(fs.readFileSync(saved, 'utf8'));
-  if (JSON.stringify(want) !== JSON.stringify(got)) {
+  if (canonical(want) !== canonical(got)) {
     fail(`saved design differs from the opened one (${saved} vs ${designPath})`);
   }
 
@@ -77,14 +86,14 @@ function fail(msg) {
   const bad = path.join(outDir, 'notes.json');
   fs.writeFileSync(bad, 'this is not json');
   from = await openFile(bad);
-  const refused = await waitLog(/resetlab: notice: /, from);
+  const refused = await waitLog(/resetlab: notice: (design loaded from|Error)/, from);
   if (!refused.includes('Error: notes.json is not a design JSON')) fail(refused);
 
   // 4. A damaged link: a message and the default preset.
   from = logs.length;
   await page.goto(`${url}#v1=%%%damaged`);
   await page.reload();
-  const linkMsg = await waitLog(/resetlab: notice: /, from, 60000);
+  const linkMsg = await waitLog(/resetlab: notice: .*link/, from, 60000);
   if (!linkMsg.includes('default preset')) fail(linkMsg);
 
   await page.screenshot({ path: path.join(outDir, 'files-screenshot.png') });
