@@ -414,13 +414,21 @@ impl ResetLabApp {
 
     /// Load what a file dialog or a drop delivered.
     fn load_opened(&mut self, opened: crate::files::Opened) {
-        match opened {
-            Ok((name, bytes)) => match String::from_utf8(bytes) {
-                Ok(text) => self.load_text(&name, &text),
-                Err(_) => self.notice = Some(format!("Error: {name} is not a text file")),
+        use crate::files::Opened;
+        self.notice = match opened {
+            Opened::File(name, bytes) => match String::from_utf8(bytes) {
+                Ok(text) => return self.load_text(&name, &text),
+                Err(_) => Some(format!("Error: {name} is not a text file")),
             },
-            Err(e) => self.notice = Some(format!("Error: {e}")),
-        }
+            Opened::Failed(e) => Some(format!("Error: {e}")),
+            // rfd cannot tell "cancelled" from "no dialog available here" (no XDG portal, no
+            // zenity): say both, and the other ways in.
+            Opened::NoneChosen => Some(
+                "no file chosen (if no dialog appeared, this system has neither an XDG portal \
+                 nor zenity: drop the file on the window or paste its text)"
+                    .into(),
+            ),
+        };
     }
 
     /// Mark the analyses stale after the design was edited in place (what a slider does).

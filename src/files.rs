@@ -4,8 +4,15 @@
 
 use std::sync::{Arc, Mutex};
 
-/// A chosen file: its name and bytes, or why there is none.
-pub type Opened = Result<(String, Vec<u8>), String>;
+/// What a dialog or a drop delivered.
+pub enum Opened {
+    /// A file's name and contents.
+    File(String, Vec<u8>),
+    /// The file could not be read.
+    Failed(String),
+    /// No file was chosen (cancelled, or no dialog could be shown).
+    NoneChosen,
+}
 
 /// Where a dialog started in one frame leaves its result for a later frame.
 #[derive(Clone, Default)]
@@ -33,13 +40,8 @@ pub fn pick_json(slot: OpenSlot, ctx: egui::Context) {
             .pick_file()
             .await;
         slot.put(match file {
-            Some(f) => Ok((f.file_name(), f.read().await)),
-            // rfd gives None both for "cancelled" and for "no dialog available here".
-            None => Err(
-                "no file chosen (without an XDG portal or zenity no dialog can appear: \
-                 drop the file on the window or paste its text instead)"
-                    .into(),
-            ),
+            Some(f) => Opened::File(f.file_name(), f.read().await),
+            None => Opened::NoneChosen,
         });
         ctx.request_repaint();
     };
@@ -63,21 +65,19 @@ pub fn read_dropped(file: &egui::DroppedFileHandle, slot: &OpenSlot, ctx: &egui:
     #[cfg(not(target_arch = "wasm32"))]
     {
         let _ = ctx;
-        slot.put(
-            file.bytes()
-                .map(|b| (name.clone(), b))
-                .map_err(|e| format!("could not read {name}: {e}")),
-        );
+        slot.put(match file.bytes() {
+            Ok(b) => Opened::File(name, b),
+            Err(e) => Opened::Failed(format!("could not read {name}: {e}")),
+        });
     }
     #[cfg(target_arch = "wasm32")]
     {
         let (file, slot, ctx) = (file.clone(), slot.clone(), ctx.clone());
         wasm_bindgen_futures::spawn_local(async move {
-            let read = file.bytes_async().await;
-            slot.put(
-                read.map(|b| (name.clone(), b))
-                    .map_err(|e| format!("could not read {name}: {e}")),
-            );
+            slot.put(match file.bytes_async().await {
+                Ok(b) => Opened::File(name, b),
+                Err(e) => Opened::Failed(format!("could not read {name}: {e}")),
+            });
             ctx.request_repaint();
         });
     }
