@@ -61,8 +61,10 @@ function fail(msg) {
     return from;
   }
 
+  const t0 = Date.now();
   await page.goto(url);
   await waitLog(/resetlab: first frame/, 0, 60000);
+  console.log(`web files test: first frame ${((Date.now() - t0) / 1000).toFixed(2)} s after navigation`);
   // Give the canvas the keyboard: a click on an empty part of the central panel.
   await page.mouse.click(1250, 790);
 
