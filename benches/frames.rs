@@ -62,4 +62,41 @@ fn main() {
         r.closed.resets_s.len(),
         t0.elapsed().as_secs_f64() * 1e3
     );
+    long_run_in_background();
+}
+
+/// A long run (50 periods at 0.5 Hz, exact law, set1-fosre) on the time tab with background
+/// simulations: wall time of the run, and the frame times while it is on its thread.
+fn long_run_in_background() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.shared.tab = Tab::Time;
+    app.shared.sim.freq_hz = 0.5;
+    app.shared.sim.periods = 50.0;
+    app.background_sims = true;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    let t0 = Instant::now();
+    let mut times = Vec::new();
+    loop {
+        let f0 = Instant::now();
+        h.step();
+        times.push(f0.elapsed().as_secs_f64() * 1e3);
+        if !h.state().simulating() || t0.elapsed().as_secs() > 60 {
+            break;
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let resets = match h.state().time_analysis() {
+        Some(Ok(t)) => t.closed.resets_s.len(),
+        _ => 0,
+    };
+    times.sort_by(|a, b| a.total_cmp(b));
+    println!(
+        "long run in the background (set1-fosre, 50 periods at 0.5 Hz, exact law, {resets} resets): {wall:.2} s; {} frames meanwhile, median {:.2} ms, max {:.2} ms",
+        times.len(),
+        times[times.len() / 2],
+        times[times.len() - 1]
+    );
 }

@@ -109,6 +109,14 @@ pub struct ResetLabApp {
     time: Option<Result<TimeAnalysis, String>>,
     #[serde(skip)]
     time_dirty: bool,
+    /// Run the time simulations on a thread so a long run never stalls the UI (natively; the
+    /// browser has no threads, there they run in the frame). Off by default so tests are
+    /// deterministic; `new` turns it on in the desktop app.
+    #[serde(skip)]
+    pub background_sims: bool,
+    /// The simulation running on its thread, if any.
+    #[serde(skip)]
+    time_job: Option<std::sync::mpsc::Receiver<Result<TimeAnalysis, String>>>,
     #[serde(skip)]
     first_frame_logged: bool,
     /// The notice last written to the log, so each new one is logged once.
@@ -153,6 +161,8 @@ impl Default for ResetLabApp {
             pinned_freq: Vec::new(),
             time: None,
             time_dirty: true,
+            background_sims: false,
+            time_job: None,
             first_frame_logged: false,
             logged_notice: None,
             notice: None,
@@ -349,6 +359,7 @@ impl ResetLabApp {
         if let Some(fragment) = url_fragment() {
             app.apply_fragment(&fragment);
         }
+        app.background_sims = cfg!(not(target_arch = "wasm32"));
         app
     }
 
@@ -450,6 +461,48 @@ impl ResetLabApp {
         self.time.as_ref()
     }
 
+    /// Simulate the current design: on a thread when `background_sims` (a newer start replaces
+    /// an older one, whose result is then dropped), else at once.
+    fn start_simulation(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        if self.background_sims {
+            let (tx, rx) = std::sync::mpsc::channel();
+            let (design, sim, ctx) = (
+                self.shared.design.clone(),
+                self.shared.sim.clone(),
+                ctx.clone(),
+            );
+            std::thread::spawn(move || {
+                // A send fails only if a newer run replaced this one: nothing to do then.
+                let _ = tx.send(simulate(&design, &sim));
+                ctx.request_repaint();
+            });
+            self.time_job = Some(rx);
+            return;
+        }
+        let _ = ctx;
+        self.time = Some(simulate(&self.shared.design, &self.shared.sim));
+    }
+
+    /// Take a finished background simulation.
+    fn poll_simulation(&mut self) {
+        use std::sync::mpsc::TryRecvError;
+        let Some(rx) = &self.time_job else { return };
+        match rx.try_recv() {
+            Ok(result) => self.time = Some(result),
+            Err(TryRecvError::Empty) => return,
+            Err(TryRecvError::Disconnected) => {
+                self.time = Some(Err("the simulation thread stopped without a result".into()))
+            }
+        }
+        self.time_job = None;
+    }
+
+    /// Whether a background simulation is still running.
+    pub fn simulating(&self) -> bool {
+        self.time_job.is_some()
+    }
+
     /// Files from a finished dialog or dropped on the window this frame.
     fn take_files(&mut self, ctx: &egui::Context) {
         // One design at a time: of several files dropped together the last one wins.
@@ -493,10 +546,12 @@ impl ResetLabApp {
             }
         }
         let wants_time = matches!(self.shared.tab, Tab::Time | Tab::Results);
-        if wants_time && (self.time_dirty || self.time.is_none()) && !dragging {
-            self.time = Some(simulate(&self.shared.design, &self.shared.sim));
+        let never_run = self.time.is_none() && self.time_job.is_none();
+        if wants_time && (self.time_dirty || never_run) && !dragging {
             self.time_dirty = false;
+            self.start_simulation(ui.ctx());
         }
+        self.poll_simulation();
         egui::Panel::left("controls")
             .min_size(300.0)
             .show(ui, |ui| {
@@ -898,6 +953,12 @@ impl ResetLabApp {
         };
         if self.time_dirty && dragging {
             ui.label("(time responses update when you release the slider)");
+        }
+        if self.simulating() {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("simulating the current design; the plots below are the previous run");
+            });
         }
         let h = (ui.available_height() / 3.0 - 20.0).max(90.0);
         ui.label(format!(
@@ -1335,6 +1396,14 @@ impl ResetLabApp {
                     "{}: {detail}",
                     if h.holds { "holds" } else { "fails" }
                 ));
+                ui.end_row();
+            }
+            if self.simulating() {
+                ui.label("time responses");
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label("simulating; the rows below are the previous run");
+                });
                 ui.end_row();
             }
             if let Some(Ok(t)) = &self.time {

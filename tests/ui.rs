@@ -305,3 +305,38 @@ fn pasted_link_restores_the_shared_state() {
         Some("state restored from pasted text")
     );
 }
+
+#[test]
+fn background_simulation_gives_the_same_result_as_in_the_frame() {
+    let run = |background: bool| {
+        let mut app = ResetLabApp::default();
+        app.load_preset("set1-sosre");
+        app.shared.tab = Tab::Time;
+        app.background_sims = background;
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1280.0, 900.0))
+            .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+        // The first frame starts the run; frames keep drawing while it is on its thread.
+        h.step();
+        if background {
+            assert!(h.state().simulating(), "not started on a thread");
+        }
+        for _ in 0..3000 {
+            if !h.state().simulating() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
+            h.step();
+        }
+        h.run_ok();
+        assert!(!h.state().simulating(), "the background run did not finish");
+        let t = h.state().time_analysis().expect("computed");
+        let t = t.as_ref().expect("ok");
+        (t.closed.clone(), t.step.clone())
+    };
+    let (fg, bg) = (run(false), run(true));
+    // Same computation, another thread: bit-identical.
+    assert_eq!(bg, fg);
+    let ss = bg.0.steady_state.expect("steady state");
+    assert_eq!(ss.resets_per_period, 2.0);
+}
