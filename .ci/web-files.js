@@ -53,12 +53,33 @@ function fail(msg) {
     fail(`no console line matching ${re} (console in ${outDir}/files-console.log)`);
   }
 
+  // Ctrl+O, then the file goes in whichever way rfd asked for it: the browser's file chooser
+  // (it had the key press's user activation) or its own overlay with an <input type=file>.
+  // A key press that reached the page before the canvas had focus is retried.
   async function openFile(file) {
     const from = logs.length;
-    const chooser = page.waitForEvent('filechooser', { timeout: 15000 });
-    await page.keyboard.press('Control+o');
-    (await chooser).setFiles(file);
-    return from;
+    for (let attempt = 0; attempt < 3; attempt++) {
+      const chooser = page.waitForEvent('filechooser', { timeout: 8000 }).then((c) => ['chooser', c]);
+      const overlay = page.waitForSelector('#rfd-input', { state: 'attached', timeout: 8000 }).then((e) => ['overlay', e]);
+      chooser.catch(() => {});
+      overlay.catch(() => {});
+      await page.mouse.click(1250, 790);
+      await page.keyboard.press('Control+o');
+      let got;
+      try {
+        got = await Promise.any([chooser, overlay]);
+      } catch (e) {
+        continue;
+      }
+      if (got[0] === 'chooser') {
+        await got[1].setFiles(file);
+      } else {
+        await page.setInputFiles('#rfd-input', file);
+      }
+      return from;
+    }
+    fs.writeFileSync(path.join(outDir, 'files-console.log'), logs.join('\n'));
+    return fail(`Ctrl+O opened no file chooser in 3 tries (console in ${outDir}/files-console.log)`);
   }
 
   const t0 = Date.now();
@@ -75,6 +96,7 @@ function fail(msg) {
 
   // 2. Save it back: the download must be the same design.
   const download = page.waitForEvent('download', { timeout: 15000 });
+  await page.mouse.click(1250, 790);
   await page.keyboard.press('Control+s');
   const saved = path.join(outDir, 'saved-design.json');
   await (await download).saveAs(saved);
