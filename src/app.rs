@@ -385,22 +385,23 @@ impl ResetLabApp {
     /// Load a named preset (also the "reset to preset" action).
     pub fn load_preset(&mut self, name: &str) {
         if let Ok(d) = preset(name) {
-            self.shared.preset_name = name.into();
-            self.shared.design = d;
-            self.invalidate();
+            self.set_design(name, d);
         }
+    }
+
+    /// Replace the design (a preset, a loaded file, a tuning result) and mark analyses stale.
+    fn set_design(&mut self, name: &str, design: Design) {
+        self.shared.preset_name = name.into();
+        self.shared.design = design;
+        self.invalidate();
     }
 
     /// Load a design JSON (the CLI's schema) or a shared link's state from text the user gave:
     /// a file, a drop or a paste. Anything else leaves the design alone and says why.
     pub fn load_text(&mut self, source: &str, text: &str) {
         let trimmed = text.trim();
-        if let Some(at) = trimmed
-            .find("#v1=")
-            .map(|i| i + 1)
-            .or_else(|| trimmed.starts_with("v1=").then_some(0))
-        {
-            match crate::share::decode(&trimmed[at..]) {
+        if let Some(fragment) = crate::share::state_fragment(trimmed) {
+            match crate::share::decode(fragment) {
                 Ok(s) => {
                     self.apply_shared(s);
                     self.notice = Some(format!("state restored from {source}"));
@@ -412,9 +413,7 @@ impl ResetLabApp {
         self.notice = Some(match serde_json::from_str::<Design>(trimmed) {
             Ok(d) => match d.build() {
                 Ok(_) => {
-                    self.shared.design = d;
-                    self.shared.preset_name = "loaded".into();
-                    self.invalidate();
+                    self.set_design("loaded", d);
                     format!("design loaded from {source}")
                 }
                 Err(e) => format!("Error: {source}: the design does not build: {e}"),
@@ -1194,9 +1193,7 @@ impl ResetLabApp {
                 }
             }
             if let Some(d) = apply {
-                self.shared.design = d;
-                self.shared.preset_name = "tuned".into();
-                self.invalidate();
+                self.set_design("tuned", d);
             }
         });
         let trace: Vec<resetlab_core::tune::TuneStep> = match &self.tune_state {

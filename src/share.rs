@@ -27,6 +27,14 @@ pub fn encode(state: &SharedState) -> String {
     format!("{PREFIX}{}", URL_SAFE_NO_PAD.encode(json.as_bytes()))
 }
 
+/// The state fragment in a whole link (`…#v1=…`) or a bare fragment (`v1=…`), if `text` is one.
+pub fn state_fragment(text: &str) -> Option<&str> {
+    match text.split_once('#') {
+        Some((_, fragment)) => fragment.starts_with(PREFIX).then_some(fragment),
+        None => text.starts_with(PREFIX).then_some(text),
+    }
+}
+
 /// Parse a fragment (with or without '#'); a clear message for anything unknown or garbled.
 pub fn decode(fragment: &str) -> Result<SharedState, String> {
     let f = fragment.trim_start_matches('#');
