@@ -10,7 +10,7 @@
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{lambda as check_lambda, positive, Error, Result};
+use crate::error::{frequency, lambda as check_lambda, Error, Result, CRONE_SPAN_MAX};
 use crate::lti::StateSpace;
 
 /// Default ratio ω_h/ω_l (MATH.md).
@@ -30,9 +30,9 @@ impl Crone {
     /// one pair more than the number of decades, as the paper advises).
     pub fn new(lambda: f64, w_l: f64, w_h: Option<f64>, n: Option<usize>) -> Result<Self> {
         check_lambda(lambda)?;
-        positive("ω_l", w_l)?;
+        frequency("ω_l", w_l)?;
         let w_h = match w_h {
-            Some(w) => positive("ω_h", w)?,
+            Some(w) => frequency("ω_h", w)?,
             None => DEFAULT_SPAN * w_l,
         };
         if w_h <= w_l {
@@ -40,6 +40,15 @@ impl Crone {
                 name: "ω_h",
                 requirement: "must be above ω_l",
                 value: w_h,
+            });
+        }
+        // A wider band needs more pairs than the cascade can condition, and ratios near the f64
+        // range would round the corners onto each other.
+        if w_h / w_l > CRONE_SPAN_MAX {
+            return Err(Error::Parameter {
+                name: "ω_h/ω_l (CRONE band)",
+                requirement: "must be at most 1e12 (12 decades)",
+                value: w_h / w_l,
             });
         }
         let n = match n {

@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector, RowDVector};
 use serde::{Deserialize, Serialize};
 
 use crate::crone::Crone;
-use crate::error::{beta as check_beta, gamma as check_gamma, positive, Error, Result};
+use crate::error::{beta as check_beta, frequency, gamma as check_gamma, Error, Result};
 use crate::lti::StateSpace;
 
 /// Which architecture an element has; decides the resetting state used by ψ.
@@ -108,7 +108,7 @@ impl ResetElement {
 
     /// FORE / GFORE: 1/(s/ω_rα + 1), x⁺ = γ x (eq:fore).
     pub fn fore(w_ra: f64, gamma: f64) -> Result<Self> {
-        positive("ω_rα", w_ra)?;
+        frequency("ω_rα", w_ra)?;
         check_gamma(gamma)?;
         Ok(Self {
             kind: ElementKind::Fore,
@@ -122,7 +122,7 @@ impl ResetElement {
     }
 
     fn second_order(w_ra: f64, beta: f64) -> Result<StateSpace> {
-        positive("ω_rα", w_ra)?;
+        frequency("ω_rα", w_ra)?;
         check_beta(beta)?;
         Ok(StateSpace {
             a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w_ra * w_ra, -2.0 * beta * w_ra]),
@@ -165,7 +165,7 @@ impl ResetElement {
     /// FOSRE (eq:fosre_ss): x = [x₂; CRONE states], ẋ₂ = e − 2βω_rα x₂ − ω_rα² x₁ with
     /// x₁ = CRONE(x₂) ≈ (s/ω_l+1)^λ x₂, u = ω_rα² x₁, A_ρ = diag(γ, 1, …, 1).
     pub fn fosre(w_ra: f64, beta: f64, gamma: f64, crone: Crone) -> Result<Self> {
-        positive("ω_rα", w_ra)?;
+        frequency("ω_rα", w_ra)?;
         check_beta(beta)?;
         check_gamma(gamma)?;
         let cr = crone.state_space();

@@ -22,12 +22,49 @@ pub enum Error {
     /// The computation is impossible for this design (singular matrix, no root, unstable loop …).
     #[error("{0}")]
     Infeasible(String),
+    /// A frequency outside the range the core accepts (`value` in rad/s; the message is in Hz,
+    /// the unit users give).
+    #[error("{name} must lie between {FREQ_MIN_HZ:e} Hz and {FREQ_MAX_HZ:e} Hz, got {} Hz", .value / std::f64::consts::TAU)]
+    Frequency { name: &'static str, value: f64 },
+    /// A computation would exceed one of the work budgets that keep every answer within seconds.
+    #[error("{what} would need {value:.3e} {unit}, more than the limit of {limit:.0e}; {hint}")]
+    Budget {
+        what: &'static str,
+        value: f64,
+        unit: &'static str,
+        limit: f64,
+        hint: &'static str,
+    },
+    /// A result came out NaN or infinite (an overflowing exponential, a pole at the frequency …).
+    #[error("{what} is not finite{context}")]
+    NotFinite { what: &'static str, context: String },
     /// A named preset does not exist.
     #[error("unknown preset '{0}' (run `resetlab presets` for the list)")]
     UnknownPreset(String),
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// Lowest frequency the core accepts (Hz). Below it e^{(π/ω)A} of a realistic element (poles up to
+/// 10⁵ rad/s) needs more than 10¹¹ seconds of flow and every periodic quantity loses its meaning.
+pub const FREQ_MIN_HZ: f64 = 1e-6;
+/// Highest frequency the core accepts (Hz).
+pub const FREQ_MAX_HZ: f64 = 1e9;
+/// Widest CRONE band ω_h/ω_l (12 decades; N = 13 pairs by default).
+pub const CRONE_SPAN_MAX: f64 = 1e12;
+
+/// `w` (rad/s) must be finite and within [FREQ_MIN_HZ, FREQ_MAX_HZ].
+pub(crate) fn frequency(name: &'static str, w: f64) -> Result<f64> {
+    let tau = std::f64::consts::TAU;
+    if w.is_finite()
+        && w >= FREQ_MIN_HZ * tau * (1.0 - 1e-12)
+        && w <= FREQ_MAX_HZ * tau * (1.0 + 1e-12)
+    {
+        Ok(w)
+    } else {
+        Err(Error::Frequency { name, value: w })
+    }
+}
 
 /// `value` must be finite and strictly positive.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
@@ -81,26 +118,40 @@ pub(crate) fn gamma(value: f64) -> Result<f64> {
     }
 }
 
-/// Damping β ≥ 0 (β = 0 is a pure oscillator, still a valid base-linear system).
+/// Damping 0 ≤ β ≤ 1000 (β = 0 is a pure oscillator, still a valid base-linear system; beyond
+/// 1000 the element is two real poles decades apart and 2βω_rα leaves the frequency range).
 pub(crate) fn beta(value: f64) -> Result<f64> {
-    if value.is_finite() && value >= 0.0 {
+    if value.is_finite() && (0.0..=1000.0).contains(&value) {
         Ok(value)
     } else {
         Err(Error::Parameter {
             name: "β (beta)",
-            requirement: "must be a finite number ≥ 0",
+            requirement: "must lie in [0, 1000]",
             value,
         })
     }
 }
 
-/// Every frequency of a list must be finite and > 0, and the list non-empty.
+/// Every frequency of a list must be within the accepted range, and the list non-empty and of at
+/// most `FREQ_LIST_MAX` points.
 pub(crate) fn frequencies(name: &'static str, w: &[f64]) -> Result<()> {
     if w.is_empty() {
         return Err(Error::Empty(name));
     }
+    if w.len() > FREQ_LIST_MAX {
+        return Err(Error::Budget {
+            what: "the frequency list",
+            value: w.len() as f64,
+            unit: "points",
+            limit: FREQ_LIST_MAX as f64,
+            hint: "use a coarser grid",
+        });
+    }
     for &x in w {
-        positive(name, x)?;
+        frequency(name, x)?;
     }
     Ok(())
 }
+
+/// Longest frequency list an analysis takes.
+pub const FREQ_LIST_MAX: usize = 1_000_000;

@@ -129,7 +129,7 @@ fn at_frequency(elem: &ResetElement, w: f64) -> Result<AtFrequency> {
 
 /// Θ_D(ω) B, the real vector every harmonic is built from.
 pub fn theta_d_b(elem: &ResetElement, w: f64) -> Result<DVector<f64>> {
-    crate::error::positive("ω", w)?;
+    crate::error::frequency("ω", w)?;
     Ok(at_frequency(elem, w)?.theta_b)
 }
 
@@ -155,7 +155,7 @@ pub fn theta_d_literal(elem: &ResetElement, w: f64) -> Result<DMatrix<f64>> {
 
 /// G_n(ω) for the listed harmonics at one frequency ω (rad/s).
 pub fn harmonics_at(elem: &ResetElement, w: f64, ns: &[usize]) -> Result<Vec<Complex64>> {
-    crate::error::positive("ω", w)?;
+    crate::error::frequency("ω", w)?;
     check_orders(ns)?;
     let at = at_frequency(elem, w)?;
     ns.iter().map(|&n| harmonic_from(elem, w, n, &at)).collect()
@@ -169,7 +169,7 @@ fn harmonic_from(elem: &ResetElement, w: f64, n: usize, at: &AtFrequency) -> Res
         let x_theta = resolvent_apply(&sys.a, Complex64::new(0.0, w), &at.theta_b)
             .ok_or_else(|| pole_error(w))?;
         let g = dot_real_row(&sys.c, &at.resolvent_b) + j * dot_real_row(&sys.c, &x_theta);
-        return Ok(g + sys.d);
+        return finite_harmonic(g + sys.d, 1, w);
     }
     if n.is_multiple_of(2) {
         return Ok(Complex64::new(0.0, 0.0));
@@ -177,7 +177,23 @@ fn harmonic_from(elem: &ResetElement, w: f64, n: usize, at: &AtFrequency) -> Res
     let v = DVector::from_fn(at.theta_b.len(), |i, _| j * at.theta_b[i]);
     let x = resolvent_apply_c(&sys.a, Complex64::new(0.0, n as f64 * w), &v)
         .ok_or_else(|| pole_error(n as f64 * w))?;
-    Ok(dot_real_row(&sys.c, &x))
+    finite_harmonic(dot_real_row(&sys.c, &x), n, w)
+}
+
+/// A harmonic that came out NaN or infinite is an error naming where (an unstable base-linear
+/// element overflows e^{(π/ω)A} at low frequencies).
+fn finite_harmonic(g: Complex64, n: usize, w: f64) -> Result<Complex64> {
+    if g.re.is_finite() && g.im.is_finite() {
+        Ok(g)
+    } else {
+        Err(Error::NotFinite {
+            what: "the HOSIDF",
+            context: format!(
+                " at n = {n}, {:.6e} Hz (is the base-linear element unstable?)",
+                w / std::f64::consts::TAU
+            ),
+        })
+    }
 }
 
 fn pole_error(w: f64) -> Error {
@@ -186,14 +202,17 @@ fn pole_error(w: f64) -> Error {
     ))
 }
 
+/// Highest harmonic order accepted.
+pub const MAX_ORDER: usize = 999;
+
 fn check_orders(ns: &[usize]) -> Result<()> {
     if ns.is_empty() {
         return Err(Error::Empty("harmonic list"));
     }
-    if let Some(&bad) = ns.iter().find(|&&n| n == 0) {
+    if let Some(&bad) = ns.iter().find(|&&n| n == 0 || n > MAX_ORDER) {
         return Err(Error::Parameter {
             name: "harmonic order",
-            requirement: "must be ≥ 1",
+            requirement: "must lie in 1 … 999",
             value: bad as f64,
         });
     }
@@ -344,9 +363,7 @@ impl Modal {
                     .map(|i| self.c[i] * j * theta[i] / (s - self.mu[i]))
                     .sum::<Complex64>()
             };
-            if !slot.re.is_finite() || !slot.im.is_finite() {
-                return Err(pole_error(order as f64 * w));
-            }
+            *slot = finite_harmonic(*slot, order, w)?;
         }
         Ok(())
     }

@@ -8,7 +8,10 @@ use nalgebra::{DMatrix, DVector, RowDVector};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{finite, positive, Error, Result};
+use crate::error::{finite, frequency, Error, Result};
+
+/// Largest |k_p| a PI section takes.
+pub const KP_MAX: f64 = 1e12;
 
 /// ẋ = A x + B u, y = C x + D u (SISO).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -148,8 +151,8 @@ impl StateSpace {
     /// Lead/lag (s/ω_z + 1)/(s/ω_p + 1), ω in rad/s. Realised so that the state tracks the input
     /// at DC (b = ω_p), which keeps magnitudes comparable across sections.
     pub fn lead_lag(w_z: f64, w_p: f64) -> Result<StateSpace> {
-        positive("lead/lag zero frequency", w_z)?;
-        positive("lead/lag pole frequency", w_p)?;
+        frequency("lead/lag zero frequency", w_z)?;
+        frequency("lead/lag pole frequency", w_p)?;
         Ok(Self::lead_lag_unchecked(w_z, w_p))
     }
 
@@ -165,7 +168,7 @@ impl StateSpace {
 
     /// First-order low-pass 1/(s/ω_p + 1).
     pub fn low_pass1(w_p: f64) -> Result<StateSpace> {
-        positive("low-pass corner", w_p)?;
+        frequency("low-pass corner", w_p)?;
         Ok(StateSpace {
             a: DMatrix::from_element(1, 1, -w_p),
             b: DVector::from_element(1, w_p),
@@ -174,10 +177,10 @@ impl StateSpace {
         })
     }
 
-    /// PI: k_p (1 + ω_i/s).
+    /// PI: k_p (1 + ω_i/s); |k_p| ≤ 1e12 keeps every loop gain and state inside f64.
     pub fn pi(kp: f64, w_i: f64) -> Result<StateSpace> {
         finite("k_p", kp)?;
-        positive("ω_i", w_i)?;
+        frequency("ω_i", w_i)?;
         Ok(StateSpace {
             a: DMatrix::zeros(1, 1),
             b: DVector::from_element(1, w_i),
@@ -188,14 +191,14 @@ impl StateSpace {
 
     /// Tamed derivative (s/ω_d + 1)/(s/ω_t + 1).
     pub fn tamed_derivative(w_d: f64, w_t: f64) -> Result<StateSpace> {
-        positive("ω_d", w_d)?;
-        positive("ω_t", w_t)?;
+        frequency("ω_d", w_d)?;
+        frequency("ω_t", w_t)?;
         Ok(Self::lead_lag_unchecked(w_d, w_t))
     }
 
     /// Second-order low-pass 1/((s/ω_f)² + 2s/ω_f + 1) (critically damped, as in the paper's D(s)).
     pub fn low_pass2(w_f: f64) -> Result<StateSpace> {
-        positive("ω_f", w_f)?;
+        frequency("ω_f", w_f)?;
         // States x₁ = y, x₂ = ẏ/ω_f: both O(input) in magnitude.
         Ok(StateSpace {
             a: DMatrix::from_row_slice(2, 2, &[0.0, w_f, -w_f, -2.0 * w_f]),

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::crone::fractional;
 use crate::element::{ElementKind, ResetElement};
-use crate::error::{frequencies, lambda as check_lambda, positive, Error, Result};
+use crate::error::{frequencies, frequency, lambda as check_lambda, Error, Result};
 use crate::lti::resolvent_apply;
 
 /// Which realisation of the fractional operator ψ is evaluated with.
@@ -67,8 +67,16 @@ pub fn transfer_to_reset_state(
 
 /// ψ(ω) in radians.
 pub fn psi(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<f64> {
-    positive("ω", w)?;
-    Ok(transfer_to_reset_state(elem, w, method)?.arg())
+    frequency("ω", w)?;
+    let h = transfer_to_reset_state(elem, w, method)?;
+    if h.re.is_finite() && h.im.is_finite() && h.norm() > 0.0 {
+        Ok(h.arg())
+    } else {
+        Err(Error::NotFinite {
+            what: "ψ",
+            context: format!(" at {:.6e} Hz (X₂/E is {h})", w / std::f64::consts::TAU),
+        })
+    }
 }
 
 /// ψ over `freqs` (rad/s) and all roots in [`ROOT_RANGE`].
@@ -95,8 +103,8 @@ pub fn w_lb_roots(
     w_min: f64,
     w_max: f64,
 ) -> Result<Vec<f64>> {
-    positive("lower end of the ω_lb search range", w_min)?;
-    positive("upper end of the ω_lb search range", w_max)?;
+    frequency("lower end of the ω_lb search range", w_min)?;
+    frequency("upper end of the ω_lb search range", w_max)?;
     if w_max <= w_min {
         return Err(Error::Empty("ω_lb search range"));
     }
@@ -149,8 +157,8 @@ pub(crate) fn bisect(
 /// Inverse design of a FOSRE (closed form from eq:w_lb): the ω_rα giving ψ(ω_lb) = 0 for the exact
 /// fractional ψ, ω_rα² = −ω_lb / ((ω_lb²/ω_l² + 1)^(λ/2) sin(λ atan(ω_lb/ω_l))). β drops out.
 pub fn w_ra_for_w_lb(w_lb: f64, lambda: f64, w_l: f64) -> Result<f64> {
-    positive("ω_lb", w_lb)?;
-    positive("ω_l", w_l)?;
+    frequency("ω_lb", w_lb)?;
+    frequency("ω_l", w_l)?;
     check_lambda(lambda)?;
     if lambda == 0.0 {
         return Err(Error::Infeasible(

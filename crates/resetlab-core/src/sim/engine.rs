@@ -3,14 +3,20 @@
 use nalgebra::{DMatrix, DVector, RowDVector};
 use num_complex::Complex64;
 
-use super::{Reference, ResetLaw, SimOptions};
+use super::integrals::{Integrals, Window};
+use super::{Reference, ResetLaw, SimOptions, SteadyState, TwoResetReport};
 use crate::closed_loop::ClosedLoop;
 use crate::element::ResetElement;
 use crate::error::{Error, Result};
 use crate::lti::resolvent_apply;
 
 /// Bisection depth: crossings are located to Δ·2⁻⁴⁵.
-const LEVELS: usize = 45;
+pub(crate) const LEVELS: usize = 45;
+/// Most flow steps one run may take (each is one matrix-vector product and a crossing test):
+/// with the reset and sample caps this bounds every run to seconds.
+pub const MAX_STEPS: f64 = 1e7;
+/// A state that grows beyond this multiple of its initial size means an unstable loop.
+pub const GROWTH_LIMIT: f64 = 1e9;
 /// Grazing subdivision depth (steps of Δ/256 at the finest).
 const GRAZE_DEPTH: usize = 8;
 
@@ -160,7 +166,9 @@ pub struct HybridRun {
     pub x_reset: Vec<f64>,
     pub resets: Vec<f64>,
     pub stopped: Option<String>,
-    pub two_reset_valid: Option<bool>,
+    pub two_reset: Option<TwoResetReport>,
+    /// Exact steady-state metrics (periodic reference, at least one whole period, not stopped).
+    pub steady: Option<SteadyState>,
     pub dt_out: f64,
 }
 
@@ -306,10 +314,19 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
     };
     let t_end = opts.t_end;
     let n_steps = t_end / step;
-    if !(step.is_finite() && step > 0.0) || n_steps > 5e7 {
+    if !(step.is_finite() && step > 0.0) {
         return Err(Error::Infeasible(format!(
-            "the run would need {n_steps:.3e} steps of {step:.3e} s; shorten t_end or lower the sampling rate"
+            "the integration step {step:e} s is not a positive number"
         )));
+    }
+    if n_steps > MAX_STEPS {
+        return Err(Error::Budget {
+            what: "the run",
+            value: n_steps,
+            unit: "steps",
+            limit: MAX_STEPS,
+            hint: "shorten t_end, raise the reference frequency or lower the sampling rate",
+        });
     }
     let pw = Powers::new(&h.m, step);
     let finder = Finder {
@@ -321,7 +338,15 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
         dt_out: output_dt(opts),
         ..Default::default()
     };
+    let mut acc = opts
+        .reference
+        .period()
+        .and_then(|t| Window::second_half(t_end, t))
+        .map(|w| Integrals::new(h, &pw, w, opts.harmonics));
+    // Where crossings are not events (sampled law, no reset element) a piece may hold one.
+    let sampled = matches!(opts.law, ResetLaw::Sampled { .. }) || h.a_rho.nrows() == 0;
     let mut z = h.z0.clone();
+    let growth_limit = GROWTH_LIMIT * z.amax().max(f64::MIN_POSITIVE);
     let mut s_prev = sgn(h.e(&z));
     if s_prev == 0 {
         s_prev = match sgn(finder.qm.dot(&z.transpose())) {
@@ -352,6 +377,15 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
             break;
         }
         let z1 = &pw.p[0] * &z;
+        // `!(≤)` also catches NaN.
+        if !(z1.amax() <= growth_limit) {
+            emit(&mut run, &z, t0, t0 + step, &mut next_j);
+            run.stopped = Some(format!(
+                "unstable: the loop state grew beyond {GROWTH_LIMIT:.0e} times its initial size by t = {:.6} s",
+                t0 + step
+            ));
+            break;
+        }
         let crossing = match opts.law {
             // A linear controller has nothing to reset: no crossing search at all.
             _ if h.a_rho.nrows() == 0 => None,
@@ -366,6 +400,13 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
         };
         match crossing {
             None => {
+                if let Some(acc) = acc.as_mut() {
+                    if sampled {
+                        acc.piece_unsigned(&pw, &z, t0, step);
+                    } else {
+                        acc.piece(&pw, &z, Some(&z1), t0, step, f64::from(s_prev));
+                    }
+                }
                 emit(&mut run, &z, t0, t0 + step, &mut next_j);
                 let s1 = sgn(h.e(&z1));
                 if s1 != 0 {
@@ -376,6 +417,13 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
             }
             Some(c) => {
                 let tc = t0 + c.tau;
+                if let Some(acc) = acc.as_mut() {
+                    if sampled {
+                        acc.piece_unsigned(&pw, &z, t0, c.tau);
+                    } else {
+                        acc.piece(&pw, &z, None, t0, c.tau, f64::from(s_prev));
+                    }
+                }
                 emit(&mut run, &z, t0, tc, &mut next_j);
                 if tc > t_end {
                     break;
@@ -425,6 +473,9 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
                 k = 0;
             }
         }
+    }
+    if run.stopped.is_none() {
+        run.steady = acc.map(|a| a.finish(&run.resets));
     }
     Ok(run)
 }

@@ -2,50 +2,31 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::HybridRun;
+use num_complex::Complex64;
 
-/// Metrics over the last whole periods of a run with a periodic reference.
+/// Metrics over the last whole periods of a run with a periodic reference, computed exactly from
+/// the piecewise-exact solution (integrals over every flow piece, see `integrals`), so they do not
+/// depend on the number of output samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
     /// RMS of e over whole periods.
     pub rms: f64,
     /// ∫|e| dt over one period (averaged over the periods used).
     pub iae_per_period: f64,
+    /// max |e(t)| over the window (extrema located where de/dt = 0).
+    pub max_abs: f64,
     pub resets_per_period: f64,
-    /// e repeats from one period to the next to 10⁻⁶ of its peak.
+    /// The state repeats from one period boundary to the next to 10⁻⁶ of its size.
     pub periodic: bool,
     pub periods_used: usize,
     /// Start of the analysed window (s).
     pub window_start_s: f64,
-}
-
-/// Analyse the second half of the run (at least the last period), on the sample grid, which divides
-/// the period: the mean over whole periods of uniform samples is the trapezoid rule of a periodic
-/// function, spectrally accurate for smooth e.
-pub fn steady_state(run: &HybridRun, period: f64) -> SteadyState {
-    let m = (period / run.dt_out).round().max(1.0) as usize;
-    let len = run.e.len();
-    let whole = if len > 0 { (len - 1) / m } else { 0 };
-    let periods = (whole / 2).max(1);
-    let j_end = whole * m;
-    let j0 = j_end.saturating_sub(periods * m);
-    let window = &run.e[j0..j_end.min(len)];
-    let count = window.len().max(1) as f64;
-    let rms = (window.iter().map(|e| e * e).sum::<f64>() / count).sqrt();
-    let iae = window.iter().map(|e| e.abs()).sum::<f64>() / count * period;
-    let (t0, t1) = (j0 as f64 * run.dt_out, j_end as f64 * run.dt_out);
-    let resets = run.resets.iter().filter(|&&t| t >= t0 && t < t1).count();
-    let peak = window.iter().fold(0.0f64, |a, e| a.max(e.abs()));
-    let periodic = j0 >= m
-        && (j0..j_end.min(len)).all(|j| (run.e[j] - run.e[j - m]).abs() <= 1e-6 * peak + 1e-300);
-    SteadyState {
-        rms,
-        iae_per_period: iae,
-        resets_per_period: resets as f64 / periods as f64,
-        periodic,
-        periods_used: periods,
-        window_start_s: t0,
-    }
+    /// The reference period T (s).
+    pub period_s: f64,
+    /// Harmonics E_n of e over the window, n = 1, 2, … (as many as `SimOptions::harmonics`):
+    /// e ≈ Σ |E_n| sin(nωt + ∠E_n), the HOSIDF convention.
+    #[serde(skip)]
+    pub harmonics: Vec<Complex64>,
 }
 
 /// Step-response figures of merit.

@@ -7,21 +7,31 @@
 //! crossings inside one step are not missed. The reset laws of MATH.md decide what a crossing does.
 
 mod engine;
+mod integrals;
 mod metrics;
 pub mod orbit;
 mod reference;
 mod two_reset;
 
-pub use engine::{simulate_hybrid, Hybrid, HybridRun};
-pub use metrics::{steady_state, step_metrics, SteadyState, StepMetrics};
+pub use engine::{simulate_hybrid, Hybrid, HybridRun, GROWTH_LIMIT, MAX_STEPS};
+pub use integrals::MAX_HARMONICS;
+pub use metrics::{step_metrics, SteadyState, StepMetrics};
 pub use orbit::{open_loop_orbit, orbit_harmonics, orbit_samples, OrbitSamples, PeriodicOrbit};
 pub use reference::Reference;
 
+use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
-use crate::error::{positive, Error, Result};
+use crate::error::{frequency, positive, Error, Result};
+
+/// Most output samples a run may produce (uniform samples are for plots; metrics do not use them).
+pub const MAX_SAMPLES: usize = 1_000_000;
+/// Most reference periods one run may cover.
+pub const MAX_PERIODS: f64 = 1e5;
+/// Most resets one run may take before it stops as chattering.
+pub const MAX_RESETS: usize = 10_000_000;
 
 /// What a zero crossing of e does (MATH.md): every crossing resets (`Exact`); crossings within τ
 /// of the last reset are ignored (`Dwell`); a digital controller resets when sign e[k] ≠ sign e[k−1]
@@ -56,16 +66,26 @@ impl ResetLaw {
                 let (name, val) = s.split_once(':').ok_or_else(bad)?;
                 let v: f64 = val.parse().map_err(|_| bad())?;
                 match name {
-                    "dwell" => Ok(ResetLaw::Dwell {
-                        tau_s: positive("dwell time τ (s)", v)?,
-                    }),
-                    "sampled" => Ok(ResetLaw::Sampled {
-                        f_s_hz: positive("sampling rate f_s (Hz)", v)?,
-                    }),
+                    "dwell" => ResetLaw::Dwell { tau_s: v }.validated(),
+                    "sampled" => ResetLaw::Sampled { f_s_hz: v }.validated(),
                     _ => Err(bad()),
                 }
             }
         }
+    }
+
+    /// The law with its parameter checked: τ > 0 finite; f_s within the frequency range.
+    pub fn validated(self) -> Result<Self> {
+        match self {
+            ResetLaw::Dwell { tau_s } => {
+                positive("dwell time τ (s)", tau_s)?;
+            }
+            ResetLaw::Sampled { f_s_hz } => {
+                frequency("sampling rate f_s", f_s_hz * std::f64::consts::TAU)?;
+            }
+            ResetLaw::Exact | ResetLaw::TwoReset => {}
+        }
+        Ok(self)
     }
 
     /// The CLI form.
@@ -91,6 +111,8 @@ pub struct SimOptions {
     pub max_step: Option<f64>,
     /// The run stops with a message beyond this many resets (Zeno / chattering guard).
     pub max_resets: usize,
+    /// Harmonics of e to report with the steady state (n = 1 … harmonics; 0: none).
+    pub harmonics: usize,
 }
 
 impl SimOptions {
@@ -102,8 +124,93 @@ impl SimOptions {
             samples: 4000,
             max_step: None,
             max_resets: 200_000,
+            harmonics: 0,
         }
     }
+
+    /// Check every option against the work budgets, so that no run can take more than seconds:
+    /// t_end finite and > 0, at most [`MAX_PERIODS`] periods, [`MAX_SAMPLES`] samples and
+    /// [`MAX_RESETS`] resets; the reset law's parameter in range; a sampling period shorter than
+    /// the run. (The step budget [`MAX_STEPS`] is checked when the step is known.)
+    pub fn validate(&self) -> Result<()> {
+        positive("t_end (s)", self.t_end)?;
+        for &(a, w, p) in &self.reference.sines {
+            crate::error::finite("amplitude", a)?;
+            frequency("reference frequency", w)?;
+            crate::error::finite("phase", p)?;
+        }
+        crate::error::finite("step amplitude", self.reference.constant)?;
+        if !(2..=MAX_SAMPLES).contains(&self.samples) {
+            return Err(Error::Parameter {
+                name: "output sample count",
+                requirement: "must lie in 2 … 1000000",
+                value: self.samples as f64,
+            });
+        }
+        if let Some(t) = self.reference.period() {
+            let periods = self.t_end / t;
+            if periods > MAX_PERIODS {
+                return Err(Error::Budget {
+                    what: "the run",
+                    value: periods,
+                    unit: "reference periods",
+                    limit: MAX_PERIODS,
+                    hint: "shorten t_end (the steady state needs a few periods, not millions)",
+                });
+            }
+        }
+        let n_out = self.t_end / engine::output_dt(self);
+        if n_out > 2.0 * MAX_SAMPLES as f64 {
+            return Err(Error::Budget {
+                what: "the output",
+                value: n_out,
+                unit: "samples",
+                limit: 2.0 * MAX_SAMPLES as f64,
+                hint: "shorten t_end",
+            });
+        }
+        if self.max_resets == 0 || self.max_resets > MAX_RESETS {
+            return Err(Error::Parameter {
+                name: "reset cap",
+                requirement: "must lie in 1 … 10000000",
+                value: self.max_resets as f64,
+            });
+        }
+        if self.harmonics > MAX_HARMONICS {
+            return Err(Error::Parameter {
+                name: "number of harmonics of e",
+                requirement: "must be at most 99",
+                value: self.harmonics as f64,
+            });
+        }
+        if let Some(step) = self.max_step {
+            positive("integration step (s)", step)?;
+        }
+        if let ResetLaw::Sampled { f_s_hz } = self.law.validated()? {
+            if 1.0 / f_s_hz > self.t_end {
+                return Err(Error::Parameter {
+                    name: "sampling rate f_s (Hz)",
+                    requirement: "must give at least one sample in the run (f_s ≥ 1/t_end)",
+                    value: f_s_hz,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How the two-reset orbit was chosen (MATH.md "Closed loop"): every root of e(t₁) = 0 found over
+/// a half period, the one used and by which rule, and whether its e crosses zero between resets.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TwoResetReport {
+    /// Number of roots found.
+    pub roots: usize,
+    /// Every root t₁ (s) in [0, T/2).
+    pub roots_s: Vec<f64>,
+    pub chosen_t1_s: f64,
+    /// e has no zero crossing strictly between the orbit's resets.
+    pub valid: bool,
+    pub rule: String,
 }
 
 /// Result of a simulation: uniform samples of r, e, u (plant input in closed loop, element output
@@ -118,12 +225,20 @@ pub struct SimResult {
     /// The element's resetting state x₂ (empty without one).
     pub x_reset: Vec<f64>,
     pub resets_s: Vec<f64>,
+    /// Exact steady-state metrics; `None` for a stopped run, a step, or a run shorter than one
+    /// period.
     pub steady_state: Option<SteadyState>,
-    /// Why the run stopped early (Zeno guard), if it did.
+    /// Why the run stopped early (chattering or Zeno guard, unstable loop), if it did.
     pub stopped: Option<String>,
-    /// For `two-reset`: whether e has no extra zero crossing between the two resets.
+    /// For `two-reset`: the roots, the choice and its validity.
+    pub two_reset: Option<TwoResetReport>,
+    /// For `two-reset`: whether e has no extra zero crossing between the two resets (the same as
+    /// `two_reset.valid`).
     pub two_reset_valid: Option<bool>,
     pub law: String,
+    /// The rightmost pole of the base-linear loop (rad/s) when it is in the closed right half
+    /// plane: the loop without resets is unstable.
+    pub unstable_pole: Option<Complex64>,
 }
 
 impl SimResult {
@@ -136,6 +251,7 @@ impl SimResult {
 /// Closed-loop simulation of a design (Fig. closed-loop), from the base-linear steady state of a
 /// sine reference (so a linear loop is periodic from t = 0) or from rest for a step.
 pub fn simulate_closed_loop(design: &BuiltDesign, opts: &SimOptions) -> Result<SimResult> {
+    opts.validate()?;
     let cl = design.closed_loop()?;
     let hybrid = Hybrid::closed_loop(&cl, design.element.as_ref(), &opts.reference)?;
     let step_hint = 1.0 / (200.0 * design.w_c / (2.0 * std::f64::consts::PI));
@@ -144,28 +260,60 @@ pub fn simulate_closed_loop(design: &BuiltDesign, opts: &SimOptions) -> Result<S
 
 /// Open-loop simulation: the element alone driven by r (then e = r and u is its output).
 pub fn simulate_open_loop(element: &ResetElement, opts: &SimOptions) -> Result<SimResult> {
+    opts.validate()?;
     let hybrid = Hybrid::open_loop(element, &opts.reference)?;
     run(&hybrid, opts, f64::INFINITY)
 }
 
+/// The rightmost eigenvalue of the loop block of M (the base-linear loop, A_ρ = I) when its real
+/// part is ≥ 0 (relative to its size; a pure integrator of the reference generator is excluded).
+fn unstable_pole(hybrid: &Hybrid) -> Result<Option<Complex64>> {
+    let a = hybrid.m.view((0, 0), (hybrid.n_x, hybrid.n_x)).into_owned();
+    let poles = crate::lti::eigenvalues(&a)?;
+    Ok(poles
+        .into_iter()
+        .filter(|p| p.re > 1e-9 * p.norm().max(1e-12))
+        .max_by(|a, b| a.re.total_cmp(&b.re)))
+}
+
 fn run(hybrid: &Hybrid, opts: &SimOptions, step_hint: f64) -> Result<SimResult> {
-    positive("t_end (s)", opts.t_end)?;
-    if opts.samples < 2 {
-        return Err(Error::Empty("output sample count"));
-    }
     let period = opts.reference.period();
-    let run = match opts.law {
-        ResetLaw::TwoReset => two_reset::run(hybrid, opts)?,
-        _ => {
-            let mut step = opts.max_step.unwrap_or(step_hint);
-            if let Some(t) = period {
-                step = step.min(t / 400.0);
-            }
-            step = step.min(opts.t_end / 50.0);
-            simulate_hybrid(hybrid, opts, step)?
-        }
+    let pole = unstable_pole(hybrid)?;
+    let mut step = opts.max_step.unwrap_or(step_hint);
+    if let Some(t) = period {
+        step = step.min(t / 400.0);
+    }
+    step = step.min(opts.t_end / 50.0);
+    let mut run = match opts.law {
+        ResetLaw::TwoReset => two_reset::run(hybrid, opts, step)?,
+        _ => simulate_hybrid(hybrid, opts, step)?,
     };
-    let steady = period.map(|t| steady_state(&run, t));
+    if let Some(p) = pole {
+        let where_ = format!(
+            "the base-linear loop (no resets) has a pole at s = {:.4e} {} {:.4e}j rad/s",
+            p.re,
+            if p.im < 0.0 { '-' } else { '+' },
+            p.im.abs()
+        );
+        run.stopped = Some(match (run.stopped.take(), opts.law) {
+            (Some(msg), _) if msg.starts_with("unstable") => format!("{msg}; {where_}"),
+            (Some(msg), _) => format!("{msg}; note: {where_}"),
+            (None, ResetLaw::TwoReset) => format!(
+                "unstable: {where_}, so the two-reset orbit found by shooting need not attract anything"
+            ),
+            // The resets kept the state bounded over the run although the base-linear loop is
+            // unstable: report it, do not call the run a steady state.
+            (None, _) => format!(
+                "unstable base-linear loop: {where_}; the state stayed bounded over this run, but no steady state is claimed"
+            ),
+        });
+    }
+    let steady = if run.stopped.is_some() {
+        None
+    } else {
+        run.steady.take()
+    };
+    let two_reset_valid = run.two_reset.as_ref().map(|r| r.valid);
     Ok(SimResult {
         t: run.t,
         r: run.r,
@@ -176,8 +324,10 @@ fn run(hybrid: &Hybrid, opts: &SimOptions, step_hint: f64) -> Result<SimResult> 
         resets_s: run.resets,
         steady_state: steady,
         stopped: run.stopped,
-        two_reset_valid: run.two_reset_valid,
+        two_reset: run.two_reset,
+        two_reset_valid,
         law: opts.law.label(),
+        unstable_pole: pole,
     })
 }
 

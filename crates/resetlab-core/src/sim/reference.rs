@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 
-use crate::error::{finite, positive, Error, Result};
+use crate::error::{finite, frequency, Error, Result};
 
 /// r(t) = Σ a_k sin(ω_k t + φ_k) + c (a step of height c from t = 0).
 #[derive(Debug, Clone, PartialEq)]
@@ -16,7 +16,7 @@ pub struct Reference {
 impl Reference {
     pub fn sine(amplitude: f64, w: f64) -> Result<Self> {
         finite("amplitude", amplitude)?;
-        positive("reference frequency", w)?;
+        frequency("reference frequency", w)?;
         Ok(Self {
             sines: vec![(amplitude, w, 0.0)],
             constant: 0.0,
@@ -35,7 +35,7 @@ impl Reference {
     pub fn sum(sines: Vec<(f64, f64, f64)>, constant: f64) -> Result<Self> {
         for &(a, w, p) in &sines {
             finite("amplitude", a)?;
-            positive("reference frequency", w)?;
+            frequency("reference frequency", w)?;
             finite("phase", p)?;
         }
         finite("offset", constant)?;

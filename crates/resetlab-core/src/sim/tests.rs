@@ -1,6 +1,7 @@
 use std::f64::consts::PI;
 
 use super::*;
+use crate::element::ResetElement;
 use crate::presets::preset;
 
 const HZ: f64 = 2.0 * PI;
@@ -183,6 +184,161 @@ fn chattering_design_terminates_and_reports() {
     let r = closed("set1-fosre", 0.5, 4.0, ResetLaw::Exact);
     let ss = r.steady_state.unwrap();
     assert!(ss.resets_per_period > 10.0, "{ss:?}");
+    assert!(!ss.periodic, "a chattering run is no periodic steady state");
+    // With a reset cap the same run stops, says why, and claims no steady state.
+    let b = preset("set1-fosre").unwrap().build().unwrap();
+    let mut opts = SimOptions::new(
+        Reference::sine(1.0, HZ * 0.5).unwrap(),
+        4.0,
+        ResetLaw::Exact,
+    );
+    opts.max_resets = 500;
+    let r = simulate_closed_loop(&b, &opts).unwrap();
+    let why = r.stopped.as_deref().unwrap_or("");
+    assert!(why.starts_with("chattering: 500 resets"), "{why}");
+    assert_eq!(r.resets_s.len(), 500);
+    assert!(r.steady_state.is_none());
+}
+
+#[test]
+fn linear_loop_metrics_are_the_sensitivity_exactly() {
+    // e = |S| sin(ωt + ∠S) at steady state: RMS |S|/√2, max |S|, ∫|e| over a period 4|S|/ω,
+    // E₁ = S(jω), E₃ = 0; whatever the number of output samples.
+    let b = preset("set2-pid").unwrap().build().unwrap();
+    let s_tf = b.closed_loop().unwrap().reference_to_error();
+    for &(f, samples) in &[(0.8, 50usize), (4.0, 4000)] {
+        let w = HZ * f;
+        let mut opts = SimOptions::new(Reference::sine(1.0, w).unwrap(), 6.0 / f, ResetLaw::Exact);
+        opts.samples = samples;
+        opts.harmonics = 3;
+        let ss = simulate_closed_loop(&b, &opts)
+            .unwrap()
+            .steady_state
+            .unwrap();
+        let s = s_tf.freq_response(w);
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        assert!(rel(ss.rms, s.norm() / 2f64.sqrt()) < 1e-9, "{ss:?}");
+        assert!(rel(ss.max_abs, s.norm()) < 1e-9, "{ss:?}");
+        assert!(
+            rel(ss.iae_per_period, 4.0 * s.norm() / w) < 1e-9,
+            "{ss:?} {}",
+            rel(ss.iae_per_period, 4.0 * s.norm() / w)
+        );
+        assert!(
+            (ss.harmonics[0] - s).norm() < 1e-9 * s.norm(),
+            "{:?} vs {s}",
+            ss.harmonics
+        );
+        assert!(ss.harmonics[2].norm() < 1e-9 * s.norm());
+        assert!(ss.periodic);
+    }
+}
+
+#[test]
+fn steady_state_metrics_do_not_depend_on_the_samples() {
+    // set2-sosre at 0.5 Hz, two-reset orbit: RMS from 400 samples equals RMS from the orbit
+    // sampled densely (an independent trapezoid over 400 000 points of one period).
+    let b = preset("set2-sosre").unwrap().build().unwrap();
+    let f = 0.5;
+    let mut opts = SimOptions::new(
+        Reference::sine(1.0, HZ * f).unwrap(),
+        4.0,
+        ResetLaw::TwoReset,
+    );
+    opts.samples = 400;
+    let coarse = simulate_closed_loop(&b, &opts).unwrap();
+    opts.samples = 800_001;
+    let fine = simulate_closed_loop(&b, &opts).unwrap();
+    let (c, fi) = (coarse.steady_state.unwrap(), fine.steady_state.unwrap());
+    assert_eq!(c.rms, fi.rms);
+    assert_eq!(c.max_abs, fi.max_abs);
+    // The dense samples of the last period (the sample grid divides the period).
+    let dt = fine.t[1] - fine.t[0];
+    let m = ((1.0 / f) / dt).round() as usize;
+    let tail = &fine.e[fine.e.len() - 1 - m..fine.e.len() - 1];
+    let dense_rms = (tail.iter().map(|e| e * e).sum::<f64>() / m as f64).sqrt();
+    let dense_max = tail.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+    let dense_iae = tail.iter().map(|e| e.abs()).sum::<f64>() * dt;
+    assert!(
+        (c.rms / dense_rms - 1.0).abs() < 1e-6,
+        "{} vs {dense_rms}",
+        c.rms
+    );
+    assert!(
+        (c.max_abs / dense_max - 1.0).abs() < 1e-6,
+        "{} vs {dense_max}",
+        c.max_abs
+    );
+    assert!(
+        (c.iae_per_period / dense_iae - 1.0).abs() < 1e-6,
+        "{} vs {dense_iae}",
+        c.iae_per_period
+    );
+    // The coarse plot under-resolves the ringing: its own sample RMS is off by several %.
+    let cdt = coarse.t[1] - coarse.t[0];
+    let cm = ((1.0 / f) / cdt).round() as usize;
+    let ctail = &coarse.e[coarse.e.len() - 1 - cm..coarse.e.len() - 1];
+    let sample_rms = (ctail.iter().map(|e| e * e).sum::<f64>() / cm as f64).sqrt();
+    assert!((sample_rms / dense_rms - 1.0).abs() > 1e-3);
+    let report = coarse.two_reset.unwrap();
+    assert_eq!(report.roots, report.roots_s.len());
+    assert!(report.roots_s.contains(&report.chosen_t1_s));
+}
+
+#[test]
+fn open_loop_metrics_of_the_input_are_analytic() {
+    // In open loop e = r = sin(ωt): RMS 1/√2, max 1, ∫|e| = 4/ω per period, E₁ = 1.
+    let el = ResetElement::clegg();
+    let w = HZ * 3.0;
+    let mut opts = SimOptions::new(Reference::sine(1.0, w).unwrap(), 2.0, ResetLaw::Exact);
+    opts.harmonics = 5;
+    let r = simulate_open_loop(&el, &opts).unwrap();
+    let ss = r.steady_state.unwrap();
+    assert!((ss.rms - 0.5f64.sqrt()).abs() < 1e-12);
+    assert!((ss.max_abs - 1.0).abs() < 1e-12);
+    assert!((ss.iae_per_period - 4.0 / w).abs() < 1e-12);
+    assert!((ss.harmonics[0] - Complex64::new(1.0, 0.0)).norm() < 1e-12);
+    assert!(ss.harmonics[1..].iter().all(|h| h.norm() < 1e-12));
+    assert_eq!(ss.resets_per_period, 2.0);
+}
+
+#[test]
+fn an_unstable_loop_is_reported_not_plotted_blank() {
+    // k_p = 100 on the PID loop: closed-loop poles in the right half plane.
+    let mut d = preset("set1-pid").unwrap();
+    d.apply(crate::design::Override::Kp(100.0)).unwrap();
+    let b = d.build().unwrap();
+    let opts = SimOptions::new(Reference::step(1.0).unwrap(), 0.05, ResetLaw::Exact);
+    let r = simulate_closed_loop(&b, &opts).unwrap();
+    let why = r.stopped.as_deref().unwrap_or("");
+    assert!(why.starts_with("unstable"), "{why}");
+    assert!(why.contains("pole at s = "), "{why}");
+    assert!(r.unstable_pole.unwrap().re > 0.0);
+    assert!(
+        r.t.len() > 1,
+        "the growth up to the stop is kept for the plot"
+    );
+    assert!(r.e.iter().chain(&r.u).chain(&r.y).all(|x| x.is_finite()));
+    assert!(r.steady_state.is_none());
+}
+
+#[test]
+fn extreme_options_are_refused_with_the_limit() {
+    let b = preset("set1-sosre").unwrap().build().unwrap();
+    let sine = |f: f64| Reference::sine(1.0, HZ * f);
+    let err = sine(1e-80).unwrap_err().to_string();
+    assert!(err.contains("between 1e-6 Hz and 1e9 Hz"), "{err}");
+    let opts = SimOptions::new(sine(100.0).unwrap(), 1e9, ResetLaw::TwoReset);
+    let err = simulate_closed_loop(&b, &opts).unwrap_err().to_string();
+    assert!(err.contains("reference periods"), "{err}");
+    let opts = SimOptions::new(sine(1.0).unwrap(), 2.0, ResetLaw::Sampled { f_s_hz: 1e-80 });
+    let err = simulate_closed_loop(&b, &opts).unwrap_err().to_string();
+    assert!(err.contains("sampling rate"), "{err}");
+    assert!(ResetLaw::parse("sampled:1e-80").is_err());
+    // A run that fits the period budget but not the step budget.
+    let opts = SimOptions::new(sine(0.01).unwrap(), 5e4, ResetLaw::Exact);
+    let err = simulate_closed_loop(&b, &opts).unwrap_err().to_string();
+    assert!(err.contains("steps"), "{err}");
 }
 
 #[test]

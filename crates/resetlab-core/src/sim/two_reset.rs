@@ -7,7 +7,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::engine::{output_dt, Hybrid, HybridRun, Powers};
-use super::SimOptions;
+use super::integrals::{Integrals, Window};
+use super::{SimOptions, TwoResetReport};
 use crate::error::{Error, Result};
 
 fn post_reset_state(h: &Hybrid, t1: f64, flow_half: &DMatrix<f64>) -> Result<DVector<f64>> {
@@ -34,7 +35,9 @@ fn post_reset_state(h: &Hybrid, t1: f64, flow_half: &DMatrix<f64>) -> Result<DVe
 }
 
 /// Compute the two-reset orbit and sample it over [0, t_end].
-pub fn run(h: &Hybrid, opts: &SimOptions) -> Result<HybridRun> {
+/// `step` is the engine's crossing-check step for this loop: the metrics' pieces are no longer, so
+/// that extra zero crossings of e (ringing between resets) are located.
+pub fn run(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<HybridRun> {
     let period = match (&opts.reference.sines[..], opts.reference.constant) {
         ([(_, w, _)], 0.0) => 2.0 * std::f64::consts::PI / w,
         _ => {
@@ -92,9 +95,23 @@ pub fn run(h: &Hybrid, opts: &SimOptions) -> Result<HybridRun> {
         }
     }
     let (t1, z1, valid) = chosen.ok_or_else(|| Error::Infeasible("no orbit".into()))?;
+    let report = TwoResetReport {
+        roots: roots.len(),
+        roots_s: roots.clone(),
+        chosen_t1_s: t1,
+        valid,
+        rule: if valid {
+            "the earliest root t₁ in [0, T/2) whose orbit has no zero crossing of e between its resets"
+                .into()
+        } else {
+            "no root gives an orbit without extra zero crossings of e between resets: the earliest root, flagged invalid"
+                .into()
+        },
+    };
     let mut run = HybridRun {
         dt_out: output_dt(opts),
-        two_reset_valid: Some(valid),
+        two_reset: Some(report),
+        steady: Some(orbit_metrics(h, &z1, t1, period, step, opts.harmonics)),
         ..Default::default()
     };
     // State after the reset at t₁ + kT/2 is (−1)^k z₁ (antisymmetry, the reference included).
@@ -121,6 +138,39 @@ pub fn run(h: &Hybrid, opts: &SimOptions) -> Result<HybridRun> {
         k += 1.0;
     }
     Ok(run)
+}
+
+/// The exact metrics of the orbit over one period from the reset at t₁: two half periods, from
+/// z₁ and from −z₁, in pieces no longer than `step` (and T/400), so that extra zero crossings and
+/// extrema are located.
+fn orbit_metrics(
+    h: &Hybrid,
+    z1: &DVector<f64>,
+    t1: f64,
+    period: f64,
+    step: f64,
+    n_harm: usize,
+) -> super::SteadyState {
+    let pieces = ((period / 2.0) / step.min(period / 400.0)).ceil().max(1.0) as usize;
+    let piece = period / 2.0 / pieces as f64;
+    let pw = Powers::new(&h.m, piece);
+    let window = Window {
+        t0: t1,
+        t1: t1 + period,
+        period,
+        periods: 1,
+    };
+    let mut acc = Integrals::new(h, &pw, window, n_harm);
+    for (half, start) in [(0usize, z1.clone()), (1, -z1)] {
+        let mut z = start;
+        for i in 0..pieces {
+            let a = t1 + half as f64 * period / 2.0 + i as f64 * piece;
+            acc.piece_unsigned(&pw, &z, a, piece);
+            z = &pw.p[0] * &z;
+        }
+    }
+    let resets = [t1, t1 + period / 2.0];
+    acc.finish(&resets)
 }
 
 /// No sign change of e strictly inside (0, T/2) after the reset (checked on 2000 points).
