@@ -6,6 +6,7 @@ pub mod crone;
 pub mod element;
 pub mod error;
 pub mod hosidf;
+pub mod hosisf;
 pub mod lti;
 
 pub use error::{Error, Result};
@@ -18,3 +19,4 @@ pub mod psi;
 pub mod sim;
 pub mod stability;
 pub mod tune;
+pub mod units;

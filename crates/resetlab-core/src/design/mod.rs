@@ -1,0 +1,31 @@
+//! Designs: the serde schema shared by the app and the CLI (frequencies in Hz, named `*_hz`), and
+//! their realisation in rad/s as the loop of Fig. closed-loop:
+//!
+//! r → e → [reset element R → lead D(s) → 2nd-order low-pass] (the CgLp) → k_p(1 + ω_i/s)
+//!   → tamed derivative (s/ω_d+1)/(s/ω_t+1) → plant G(s) → y.
+//!
+//! A PID is the same chain without R and D. One job per file:
+//!
+//! - `schema`: [`Design`] and its parts, plain serde data;
+//! - `overrides`: [`Override`], the CLI flags and app sliders applied to a design in order;
+//! - `build`: [`Design::build`] realises everything in rad/s as a [`BuiltDesign`], whose linear
+//!   tail after the element (lead, PI, tamed derivative, plant) is realised once, with k_p = 1;
+//!   [`Design::build_element_only`] realises the element alone, for the analyses that need nothing
+//!   else;
+//! - `lead`: the CgLp lead D(s) ([`Lead`], [`LeadKind`]);
+//! - `rules`: the α and k_p rules of MATH.md (the paper leaves both open: k_p gives
+//!   |L₁(jω_c)| = 1, α gives the CgLp unit first-harmonic gain at ω_c; either can be given instead);
+//! - `margins`: first-harmonic loop, crossover and phase margins ([`Margins`]).
+
+mod build;
+mod lead;
+mod margins;
+mod overrides;
+mod rules;
+mod schema;
+
+pub use build::{BuiltDesign, HosidfOf};
+pub use lead::{Lead, LeadKind};
+pub use margins::Margins;
+pub use overrides::Override;
+pub use schema::{CglpSpec, ControllerSpec, Design, ElementSpec, PlantSpec};
