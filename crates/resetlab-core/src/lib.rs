@@ -6,7 +6,6 @@ pub mod crone;
 pub mod element;
 pub mod error;
 pub mod hosidf;
-pub mod hosisf;
 pub mod lti;
 
 pub use error::{Error, Result};
