@@ -162,6 +162,21 @@ mod tests {
     }
 
     #[test]
+    fn extreme_bands_are_refused_not_emptied() {
+        // 1e-300 … 1e300 Hz used to give an empty cascade without a word.
+        let hz = 2.0 * PI;
+        let e = Crone::new(-0.5, hz * 1e-300, Some(hz * 1e300), None).unwrap_err();
+        assert!(e.to_string().contains("between 1e-6 Hz and 1e9 Hz"), "{e}");
+        let e = Crone::new(-0.5, hz * 1e-6, Some(hz * 1e9), None).unwrap_err();
+        assert!(e.to_string().contains("12 decades"), "{e}");
+        // The widest band accepted has the default N of the paper's rule and no repeated corner.
+        let c = Crone::new(-0.5, hz * 1e-3, Some(hz * 1e9), None).unwrap();
+        assert_eq!(c.n, 13);
+        let (z, p) = (c.zeros(), c.poles());
+        assert!(z.iter().chain(&p).all(|w| w.is_finite() && *w > 0.0));
+    }
+
+    #[test]
     fn defaults_follow_math_md() {
         let c = Crone::new(-0.4, 2.0 * PI, None, None).unwrap();
         assert!((c.w_h / c.w_l - 1e4).abs() < 1e-9);

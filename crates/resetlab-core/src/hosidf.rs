@@ -522,5 +522,32 @@ mod tests {
         assert!(hosidf(&e, &[f64::NAN], &[1]).is_err());
         assert!(hosidf(&e, &[1.0], &[0]).is_err());
         assert!(hosidf(&e, &[1.0], &[]).is_err());
+        // 1e-80 Hz is refused with the limit in Hz (it used to leak a NaN).
+        let msg = hosidf(&e, &[2.0 * PI * 1e-80], &[1]).unwrap_err().to_string();
+        assert!(msg.contains("between 1e-6 Hz and 1e9 Hz"), "{msg}");
+    }
+
+    #[test]
+    fn every_preset_is_finite_over_the_whole_frequency_range() {
+        // The range edges stress e^{(π/ω)A} (10¹¹ s of flow at 1e-6 Hz): finite harmonics, and
+        // at the low end the element tends to its base-linear DC behaviour (G₁ → C(−A)⁻¹B + D).
+        let hz: Vec<f64> = [1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9]
+            .iter()
+            .map(|f| 2.0 * PI * f)
+            .collect();
+        for (name, _) in crate::presets::PRESETS {
+            let d = crate::presets::preset(name).unwrap();
+            let Some(spec) = &d.element else { continue };
+            let el = spec.build().unwrap();
+            let r = hosidf(&el, &hz, &[1, 3, 5]).unwrap();
+            for h in &r.harmonics {
+                assert!(
+                    h.values.iter().all(|g| g.re.is_finite() && g.im.is_finite()),
+                    "{name} n={}: {:?}",
+                    h.n,
+                    h.values
+                );
+            }
+        }
     }
 }

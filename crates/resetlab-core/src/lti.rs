@@ -264,6 +264,12 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex64>> {
     if a.nrows() == 0 {
         return Ok(Vec::new());
     }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(Error::NotFinite {
+            what: "a system matrix",
+            context: " (its eigenvalues cannot be computed)".into(),
+        });
+    }
     let schur = nalgebra::linalg::Schur::try_new(balance(a), f64::EPSILON, 10_000)
         .ok_or_else(|| Error::Infeasible("eigenvalue iteration did not converge".into()))?;
     Ok(schur.complex_eigenvalues().iter().copied().collect())

@@ -13,16 +13,57 @@ use crate::element::ResetElement;
 use crate::lti::{dot_real_row, eigenvalues, resolvent_apply};
 use crate::Result;
 
+/// The three honest answers of a stability check: it was checked and holds, it was checked and
+/// fails (with its certificate), or it was not checked (and why) — never "fails" for "not checked".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Holds,
+    Fails,
+    NotChecked,
+}
+
+impl Verdict {
+    /// "holds", "fails" or "not checked", for display.
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Fails => "fails",
+            Verdict::NotChecked => "not checked",
+        }
+    }
+}
+
 /// Outcome of the H_β condition (Theorem, n_r = 1, P_ρ = 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HBetaReport {
+    /// `verdict == Verdict::Holds`.
     pub holds: bool,
+    pub verdict: Verdict,
     /// The open interval of β for which H_β is strictly positive real (when non-empty).
     pub beta_interval: Option<(f64, f64)>,
     /// A frequency (rad/s) that certifies infeasibility: where Re H_β(jω) = β a(ω) + b(ω) has
     /// a(ω) ≈ 0 and b(ω) < 0, or where the lower and upper bounds on β cross.
     pub certificate_freq: Option<f64>,
+    /// Why: the interval's meaning, the violated condition, or why it was not checked.
     pub note: String,
+}
+
+impl HBetaReport {
+    fn new(
+        verdict: Verdict,
+        beta_interval: Option<(f64, f64)>,
+        certificate_freq: Option<f64>,
+        note: impl Into<String>,
+    ) -> Self {
+        Self {
+            holds: verdict == Verdict::Holds,
+            verdict,
+            beta_interval,
+            certificate_freq,
+            note: note.into(),
+        }
+    }
 }
 
 /// H_β(s) = [βC_p, 0, 1](sI − A_cl)⁻¹B₀ (MATH.md, Stability): Re H_β(jω) = β a(ω) + b(ω) is affine in
@@ -59,12 +100,12 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     for &(a, b, w) in &samples {
         if a.abs() <= 1e-14 * scale {
             if b <= 0.0 {
-                return Ok(HBetaReport {
-                    holds: false,
-                    beta_interval: None,
-                    certificate_freq: Some(w),
-                    note: "Re H_β(jω) ≤ 0 for every β at the certificate frequency".into(),
-                });
+                return Ok(HBetaReport::new(
+                    Verdict::Fails,
+                    None,
+                    Some(w),
+                    "Re H_β(jω) ≤ 0 for every β at the certificate frequency",
+                ));
             }
         } else if a > 0.0 {
             if -b / a > lo {
@@ -77,12 +118,12 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
         }
     }
     if lo < hi {
-        Ok(HBetaReport {
-            holds: true,
-            beta_interval: Some((lo, hi)),
-            certificate_freq: None,
-            note: "H_β is strictly positive real for every β in the open interval".into(),
-        })
+        Ok(HBetaReport::new(
+            Verdict::Holds,
+            Some((lo, hi)),
+            None,
+            "H_β is strictly positive real for every β in the open interval",
+        ))
     } else {
         // The two binding frequencies bracket a sign change of a(ω) where b < 0: report the one
         // with the larger violation for the best compromise β.
@@ -95,16 +136,16 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
                 .unwrap_or(0.0)
         };
         let cert = if viol(w_lo) < viol(w_hi) { w_lo } else { w_hi };
-        Ok(HBetaReport {
-            holds: false,
-            beta_interval: None,
-            certificate_freq: Some(cert),
-            note: format!(
+        Ok(HBetaReport::new(
+            Verdict::Fails,
+            None,
+            Some(cert),
+            format!(
                 "no β works: the sweep needs β > {lo:.6e} (at {:.4} Hz) and β < {hi:.6e} (at {:.4} Hz)",
                 w_lo / two_pi,
                 w_hi / two_pi
             ),
-        })
+        ))
     }
 }
 
@@ -115,29 +156,29 @@ impl BuiltDesign {
         let cl = self.closed_loop()?;
         let stable = cl.reference_to_output().is_hurwitz()?;
         let Some(el) = &self.element else {
-            return Ok(HBetaReport {
-                holds: stable,
-                beta_interval: None,
-                certificate_freq: None,
-                note: "linear controller: no reset, stability is that of the linear loop".into(),
-            });
+            return Ok(HBetaReport::new(
+                if stable { Verdict::Holds } else { Verdict::Fails },
+                None,
+                None,
+                "linear controller: no reset, stability is that of the linear loop",
+            ));
         };
         if !stable {
-            return Ok(HBetaReport {
-                holds: false,
-                beta_interval: None,
-                certificate_freq: None,
-                note: "the base-linear closed loop is not Hurwitz".into(),
-            });
+            return Ok(HBetaReport::new(
+                Verdict::Fails,
+                None,
+                None,
+                "the base-linear closed loop is not Hurwitz (H_β needs A_cl Hurwitz)",
+            ));
         }
         match el.reset_state {
             Some(r) => h_beta(&cl, r),
-            None => Ok(HBetaReport {
-                holds: false,
-                beta_interval: None,
-                certificate_freq: None,
-                note: "more than one resetting state: H_β is an LMI, not checked here".into(),
-            }),
+            None => Ok(HBetaReport::new(
+                Verdict::NotChecked,
+                None,
+                None,
+                "more than one resetting state: H_β is then an LMI in P_ρ and β, which this build does not solve",
+            )),
         }
     }
 }
@@ -182,7 +223,13 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
     for k in 0..steps {
         let delta = lo * (hi / lo).powf(k as f64 / (steps - 1) as f64);
         let m = &elem.a_rho * (a * delta).exp();
-        let rho = spectral_radius(&m)?;
+        // An unstable A overflows e^{Aδ} at large δ: then ρ is unbounded and the Lemma fails
+        // (and an eigen-solver must never see a NaN matrix).
+        let rho = if m.iter().all(|x| x.is_finite()) {
+            spectral_radius(&m)?
+        } else {
+            f64::INFINITY
+        };
         if rho > best.0 {
             best = (rho, delta);
         }
@@ -252,9 +299,37 @@ mod tests {
             let b = crate::presets::preset(name).unwrap().build().unwrap();
             let r = b.h_beta().unwrap();
             assert!(!r.holds, "{name}: {r:?}");
+            assert_eq!(r.verdict, Verdict::Fails, "{name}");
             let f = r.certificate_freq.unwrap() / (2.0 * std::f64::consts::PI);
             assert!(f > 100.0 && f < 20_000.0, "{name}: certificate at {f} Hz");
         }
+    }
+
+    #[test]
+    fn two_resetting_states_are_not_checked_rather_than_failed() {
+        // A SORE resets both states (A_ρ = γI): H_β is an LMI there.
+        let b = crate::presets::preset("sore").unwrap().build().unwrap();
+        let r = b.h_beta().unwrap();
+        assert_eq!(r.verdict, Verdict::NotChecked, "{r:?}");
+        assert!(!r.holds && r.certificate_freq.is_none() && r.note.contains("LMI"));
+        // The PID loop is linear: its verdict is base-linear stability, which holds.
+        let pid = crate::presets::preset("set1-pid").unwrap().build().unwrap();
+        assert_eq!(pid.h_beta().unwrap().verdict, Verdict::Holds);
+    }
+
+    #[test]
+    fn lemma1_of_an_unstable_element_fails_without_nan() {
+        // ẋ = x + e resets by 0.5: ρ(A_ρ e^{δ}) = 0.5 e^{δ} > 1 for δ > ln 2, unbounded.
+        let el = ResetElement::general(
+            DMatrix::from_element(1, 1, 1.0),
+            nalgebra::DVector::from_element(1, 1.0),
+            nalgebra::RowDVector::from_element(1, 1.0),
+            0.0,
+            DMatrix::from_element(1, 1, 0.5),
+        )
+        .unwrap();
+        let r = lemma1(&el).unwrap();
+        assert!(!r.holds && r.max_spectral_radius > 1.0);
     }
 
     #[test]
