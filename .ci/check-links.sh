@@ -88,7 +88,19 @@ FNR == 1 {
     inner = substr(rest, RSTART + 2, RLENGTH - 3)
     rest = substr(rest, RSTART + RLENGTH)
     sub(/^[ ]+/, "", inner)
-    if (inner ~ /^</) { sub(/>.*$/, ">", inner) } else { sub(/[ ].*$/, "", inner) }
+    sub(/[ ]+$/, "", inner)
+    # CommonMark: a destination, then nothing or a quoted title; else it is not a link at all.
+    if (inner ~ /^</) {
+      title = inner
+      sub(/^<[^>]*>/, "", title)
+      sub(/>.*$/, ">", inner)
+    } else {
+      title = inner
+      sub(/^[^ ]*/, "", title)
+      sub(/[ ].*$/, "", inner)
+    }
+    sub(/^[ ]+/, "", title)
+    if (title != "" && title !~ /^"[^"]*"$/ && title !~ /^'\''[^'\'']*'\''$/ && title !~ /^\([^)]*\)$/) continue
     check(inner)
   }
   # HTML attributes
