@@ -34,7 +34,7 @@ pub const MAX_PERIODS: f64 = 1e5;
 pub const MAX_RESETS: usize = 10_000_000;
 
 /// What a zero crossing of e does (MATH.md): every crossing resets (`Exact`); crossings within τ
-/// of the last reset are ignored (`Dwell`); a digital controller resets when sign e[k] ≠ sign e[k−1]
+/// of the last reset are ignored (`Dwell`); a digital controller resets when sign e\[k\] ≠ sign e\[k−1\]
 /// at rate f_s (`Sampled`, in Hz); or the periodic orbit with exactly two resets per period is
 /// computed by shooting (`TwoReset`, sine references only).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -135,11 +135,11 @@ impl SimOptions {
     pub fn validate(&self) -> Result<()> {
         positive("t_end (s)", self.t_end)?;
         for &(a, w, p) in &self.reference.sines {
-            crate::error::finite("amplitude", a)?;
+            reference::amplitude("amplitude", a)?;
             frequency("reference frequency", w)?;
             crate::error::finite("phase", p)?;
         }
-        crate::error::finite("step amplitude", self.reference.constant)?;
+        reference::amplitude("step amplitude", self.reference.constant)?;
         if !(2..=MAX_SAMPLES).contains(&self.samples) {
             return Err(Error::Parameter {
                 name: "output sample count",

@@ -5,6 +5,23 @@ use nalgebra::{DMatrix, DVector, RowDVector};
 
 use crate::error::{finite, frequency, Error, Result};
 
+/// Largest |amplitude| of a reference (the loops are linear between resets, so the amplitude only
+/// scales; beyond 1e12 the squares in the metrics would leave f64).
+pub const MAX_AMPLITUDE: f64 = 1e12;
+
+/// A finite amplitude within ±MAX_AMPLITUDE.
+pub(crate) fn amplitude(name: &'static str, a: f64) -> Result<f64> {
+    finite(name, a)?;
+    if a.abs() > MAX_AMPLITUDE {
+        return Err(Error::Parameter {
+            name,
+            requirement: "must lie in [−1e12, 1e12]",
+            value: a,
+        });
+    }
+    Ok(a)
+}
+
 /// r(t) = Σ a_k sin(ω_k t + φ_k) + c (a step of height c from t = 0).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reference {
@@ -15,7 +32,7 @@ pub struct Reference {
 
 impl Reference {
     pub fn sine(amplitude: f64, w: f64) -> Result<Self> {
-        finite("amplitude", amplitude)?;
+        self::amplitude("amplitude", amplitude)?;
         frequency("reference frequency", w)?;
         Ok(Self {
             sines: vec![(amplitude, w, 0.0)],
@@ -24,7 +41,7 @@ impl Reference {
     }
 
     pub fn step(amplitude: f64) -> Result<Self> {
-        finite("step amplitude", amplitude)?;
+        self::amplitude("step amplitude", amplitude)?;
         Ok(Self {
             sines: Vec::new(),
             constant: amplitude,
@@ -34,11 +51,11 @@ impl Reference {
     /// A sum of sines (and an optional offset), validated.
     pub fn sum(sines: Vec<(f64, f64, f64)>, constant: f64) -> Result<Self> {
         for &(a, w, p) in &sines {
-            finite("amplitude", a)?;
+            amplitude("amplitude", a)?;
             frequency("reference frequency", w)?;
             finite("phase", p)?;
         }
-        finite("offset", constant)?;
+        amplitude("offset", constant)?;
         if sines.is_empty() && constant == 0.0 {
             return Err(Error::Empty("reference (no sine and no step)"));
         }
