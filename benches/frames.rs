@@ -5,13 +5,15 @@
 use std::time::Instant;
 
 use egui_kittest::Harness;
-use resetlab::app::{ResetLabApp, Tab};
+use resetlab::app::ResetLabApp;
+use resetlab::jobs::Exec;
+use resetlab::state::Tab;
 use resetlab_core::design::ElementSpec;
 
 fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
     let mut app = ResetLabApp::default();
     app.load_preset(preset);
-    app.shared.tab = tab;
+    app.state.shared.tab = tab;
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
@@ -23,7 +25,7 @@ fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
         {
             let app = h.state_mut();
             if let Some(ElementSpec::Fosre { w_ra_hz, .. } | ElementSpec::Sosre { w_ra_hz, .. }) =
-                &mut app.shared.design.element
+                &mut app.state.shared.design.element
             {
                 *w_ra_hz = f;
             }
@@ -54,9 +56,10 @@ fn main() {
     }
     // Releasing a slider on the time tab recomputes the simulations once (off the drag path).
     let design = resetlab_core::presets::preset("set1-fosre").expect("preset");
-    let settings = resetlab::app::SimSettings::default();
+    let built = std::sync::Arc::new(design.build().expect("builds"));
+    let settings = resetlab::state::SimSettings::default();
     let t0 = Instant::now();
-    let r = resetlab::app::simulate(&design, &settings).expect("simulate");
+    let r = resetlab::analysis::simulate(built, &settings).expect("simulate");
     println!(
         "time responses on release, set1-fosre (exact law, 6 periods at 2 Hz, {} resets, + step + orbit): {:.1} ms",
         r.closed.resets_s.len(),
@@ -70,10 +73,10 @@ fn main() {
 fn long_run_in_background() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-fosre");
-    app.shared.tab = Tab::Time;
-    app.shared.sim.freq_hz = 0.5;
-    app.shared.sim.periods = 50.0;
-    app.background_sims = true;
+    app.state.shared.tab = Tab::Time;
+    app.state.shared.sim.freq_hz = 0.5;
+    app.state.shared.sim.periods = 50.0;
+    app.jobs.exec = Exec::Worker;
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
@@ -83,12 +86,12 @@ fn long_run_in_background() {
         let f0 = Instant::now();
         h.step();
         times.push(f0.elapsed().as_secs_f64() * 1e3);
-        if !h.state().simulating() || t0.elapsed().as_secs() > 60 {
+        if !h.state().jobs.sim.running() || t0.elapsed().as_secs() > 60 {
             break;
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let resets = match h.state().time_analysis() {
+    let resets = match h.state().analysis.time() {
         Some(Ok(t)) => t.closed.resets_s.len(),
         _ => 0,
     };

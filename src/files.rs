@@ -1,5 +1,5 @@
 //! Opening a file the user chooses: a file dialog (natively the XDG portal or zenity through rfd,
-//! on a thread so the UI keeps drawing; in the browser its file input), or a file dropped on the
+//! off the frame so the UI keeps drawing; in the browser its file input), or a file dropped on the
 //! window. Both end in the same slot, read by the app on its next frame.
 
 use std::sync::{Arc, Mutex};
@@ -33,7 +33,7 @@ impl OpenSlot {
 
 /// Show a dialog for one JSON file; the result goes to `slot` and wakes the UI.
 pub fn pick_json(slot: OpenSlot, ctx: egui::Context) {
-    let job = async move {
+    crate::platform::spawn_future(async move {
         let file = rfd::AsyncFileDialog::new()
             .set_title("Open a resetlab design")
             .add_filter("design JSON", &["json"])
@@ -44,41 +44,37 @@ pub fn pick_json(slot: OpenSlot, ctx: egui::Context) {
             None => Opened::NoneChosen,
         });
         ctx.request_repaint();
-    };
-    #[cfg(target_arch = "wasm32")]
-    wasm_bindgen_futures::spawn_local(job);
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        // A thread, not the UI loop: a portal dialog blocks until the user answers.
-        std::thread::spawn(move || pollster::block_on(job));
-    }
+    });
 }
 
-/// Read a file dropped on the window into `slot`: at once natively, through a promise on the web
-/// (browsers only read files asynchronously).
+/// Read a file dropped on the window into `slot` (at once natively, later on the web).
 pub fn read_dropped(file: &egui::DroppedFileHandle, slot: &OpenSlot, ctx: &egui::Context) {
     let name = file
         .path()
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "the dropped file".into());
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let _ = ctx;
-        slot.put(match file.bytes() {
+    let (slot, ctx) = (slot.clone(), ctx.clone());
+    crate::platform::read_dropped(file, move |bytes| {
+        slot.put(match bytes {
             Ok(b) => Opened::File(name, b),
             Err(e) => Opened::Failed(format!("could not read {name}: {e}")),
         });
+        ctx.request_repaint();
+    });
+}
+
+/// While files hover over the window: say what dropping one does.
+pub fn drop_hint(ctx: &egui::Context) {
+    if ctx.input(|i| i.raw.hovered_files.is_empty()) {
+        return;
     }
-    #[cfg(target_arch = "wasm32")]
-    {
-        let (file, slot, ctx) = (file.clone(), slot.clone(), ctx.clone());
-        wasm_bindgen_futures::spawn_local(async move {
-            slot.put(match file.bytes_async().await {
-                Ok(b) => Opened::File(name, b),
-                Err(e) => Opened::Failed(format!("could not read {name}: {e}")),
+    egui::Area::new(egui::Id::unique("drop-hint"))
+        .order(egui::Order::Foreground)
+        .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.heading("Drop a design JSON to load it");
             });
-            ctx.request_repaint();
         });
-    }
 }

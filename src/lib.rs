@@ -1,6 +1,19 @@
-//! The resetlab app (egui): it only presents what resetlab-core computes.
+//! The resetlab app (egui): it only presents what resetlab-core computes. Who may use whom:
+//! `state` (plain data) ← `share`, `analysis`, `tasks`, `controls`, `panels` ← `app` (the shell).
+//! No module uses `app`; every web/native difference is in `platform`.
 
+mod action;
+pub mod analysis;
 pub mod app;
+mod controls;
+pub mod export;
 mod files;
+pub mod jobs;
+mod loading;
+mod panels;
+pub mod platform;
 mod plots;
 pub mod share;
+mod sliders;
+pub mod state;
+pub mod tasks;

@@ -1,23 +1,11 @@
 //! Share the whole design and view state in a URL fragment: `#v1=<base64url(JSON)>`.
-//! Versioned so that a later schema can still read (or clearly refuse) old links.
+//! Versioned so that a later schema can still read (or clearly refuse) old links. Encoding and
+//! decoding only: whether the design builds is for whoever installs it to find out.
 
 use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use base64::Engine as _;
-use serde::{Deserialize, Serialize};
 
-use crate::app::{SimSettings, Tab};
-use resetlab_core::design::{Design, HosidfOf};
-
-/// The part of the app state a link carries.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SharedState {
-    pub preset_name: String,
-    pub design: Design,
-    pub of: HosidfOf,
-    pub harmonics: [bool; 4],
-    pub tab: Tab,
-    pub sim: SimSettings,
-}
+use crate::state::SharedState;
 
 const PREFIX: &str = "v1=";
 
@@ -49,10 +37,6 @@ pub fn decode(fragment: &str) -> Result<SharedState, String> {
         .map_err(|e| format!("the link is damaged ({e}); showing the default preset"))?;
     let text = String::from_utf8(bytes)
         .map_err(|_| "the link is damaged (not UTF-8); showing the default preset".to_string())?;
-    let state: SharedState = serde_json::from_str(&text)
-        .map_err(|e| format!("the link's design is invalid ({e}); showing the default preset"))?;
-    state.design.build().map_err(|e| {
-        format!("the link's design does not build ({e}); showing the default preset")
-    })?;
-    Ok(state)
+    serde_json::from_str(&text)
+        .map_err(|e| format!("the link's design is invalid ({e}); showing the default preset"))
 }

@@ -2,7 +2,10 @@
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use resetlab::app::{ResetLabApp, Tab};
+use resetlab::app::ResetLabApp;
+use resetlab::jobs::Exec;
+use resetlab::state::Tab;
+use resetlab::tasks::TuneState;
 
 fn harness(app: ResetLabApp) -> Harness<'static, ResetLabApp> {
     let mut h = Harness::builder()
@@ -16,7 +19,7 @@ fn harness(app: ResetLabApp) -> Harness<'static, ResetLabApp> {
 fn omega_lb_readout_follows_the_w_ra_slider() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
-    app.shared.tab = Tab::Results;
+    app.state.shared.tab = Tab::Results;
     let mut h = harness(app);
     // SOSRE: ω_lb = ω_rα = 2 Hz.
     assert!(h.query_all_by_label_contains("2.0000 Hz").next().is_some());
@@ -32,7 +35,7 @@ fn omega_lb_readout_follows_the_w_ra_slider() {
         "ω_lb did not move"
     );
     // The readout equals the slider value (ω_lb = ω_rα for a SOSRE).
-    let w_ra = match &h.state().shared.design.element {
+    let w_ra = match &h.state().state.shared.design.element {
         Some(resetlab_core::design::ElementSpec::Sosre { w_ra_hz, .. }) => *w_ra_hz,
         _ => panic!("not a SOSRE"),
     };
@@ -47,7 +50,7 @@ fn every_preset_loads_without_error() {
         let mut app = ResetLabApp::default();
         app.load_preset(name);
         for tab in [Tab::Psi, Tab::Bode, Tab::Normalised, Tab::Results] {
-            app.shared.tab = tab;
+            app.state.shared.tab = tab;
             let h = harness(std::mem::take(&mut app));
             assert!(
                 h.query_by_label_contains("Error:").is_none(),
@@ -63,12 +66,12 @@ fn every_preset_loads_without_error() {
 fn extreme_values_give_a_message_not_a_panic() {
     let mut app = ResetLabApp::default();
     if let Some(resetlab_core::design::ElementSpec::Fosre { gamma, w_l_hz, .. }) =
-        &mut app.shared.design.element
+        &mut app.state.shared.design.element
     {
         *gamma = 3.0;
         *w_l_hz = f64::NAN;
     }
-    app.shared.tab = Tab::Bode;
+    app.state.shared.tab = Tab::Bode;
     let h = harness(app);
     assert!(
         h.query_by_label_contains("Error:").is_some(),
@@ -80,12 +83,13 @@ fn extreme_values_give_a_message_not_a_panic() {
 fn time_tab_simulates_and_reports_resets() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
-    app.shared.tab = Tab::Time;
+    app.state.shared.tab = Tab::Time;
     let h = harness(app);
     assert!(h.query_by_label_contains("law exact").is_some());
     let t = h
         .state()
-        .time_analysis()
+        .analysis
+        .time()
         .expect("computed")
         .as_ref()
         .expect("ok");
@@ -95,35 +99,34 @@ fn time_tab_simulates_and_reports_resets() {
 
 #[test]
 fn tuning_result_applied_reproduces_its_metrics_in_results() {
-    use resetlab::app::TuneState;
     let mut app = ResetLabApp::default();
     app.load_preset("set1-fosre");
-    app.shared.tab = Tab::Tune;
+    app.state.shared.tab = Tab::Tune;
     let mut h = harness(app);
     h.get_by_label("Run tuning").click();
     for _ in 0..2000 {
         h.step();
-        if !matches!(h.state().tune_state, TuneState::Running(..)) {
+        if !h.state().jobs.tune.running() {
             break;
         }
     }
     h.run();
-    let pm = match &h.state().tune_state {
+    let pm = match &h.state().jobs.tune_state {
         TuneState::Done(b) => b.1.phase_margin_deg,
         TuneState::Failed(e) => panic!("tuning failed: {e}"),
-        _ => panic!("tuning did not finish"),
+        TuneState::Idle => panic!("tuning did not finish"),
     };
     assert!((pm - 45.0).abs() < 0.5);
     h.get_by_label("Apply").click();
     h.run();
-    h.state_mut().shared.tab = Tab::Results;
+    h.state_mut().state.shared.tab = Tab::Results;
     h.run();
     let shown = format!("{pm:.2}°");
     assert!(
         h.query_all_by_label_contains(&shown).next().is_some(),
         "results panel does not show the tuned margin {shown}"
     );
-    assert_eq!(h.state().shared.preset_name, "tuned");
+    assert_eq!(h.state().state.shared.preset_name, "tuned");
 }
 
 #[test]
@@ -131,13 +134,13 @@ fn share_link_restores_the_state_exactly_and_bad_links_explain() {
     let mut app = ResetLabApp::default();
     app.load_preset("set2-fosre");
     if let Some(resetlab_core::design::ElementSpec::Fosre { lambda, .. }) =
-        &mut app.shared.design.element
+        &mut app.state.shared.design.element
     {
         *lambda = -0.35;
     }
-    app.shared.tab = Tab::Normalised;
-    app.shared.sim.freq_hz = 0.8;
-    let fragment = resetlab::share::encode(&app.shared);
+    app.state.shared.tab = Tab::Normalised;
+    app.state.shared.sim.freq_hz = 0.8;
+    let fragment = resetlab::share::encode(&app.state.shared);
     assert!(
         fragment.starts_with("v1=") && fragment.len() < 2000,
         "{}",
@@ -145,7 +148,7 @@ fn share_link_restores_the_state_exactly_and_bad_links_explain() {
     );
     let mut other = ResetLabApp::default();
     other.apply_fragment(&format!("#{fragment}"));
-    assert_eq!(other.shared, app.shared);
+    assert_eq!(other.state.shared, app.state.shared);
     assert!(other.notice.is_none());
     for bad in ["#v1=%%%garbage", "#v9=abc", "#v1=eyJub3QiOiJhIGRlc2lnbiJ9"] {
         let mut b = ResetLabApp::default();
@@ -155,7 +158,7 @@ fn share_link_restores_the_state_exactly_and_bad_links_explain() {
             b.notice.as_deref().unwrap_or("").contains("default preset"),
             "{bad}"
         );
-        assert_eq!(b.shared.preset_name, "fig-fosre", "{bad}");
+        assert_eq!(b.state.shared.preset_name, "fig-fosre", "{bad}");
     }
 }
 
@@ -164,7 +167,7 @@ fn csv_export_has_units_and_finite_values() {
     let mut app = ResetLabApp::default();
     let _ = app.analysis();
     for tab in [Tab::Psi, Tab::Bode, Tab::Normalised] {
-        app.shared.tab = tab;
+        app.state.shared.tab = tab;
         let csv = app.current_csv();
         let header = csv.lines().next().unwrap_or("");
         assert!(header.contains("(Hz)"), "{tab:?}: {header}");
@@ -177,7 +180,7 @@ fn csv_export_has_units_and_finite_values() {
 fn png_encoding_round_trips_an_image() {
     // The export path: an egui image → PNG bytes with the PNG signature and the right size.
     let img = egui::ColorImage::new([7, 5], vec![egui::Color32::from_rgb(10, 200, 30); 35]);
-    let bytes = resetlab::app::encode_png(&img).unwrap();
+    let bytes = resetlab::export::encode_png(&img).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
     let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     let reader = decoder.read_info().unwrap();
@@ -189,7 +192,7 @@ fn png_encoding_round_trips_an_image() {
 fn element_type_switch_and_paper_table_in_results() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
-    app.shared.tab = Tab::Results;
+    app.state.shared.tab = Tab::Results;
     let mut h = harness(app);
     h.get_by_label("Set 1").click();
     h.run();
@@ -203,6 +206,7 @@ fn element_type_switch_and_paper_table_in_results() {
     h.run();
     assert_eq!(
         h.state()
+            .state
             .shared
             .design
             .element
@@ -242,11 +246,11 @@ fn dropped_design_file_loads_and_bad_files_explain() {
     let good = dir.join("set2.json");
     std::fs::write(&good, serde_json::to_string_pretty(&wanted).unwrap()).unwrap();
     let mut app = ResetLabApp::default();
-    app.shared.tab = Tab::Results;
+    app.state.shared.tab = Tab::Results;
     let mut h = harness(app);
     drop_file(&mut h, good);
-    assert_eq!(h.state().shared.design, wanted);
-    assert_eq!(h.state().shared.preset_name, "loaded");
+    assert_eq!(h.state().state.shared.design, wanted);
+    assert_eq!(h.state().state.shared.preset_name, "loaded");
     assert!(h
         .query_all_by_label_contains("design loaded from set2.json")
         .next()
@@ -278,12 +282,16 @@ fn dropped_design_file_loads_and_bad_files_explain() {
             notice.starts_with("Error: ") && notice.contains(name),
             "{notice}"
         );
-        assert_eq!(h.state().shared.design, wanted, "{name} changed the design");
+        assert_eq!(
+            h.state().state.shared.design,
+            wanted,
+            "{name} changed the design"
+        );
     }
     drop_file(&mut h, dir.join("missing.json"));
     let notice = h.state().notice.clone().unwrap_or_default();
     assert!(notice.contains("could not read missing.json"), "{notice}");
-    assert_eq!(h.state().shared.design, wanted);
+    assert_eq!(h.state().state.shared.design, wanted);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -291,15 +299,15 @@ fn dropped_design_file_loads_and_bad_files_explain() {
 fn pasted_link_restores_the_shared_state() {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-fosre");
-    app.shared.tab = Tab::Bode;
-    app.shared.sim.freq_hz = 3.5;
+    app.state.shared.tab = Tab::Bode;
+    app.state.shared.sim.freq_hz = 3.5;
     let link = format!(
         "http://127.0.0.1:8765/#{}",
-        resetlab::share::encode(&app.shared)
+        resetlab::share::encode(&app.state.shared)
     );
     let mut other = ResetLabApp::default();
     other.load_text("pasted text", &link);
-    assert_eq!(other.shared, app.shared);
+    assert_eq!(other.state.shared, app.state.shared);
     assert_eq!(
         other.notice.as_deref(),
         Some("state restored from pasted text")
@@ -311,26 +319,33 @@ fn background_simulation_gives_the_same_result_as_in_the_frame() {
     let run = |background: bool| {
         let mut app = ResetLabApp::default();
         app.load_preset("set1-sosre");
-        app.shared.tab = Tab::Time;
-        app.background_sims = background;
+        app.state.shared.tab = Tab::Time;
+        app.jobs.exec = if background {
+            Exec::Worker
+        } else {
+            Exec::Inline
+        };
         let mut h = Harness::builder()
             .with_size(egui::vec2(1280.0, 900.0))
             .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
         // The first frame starts the run; frames keep drawing while it is on its thread.
         h.step();
         if background {
-            assert!(h.state().simulating(), "not started on a thread");
+            assert!(h.state().jobs.sim.running(), "not started on a thread");
         }
         for _ in 0..3000 {
-            if !h.state().simulating() {
+            if !h.state().jobs.sim.running() {
                 break;
             }
             std::thread::sleep(std::time::Duration::from_millis(2));
             h.step();
         }
         h.run_ok();
-        assert!(!h.state().simulating(), "the background run did not finish");
-        let t = h.state().time_analysis().expect("computed");
+        assert!(
+            !h.state().jobs.sim.running(),
+            "the background run did not finish"
+        );
+        let t = h.state().analysis.time().expect("computed");
         let t = t.as_ref().expect("ok");
         (t.closed.clone(), t.step.clone())
     };
@@ -339,4 +354,59 @@ fn background_simulation_gives_the_same_result_as_in_the_frame() {
     assert_eq!(bg, fg);
     let ss = bg.0.steady_state.expect("steady state");
     assert_eq!(ss.resets_per_period, 2.0);
+}
+
+/// The steady-state RMS of the last closed-loop run.
+fn shown_rms(h: &Harness<'static, ResetLabApp>) -> f64 {
+    match h.state().analysis.time() {
+        Some(Ok(t)) => t.closed.steady_state.as_ref().map_or(f64::NAN, |s| s.rms),
+        _ => f64::NAN,
+    }
+}
+
+#[test]
+fn one_design_build_per_slider_change() {
+    // Results needs everything: the sweeps, the margins and checks, and the simulations.
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-sosre");
+    app.state.shared.tab = Tab::Results;
+    let mut h = harness(app);
+    assert_eq!(h.state().analysis.builds(), 1, "first frame");
+    assert!(h.state().analysis.checks().is_some());
+    let mut rms = shown_rms(&h);
+    assert!(rms.is_finite());
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "ω_rα (Hz)");
+    slider.focus();
+    h.run();
+    for k in 1..=3 {
+        h.key_press(egui::Key::ArrowRight);
+        h.run();
+        assert_eq!(h.state().analysis.builds(), 1 + k, "slider change {k}");
+        // Everything was recomputed from that one build: ω_lb (= ω_rα for a SOSRE), the
+        // checks, and the run.
+        let w_ra = match &h.state().state.shared.design.element {
+            Some(resetlab_core::design::ElementSpec::Sosre { w_ra_hz, .. }) => *w_ra_hz,
+            _ => panic!("not a SOSRE"),
+        };
+        assert!(h
+            .query_all_by_label_contains(&format!("{w_ra:.4} Hz"))
+            .next()
+            .is_some());
+        assert!(h.state().analysis.checks().is_some());
+        assert!(!h.state().analysis.time_stale());
+        let now = shown_rms(&h);
+        assert!(
+            now.is_finite() && now != rms,
+            "run not redone: {now} vs {rms}"
+        );
+        rms = now;
+    }
+    // A simulation setting is not a design edit: the run is redone, the design not rebuilt.
+    let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "amplitude");
+    slider.focus();
+    h.run();
+    h.key_press(egui::Key::ArrowRight);
+    h.run();
+    assert_eq!(h.state().analysis.builds(), 4);
+    assert!(shown_rms(&h) != rms);
 }

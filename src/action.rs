@@ -1,0 +1,36 @@
+//! What the user asked for in a frame. The side panel and the views return these; only the app
+//! shell applies them, after drawing, so no panel mutates the app.
+
+use resetlab_core::design::{Design, HosidfOf};
+
+use crate::state::{SimSettings, Tab, TuneInputs};
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Load a preset (also "reset to preset").
+    LoadPreset(String),
+    /// A slider or selector changed the design.
+    EditDesign(Box<Design>),
+    EditSim(SimSettings),
+    SetTab(Tab),
+    SetOf(HosidfOf),
+    SetHarmonics([bool; 4]),
+    SetShowExplain(bool),
+    SetTuneInputs(TuneInputs),
+    CopyLink,
+    ExportCsv,
+    ExportPng,
+    SaveDesign,
+    OpenDialog,
+    /// Text from the paste box: a design JSON or a link.
+    LoadPasted(String),
+    Pin,
+    ClearPins,
+    /// Reproduce the paper's table of set 1 or 2 under the side panel's law.
+    RunTable(u8),
+    StopTable,
+    RunTuning,
+    StopTuning,
+    ApplyTuned,
+    LocatePeak,
+}

@@ -1,0 +1,114 @@
+//! What leaves the app as a file: CSV of a view's series, a PNG of the plot, the design JSON.
+//! Where the bytes go (a file, a download) is the platform's business.
+
+use std::fmt::Write as _;
+use std::sync::{Arc, Mutex};
+
+use resetlab_core::design::Design;
+use resetlab_core::sim::SimResult;
+
+use crate::platform::save_bytes;
+use crate::state::{SharedState, Tab};
+
+/// The file name of an export of a view: `resetlab-<view>.<ext>`.
+pub fn file_name(tab: Tab, ext: &str) -> String {
+    format!("resetlab-{tab:?}.{ext}").to_lowercase()
+}
+
+/// Frequency series as CSV (long format: one row per series and frequency, units in the header).
+pub fn freq_csv(f_hz: &[f64], head: &str, series: &[(String, &[f64])]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "series,frequency (Hz),{head}");
+    for (name, ys) in series {
+        for (f, y) in f_hz.iter().zip(ys.iter()) {
+            let _ = writeln!(out, "{name},{f:e},{y:e}");
+        }
+    }
+    out
+}
+
+/// A closed-loop run as CSV: t, r, e, u, y.
+pub fn time_csv(c: &SimResult) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "t (s),r,e,u (plant input),y");
+    for i in 0..c.t.len() {
+        let _ = writeln!(
+            out,
+            "{:e},{:e},{:e},{:e},{:e}",
+            c.t[i], c.r[i], c.e[i], c.u[i], c.y[i]
+        );
+    }
+    out
+}
+
+/// Save a view's CSV; the notice for the user.
+pub fn save_csv(tab: Tab, csv: &str) -> String {
+    save_bytes(&file_name(tab, "csv"), csv.as_bytes(), "text/plain")
+}
+
+/// Save the design in the CLI's schema; the notice for the user.
+pub fn save_design(design: &Design) -> String {
+    let json = serde_json::to_string_pretty(design).unwrap_or_default();
+    save_bytes("resetlab-design.json", json.as_bytes(), "text/plain")
+}
+
+/// Put a link that restores `state` on the clipboard; the notice for the user.
+pub fn copy_link(ctx: &egui::Context, state: &SharedState) -> String {
+    let fragment = crate::share::encode(state);
+    ctx.copy_text(format!("{}#{fragment}", crate::platform::page_base_url()));
+    "link copied to the clipboard".into()
+}
+
+/// RGBA PNG of an egui image.
+pub fn encode_png(img: &egui::ColorImage) -> Result<Vec<u8>, String> {
+    let [w, h] = img.size;
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w as u32, h as u32);
+        enc.set_color(png::ColorType::Rgba);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        let data: Vec<u8> = img
+            .pixels
+            .iter()
+            .flat_map(|c| c.to_srgba_unmultiplied())
+            .collect();
+        writer.write_image_data(&data).map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
+/// A screenshot asked for in one frame, delivered by the integration in a later one.
+#[derive(Clone, Default)]
+pub struct Screenshot(Arc<Mutex<Option<Arc<egui::ColorImage>>>>);
+
+impl Screenshot {
+    /// Ask the integration for a screenshot of the next frame.
+    pub fn request(&self, ctx: &egui::Context) {
+        let (slot, waker) = (self.0.clone(), ctx.clone());
+        ctx.request_screenshot(move |img| {
+            if let Ok(mut s) = slot.lock() {
+                *s = Some(img);
+            }
+            waker.request_repaint();
+        });
+    }
+
+    /// Once it has arrived: crop it to `plot`, encode PNG, save it; the notice for the user.
+    pub fn finish(
+        &self,
+        ctx: &egui::Context,
+        plot: Option<egui::Rect>,
+        tab: Tab,
+    ) -> Option<String> {
+        let img = self.0.lock().ok().and_then(|mut s| s.take())?;
+        let region = match plot {
+            Some(r) => img.region(&r, Some(ctx.pixels_per_point())),
+            None => (*img).clone(),
+        };
+        Some(match encode_png(&region) {
+            Ok(bytes) => save_bytes(&file_name(tab, "png"), &bytes, "image/png"),
+            Err(e) => format!("Error: PNG encoding failed: {e}"),
+        })
+    }
+}

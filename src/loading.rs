@@ -1,0 +1,86 @@
+//! Designs coming in: shared links, and design JSON or links as text (a file from the dialog, a
+//! drop, a paste). Each is parsed and built once here; the build goes with it to the analyses.
+//! Whatever does not parse or build comes back as the message for the user.
+
+use resetlab_core::design::{BuiltDesign, Design};
+
+use crate::analysis::Analysis;
+use crate::files::Opened;
+use crate::state::SharedState;
+
+/// What came in, checked: it parses and its design builds.
+pub enum Incoming {
+    /// A link's whole state.
+    Link(SharedState, BuiltDesign),
+    /// A design JSON.
+    Design(Design, BuiltDesign),
+}
+
+impl Incoming {
+    /// Put it in place of the shared state (a link) or its design (a file); its build.
+    pub fn install(self, shared: &mut SharedState) -> BuiltDesign {
+        match self {
+            Incoming::Link(state, built) => {
+                *shared = state;
+                built
+            }
+            Incoming::Design(design, built) => {
+                shared.preset_name = "loaded".into();
+                shared.design = design;
+                built
+            }
+        }
+    }
+}
+
+/// A link's fragment (`v1=…`, with or without '#'), decoded and built.
+pub fn link(fragment: &str, analysis: &mut Analysis) -> Result<Incoming, String> {
+    let s = crate::share::decode(fragment)?;
+    let built = analysis.build(&s.design).map_err(|e| {
+        format!("the link's design does not build ({e}); showing the default preset")
+    })?;
+    Ok(Incoming::Link(s, built))
+}
+
+/// Text the user gave: a link (or bare fragment), or a design JSON in the CLI's schema. The
+/// notice says what was loaded, or (starting with "Error") why not.
+pub fn text(
+    source: &str,
+    text: &str,
+    analysis: &mut Analysis,
+) -> Result<(Incoming, String), String> {
+    let trimmed = text.trim();
+    if let Some(fragment) = crate::share::state_fragment(trimmed) {
+        return match link(fragment, analysis) {
+            Ok(i) => Ok((i, format!("state restored from {source}"))),
+            Err(e) => Err(format!("Error: {source}: {e}")),
+        };
+    }
+    let d = serde_json::from_str::<Design>(trimmed)
+        .map_err(|e| format!("Error: {source} is not a design JSON: {e}"))?;
+    let built = analysis
+        .build(&d)
+        .map_err(|e| format!("Error: {source}: the design does not build: {e}"))?;
+    Ok((
+        Incoming::Design(d, built),
+        format!("design loaded from {source}"),
+    ))
+}
+
+/// What a file dialog or a drop delivered.
+pub fn opened(opened: Opened, analysis: &mut Analysis) -> Result<(Incoming, String), String> {
+    match opened {
+        Opened::File(name, bytes) => match String::from_utf8(bytes) {
+            Ok(t) => text(&name, &t, analysis),
+            Err(_) => Err(format!("Error: {name} is not a text file")),
+        },
+        Opened::Failed(e) => Err(format!("Error: {e}")),
+        // rfd cannot tell "cancelled" from "no dialog available here" (no XDG portal, no
+        // zenity): say both, and the other ways in.
+        Opened::NoneChosen => Err(
+            "no file chosen (if no dialog appeared, this system has neither an XDG portal \
+             nor zenity: drop the file on the window or paste its text)"
+                .into(),
+        ),
+    }
+}

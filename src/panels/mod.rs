@@ -1,0 +1,161 @@
+//! The views of the central panel: one file each, behind one small trait. A new view is a new
+//! file here, a [`Tab`] and one line in [`PANELS`].
+
+mod bode;
+mod normalised;
+mod psi;
+mod results;
+mod time;
+mod tune;
+
+use resetlab_core::paper::TableRow;
+
+use crate::action::Action;
+use crate::analysis::{Analysis, Checks, FreqAnalysis, TimeAnalysis};
+use crate::plots::DESIGN_COLORS;
+use crate::state::{AppState, SharedState, Tab, TuneInputs};
+use crate::tasks::{Jobs, TableProgress, TuneState, TuneStatus};
+
+/// Everything a view may read: the current analysis and the state it came from.
+pub struct View<'a> {
+    pub shared: &'a SharedState,
+    pub freq: &'a FreqAnalysis,
+    /// The pinned designs' names and analyses (`None`: it does not build).
+    pub pinned: Vec<(&'a str, Option<&'a FreqAnalysis>)>,
+    pub checks: Option<&'a Checks>,
+    pub time: Option<&'a Result<TimeAnalysis, String>>,
+    /// The time responses are of an older design or settings.
+    pub time_stale: bool,
+    pub simulating: bool,
+    pub dragging: bool,
+    pub table: Option<&'a Result<Vec<TableRow>, String>>,
+    pub table_progress: Option<TableProgress>,
+    pub table_running: bool,
+    pub tune_inputs: &'a TuneInputs,
+    pub tune: &'a TuneState,
+    pub tune_status: Option<&'a TuneStatus>,
+    pub tune_running: bool,
+    pub locating_peak: bool,
+}
+
+impl<'a> View<'a> {
+    /// The view of the analyses and jobs of `state` (whose current analysis is `freq`).
+    pub fn new(
+        state: &'a AppState,
+        freq: &'a FreqAnalysis,
+        analysis: &'a Analysis,
+        jobs: &'a Jobs,
+        dragging: bool,
+    ) -> Self {
+        let pinned = analysis.pinned();
+        View {
+            shared: &state.shared,
+            freq,
+            pinned: (state.pinned.iter())
+                .enumerate()
+                .map(|(i, (n, _))| (n.as_str(), pinned.get(i).and_then(Option::as_ref)))
+                .collect(),
+            checks: analysis.checks(),
+            time: analysis.time(),
+            time_stale: analysis.time_stale(),
+            simulating: jobs.sim.running(),
+            dragging,
+            table: jobs.table_rows.as_ref(),
+            table_progress: jobs.table.progress().copied(),
+            table_running: jobs.table.running(),
+            tune_inputs: &state.tune_inputs,
+            tune: &jobs.tune_state,
+            tune_status: jobs.tune.progress(),
+            tune_running: jobs.tune.running(),
+            locating_peak: jobs.peak.running(),
+        }
+    }
+
+    /// The pinned designs that build, with their colours.
+    pub fn pins(&self) -> impl Iterator<Item = (&str, egui::Color32, &FreqAnalysis)> {
+        self.pinned.iter().enumerate().filter_map(|(i, (name, a))| {
+            a.map(|a| (*name, DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()], a))
+        })
+    }
+}
+
+/// One view.
+pub trait Panel: Sync {
+    fn tab(&self) -> Tab;
+    /// The tab's label.
+    fn title(&self) -> &'static str;
+    /// What the view shows, its equation, and what to try.
+    fn explain(&self) -> &'static str;
+    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>);
+    /// Every series the view shows, as CSV with units in the header.
+    fn csv(&self, view: &View<'_>) -> String;
+}
+
+/// The views in tab order.
+pub const PANELS: [&dyn Panel; 6] = [
+    &psi::PsiPanel,
+    &bode::BodePanel,
+    &normalised::NormalisedPanel,
+    &time::TimePanel,
+    &results::ResultsPanel,
+    &tune::TunePanel,
+];
+
+/// The view of a tab.
+pub fn panel(tab: Tab) -> &'static dyn Panel {
+    PANELS
+        .iter()
+        .copied()
+        .find(|p| p.tab() == tab)
+        .unwrap_or(PANELS[0])
+}
+
+/// The tab bar, the explanation, and the chosen view (or the design's error; nothing before
+/// the first analysis). Returns where the view is drawn (for the PNG export).
+pub fn central(
+    ui: &mut egui::Ui,
+    view: Option<&Result<View<'_>, &str>>,
+    state: &AppState,
+    actions: &mut Vec<Action>,
+) -> egui::Rect {
+    let tab = state.shared.tab;
+    ui.horizontal(|ui| {
+        for p in PANELS {
+            if ui.selectable_label(tab == p.tab(), p.title()).clicked() && tab != p.tab() {
+                actions.push(Action::SetTab(p.tab()));
+            }
+        }
+    });
+    let current = panel(tab);
+    if state.show_explain {
+        egui::CollapsingHeader::new("Explain")
+            .default_open(false)
+            .show(ui, |ui| {
+                ui.label(current.explain());
+            });
+    }
+    ui.separator();
+    let rect = ui.available_rect_before_wrap();
+    match view {
+        Some(Ok(v)) => current.show(ui, v, actions),
+        Some(Err(e)) => {
+            ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
+            ui.label("Change the parameter named above, or reset to the preset.");
+        }
+        None => {}
+    }
+    rect
+}
+
+/// A time-domain view's CSV: the closed-loop run, if there is one.
+fn time_csv(view: &View<'_>) -> String {
+    match view.time {
+        Some(Ok(t)) => crate::export::time_csv(&t.closed),
+        _ => String::new(),
+    }
+}
+
+/// A red error line.
+fn error(ui: &mut egui::Ui, e: &str) {
+    ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
+}

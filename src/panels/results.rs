@@ -1,0 +1,202 @@
+//! Results: ω_lb, k_p, α, margins, stability checks, steady-state metrics, and the paper's table.
+
+use resetlab_core::paper::TableRow;
+
+use super::{Panel, View};
+use crate::action::Action;
+use crate::analysis::HZ;
+use crate::state::Tab;
+
+pub struct ResultsPanel;
+
+impl Panel for ResultsPanel {
+    fn tab(&self) -> Tab {
+        Tab::Results
+    }
+
+    fn title(&self) -> &'static str {
+        "Results"
+    }
+
+    fn explain(&self) -> &'static str {
+        "Margins from the first harmonic (DF) and from the base-linear loop; Lemma 1: sup rho(A_rho e^(A delta)) < 1; H_beta: Re[(beta Cp, 0, 1)(jwI - Acl)^-1 B0] > 0.\nk_p gives |L1(jw_c)| = 1; alpha gives the CgLp unit gain at w_c (MATH.md).\nTry: lower gamma and watch the DF margin grow while the base-linear one stays."
+    }
+
+    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
+        results_grid(ui, view);
+        paper_table(ui, view, actions);
+    }
+
+    fn csv(&self, view: &View<'_>) -> String {
+        super::time_csv(view)
+    }
+}
+
+fn row(ui: &mut egui::Ui, name: &str, value: String) {
+    ui.label(name);
+    ui.label(value);
+    ui.end_row();
+}
+
+fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
+    let a = view.freq;
+    egui::Grid::new("results").striped(true).show(ui, |ui| {
+        let lbs = |v: &[f64]| {
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.iter()
+                    .map(|f| format!("{f:.4}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        };
+        row(ui, "ω_lb (exact ψ)", format!("{} Hz", lbs(&a.w_lb_hz)));
+        row(
+            ui,
+            "ω_lb (CRONE ψ)",
+            format!("{} Hz", lbs(&a.w_lb_crone_hz)),
+        );
+        let Some(c) = view.checks else {
+            return;
+        };
+        match &c.margins {
+            Ok(m) => {
+                row(ui, "k_p", format!("{:.4}", m.kp));
+                if let Some(al) = m.alpha {
+                    row(ui, "α", format!("{al:.4}"));
+                }
+                row(ui, "DF phase margin", format!("{:.2}°", m.phase_margin_deg));
+                row(
+                    ui,
+                    "base-linear phase margin",
+                    format!("{:.2}°", m.base_linear_phase_margin_deg),
+                );
+                row(ui, "crossover", format!("{:.2} Hz", m.crossover_hz));
+            }
+            Err(e) => {
+                ui.label("margins");
+                ui.colored_label(egui::Color32::RED, e);
+                ui.end_row();
+            }
+        }
+        if let Some(s) = c.base_linear_stable {
+            let verdict = if s { "Hurwitz (stable)" } else { "UNSTABLE" };
+            row(ui, "base-linear loop", verdict.into());
+        }
+        if let Some(l) = &c.lemma1 {
+            let verdict = if l.holds { "holds" } else { "fails" };
+            row(
+                ui,
+                "Lemma 1",
+                format!(
+                    "{verdict} (max ρ = {:.6}, ρ(A_ρ) = {:.3} as δ -> 0)",
+                    l.max_spectral_radius, l.limit_delta_to_zero
+                ),
+            );
+        }
+        if let Some(h) = &c.h_beta {
+            let detail = match (h.beta_interval, h.certificate_freq) {
+                (Some((lo, hi)), _) => format!("β in ({lo:.4e}, {hi:.4e})"),
+                (None, Some(w)) => format!("certificate at {:.2} Hz", w / HZ),
+                _ => h.note.clone(),
+            };
+            let verdict = if h.holds { "holds" } else { "fails" };
+            row(ui, "H_β", format!("{verdict}: {detail}"));
+        }
+        if view.simulating {
+            ui.label("time responses");
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label("simulating; the rows below are the previous run");
+            });
+            ui.end_row();
+        }
+        if let Some(Ok(t)) = view.time {
+            if let Some(ss) = &t.closed.steady_state {
+                let law = &t.closed.law;
+                row(
+                    ui,
+                    "resets per period",
+                    format!("{:.1} ({law})", ss.resets_per_period),
+                );
+                row(ui, "steady-state RMS of e", format!("{:.4e}", ss.rms));
+                row(ui, "IAE per period", format!("{:.4e}", ss.iae_per_period));
+            }
+        }
+    });
+}
+
+fn paper_table(ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
+    ui.separator();
+    ui.horizontal(|ui| {
+        ui.label("The paper's RMS/IAE tables, reproduced under the reset law of the side panel:");
+        for set in [1u8, 2] {
+            if ui.button(format!("Set {set}")).clicked() {
+                actions.push(Action::RunTable(set));
+            }
+        }
+        if view.table_running {
+            ui.spinner();
+            if let Some((done, of)) = view.table_progress {
+                ui.label(format!("{done} of {of} rows"));
+            }
+            if ui.button("Stop").clicked() {
+                actions.push(Action::StopTable);
+            }
+        }
+    });
+    match view.table {
+        Some(Ok(rows)) => {
+            egui::ScrollArea::vertical()
+                .id_salt("paper-table")
+                .show(ui, |ui| table_grid(ui, rows));
+            ui.label("IAE over 2, 2, 1.5, 0.5 s windows; the paper's PID RMS is ~1.15x below the exact linear value (docs/paper-reproduction.md).");
+        }
+        Some(Err(e)) => super::error(ui, e),
+        None => {}
+    }
+}
+
+fn table_grid(ui: &mut egui::Ui, rows: &[TableRow]) {
+    egui::Grid::new("paper").striped(true).show(ui, |ui| {
+        for h in [
+            "controller",
+            "f (Hz)",
+            "RMS",
+            "paper RMS",
+            "IAE",
+            "paper IAE",
+            "resets/period",
+            "law",
+            "orbit valid",
+        ] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for r in rows {
+            ui.label(&r.controller);
+            ui.label(format!("{}", r.freq_hz));
+            ui.label(format!(
+                "{:.3e} ({:+.0} %)",
+                r.rms,
+                100.0 * (r.rms / r.paper_rms - 1.0)
+            ));
+            ui.label(format!("{:.2e}", r.paper_rms));
+            ui.label(format!(
+                "{:.3e} ({:+.0} %)",
+                r.iae,
+                100.0 * (r.iae / r.paper_iae - 1.0)
+            ));
+            ui.label(format!("{:.2e}", r.paper_iae));
+            ui.label(format!("{:.1}", r.resets_per_period));
+            ui.label(&r.reset_law);
+            ui.label(match r.valid {
+                Some(true) => "yes",
+                Some(false) => "no: extra crossings",
+                None => "",
+            });
+            ui.end_row();
+        }
+    });
+}

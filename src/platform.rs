@@ -1,0 +1,190 @@
+//! Every difference between the desktop and the browser, in one place: the clock, the page's
+//! link and fragment, saving bytes, reading a dropped file, running a future, and background
+//! threads (which exist natively only: nothing else in the app names `std::thread`).
+
+/// How long work may run: on a worker thread, in bounded slices per frame, or at once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Exec {
+    /// Run to completion inside the frame that asks (deterministic: tests and benches).
+    Inline,
+    /// A bounded piece per frame: pieces until `budget_s` has passed, at least one.
+    Sliced { budget_s: f64 },
+    /// On a worker thread; the frame only collects the result.
+    Worker,
+}
+
+/// What the running app uses: worker threads natively; time slices in the browser, which has
+/// no threads.
+pub fn default_exec() -> Exec {
+    if cfg!(target_arch = "wasm32") {
+        Exec::Sliced { budget_s: 0.012 }
+    } else {
+        Exec::Worker
+    }
+}
+
+/// Start `f` on a named thread natively; `false` if none could be started (always in the
+/// browser, which has no threads: the caller then works in time slices).
+#[cfg(not(target_arch = "wasm32"))]
+#[allow(clippy::disallowed_methods)] // The one place the app may start a thread.
+pub fn spawn(name: &str, f: impl FnOnce() + Send + 'static) -> bool {
+    std::thread::Builder::new()
+        .name(name.into())
+        .spawn(f)
+        .is_ok()
+}
+
+/// Start `f` on a named thread natively; `false` if none could be started (always in the
+/// browser, which has no threads: the caller then works in time slices).
+#[cfg(target_arch = "wasm32")]
+pub fn spawn(_name: &str, _f: impl FnOnce() + Send + 'static) -> bool {
+    false
+}
+
+/// `Send` where work may move to a thread (native); anything in the browser, whose futures hold
+/// JavaScript values.
+#[cfg(not(target_arch = "wasm32"))]
+pub trait MaybeSend: Send {}
+#[cfg(not(target_arch = "wasm32"))]
+impl<T: Send> MaybeSend for T {}
+/// `Send` where work may move to a thread (native); anything in the browser, whose futures hold
+/// JavaScript values.
+#[cfg(target_arch = "wasm32")]
+pub trait MaybeSend {}
+#[cfg(target_arch = "wasm32")]
+impl<T> MaybeSend for T {}
+
+/// Run a future to its end without blocking the frame: on a thread natively (a portal dialog
+/// blocks until the user answers), on the browser's event loop on the web.
+pub fn spawn_future(job: impl std::future::Future<Output = ()> + MaybeSend + 'static) {
+    #[cfg(target_arch = "wasm32")]
+    wasm_bindgen_futures::spawn_local(job);
+    #[cfg(not(target_arch = "wasm32"))]
+    if !spawn("resetlab-dialog", move || pollster::block_on(job)) {
+        log::warn!("resetlab: could not start a thread for the file dialog");
+    }
+}
+
+/// Read a dropped file and hand its bytes to `deliver`: at once natively, through a promise on
+/// the web (browsers only read files asynchronously).
+pub fn read_dropped(
+    file: &egui::DroppedFileHandle,
+    deliver: impl FnOnce(Result<Vec<u8>, String>) + 'static,
+) {
+    #[cfg(not(target_arch = "wasm32"))]
+    deliver(file.bytes());
+    #[cfg(target_arch = "wasm32")]
+    {
+        let file = file.clone();
+        wasm_bindgen_futures::spawn_local(async move { deliver(file.bytes_async().await) });
+    }
+}
+
+/// Seconds from an arbitrary origin.
+pub fn now_s() -> f64 {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.performance())
+            .map(|p| p.now() / 1000.0)
+            .unwrap_or(0.0)
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        use std::sync::OnceLock;
+        static START: OnceLock<std::time::Instant> = OnceLock::new();
+        START
+            .get_or_init(std::time::Instant::now)
+            .elapsed()
+            .as_secs_f64()
+    }
+}
+
+/// The page URL without its fragment (web), or a placeholder base natively.
+pub fn page_base_url() -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.location().href().ok())
+            .map(|h| h.split('#').next().unwrap_or_default().to_string())
+            .unwrap_or_default()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        "resetlab://".to_string()
+    }
+}
+
+/// The URL fragment the page was opened with (web), or `RESETLAB_STATE` natively.
+pub fn start_fragment() -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window().and_then(|w| w.location().hash().ok())
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::env::var("RESETLAB_STATE").ok()
+    }
+}
+
+/// Save bytes: a file in the working directory natively, a download in the browser. Returns the
+/// notice for the user.
+pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        use wasm_bindgen::JsCast as _;
+        let result = (|| -> Option<()> {
+            let doc = web_sys::window()?.document()?;
+            let arr = js_sys::Uint8Array::from(bytes);
+            let parts = js_sys::Array::of1(&arr);
+            let opts = web_sys::BlobPropertyBag::new();
+            opts.set_type(mime);
+            let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).ok()?;
+            let url = web_sys::Url::create_object_url_with_blob(&blob).ok()?;
+            let a = doc
+                .create_element("a")
+                .ok()?
+                .dyn_into::<web_sys::HtmlAnchorElement>()
+                .ok()?;
+            a.set_href(&url);
+            a.set_download(name);
+            a.click();
+            web_sys::Url::revoke_object_url(&url).ok()
+        })();
+        match result {
+            Some(()) => format!("downloaded {name}"),
+            None => format!("Error: could not download {name}"),
+        }
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = mime;
+        match std::fs::write(name, bytes) {
+            Ok(()) => format!("saved {name}"),
+            Err(e) => format!("Error: could not save {name}: {e}"),
+        }
+    }
+}
+
+/// Markers in the log for the headless-browser test, which reads the console (egui draws no
+/// DOM text): the first frame, and each new notice once.
+#[derive(Default)]
+pub struct LogMarkers {
+    first_frame: bool,
+    notice: Option<String>,
+}
+
+impl LogMarkers {
+    pub fn log(&mut self, notice: Option<&str>) {
+        if !self.first_frame {
+            log::info!("resetlab: first frame");
+            self.first_frame = true;
+        }
+        if notice != self.notice.as_deref() {
+            if let Some(n) = notice {
+                log::info!("resetlab: notice: {n}");
+            }
+            self.notice = notice.map(str::to_string);
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! The app's long computations as [`Work`]: the time responses, the paper's table, the tuning
+//! guideline and the 3rd-harmonic peak search, one [`Lane`] each.
+
+use std::sync::Arc;
+
+use resetlab_core::design::{BuiltDesign, Design};
+use resetlab_core::paper::{reproduce_table, TableRow};
+use resetlab_core::sim::ResetLaw;
+use resetlab_core::tune::{TuneProgress, TuneReport, TuneRequest, TuneStep, Tuner};
+
+use crate::analysis::{TimeAnalysis, TimeRun};
+use crate::jobs::{Exec, Lane, Step, Work};
+use crate::state::{SimSettings, TuneInputs};
+
+/// The time responses of one design and settings (three pieces).
+pub struct SimWork(TimeRun);
+
+impl SimWork {
+    pub fn new(built: Arc<BuiltDesign>, sim: SimSettings) -> Self {
+        Self(TimeRun::new(built, sim))
+    }
+}
+
+impl Work for SimWork {
+    type Progress = &'static str;
+    type Output = Result<TimeAnalysis, String>;
+    fn step(&mut self) -> Step<&'static str, Self::Output> {
+        match self.0.step() {
+            Some(done) => Step::Done(done),
+            None => Step::Running(self.0.stage()),
+        }
+    }
+}
+
+/// The paper's RMS/IAE table of one set under one law.
+pub struct TableWork {
+    set: u8,
+    law: ResetLaw,
+}
+
+impl TableWork {
+    pub fn new(set: u8, law: ResetLaw) -> Self {
+        Self { set, law }
+    }
+}
+
+/// Rows done so far, of how many.
+pub type TableProgress = (usize, usize);
+
+impl Work for TableWork {
+    type Progress = TableProgress;
+    type Output = Result<Vec<TableRow>, String>;
+    fn step(&mut self) -> Step<TableProgress, Self::Output> {
+        Step::Done(reproduce_table(self.set, self.law).map_err(|e| e.to_string()))
+    }
+}
+
+/// How far a tuner got: fraction, message, the trace so far.
+#[derive(Clone)]
+pub struct TuneStatus {
+    pub fraction: f64,
+    pub message: String,
+    pub trace: Vec<TuneStep>,
+}
+
+/// The Sec. 5 guideline, one tuner step per piece.
+pub struct TuneWork(Box<Tuner>);
+
+impl TuneWork {
+    pub fn new(design: Design, req: TuneRequest) -> Result<Self, String> {
+        Tuner::new(design, req)
+            .map(|t| Self(Box::new(t)))
+            .map_err(|e| e.to_string())
+    }
+}
+
+impl Work for TuneWork {
+    type Progress = TuneStatus;
+    type Output = Result<Box<(Design, TuneReport)>, String>;
+    fn step(&mut self) -> Step<TuneStatus, Self::Output> {
+        match self.0.step() {
+            TuneProgress::Running { fraction, message } => Step::Running(TuneStatus {
+                fraction,
+                message,
+                trace: self.0.trace().to_vec(),
+            }),
+            TuneProgress::Done(b) => Step::Done(Ok(b)),
+            TuneProgress::Failed(msg) => Step::Done(Err(msg)),
+        }
+    }
+}
+
+/// The open loop's 3rd-harmonic peak (one piece: the core's search is not resumable).
+pub struct PeakWork(Design);
+
+impl PeakWork {
+    pub fn new(design: Design) -> Self {
+        Self(design)
+    }
+}
+
+impl Work for PeakWork {
+    type Progress = ();
+    type Output = Result<f64, String>;
+    fn step(&mut self) -> Step<(), Self::Output> {
+        Step::Done(resetlab_core::tune::third_harmonic_peak_hz(&self.0).map_err(|e| e.to_string()))
+    }
+}
+
+/// The tuning assistant's last outcome.
+#[derive(Default)]
+pub enum TuneState {
+    #[default]
+    Idle,
+    Done(Box<(Design, TuneReport)>),
+    Failed(String),
+}
+
+/// The lanes (one per kind of work: a newer request cancels the older of its kind only) and
+/// the outcomes they delivered.
+pub struct Jobs {
+    /// How work runs: `Inline` by default (tests, benches); the app picks the platform's.
+    pub exec: Exec,
+    pub sim: Lane<SimWork>,
+    pub table: Lane<TableWork>,
+    pub tune: Lane<TuneWork>,
+    pub peak: Lane<PeakWork>,
+    pub table_rows: Option<Result<Vec<TableRow>, String>>,
+    pub tune_state: TuneState,
+}
+
+impl Default for Jobs {
+    fn default() -> Self {
+        Self {
+            exec: Exec::Inline,
+            sim: Lane::new("simulation"),
+            table: Lane::new("paper-table"),
+            tune: Lane::new("tuning"),
+            peak: Lane::new("peak"),
+            table_rows: None,
+            tune_state: TuneState::Idle,
+        }
+    }
+}
+
+/// What finished this frame that the app itself must place.
+#[derive(Default)]
+pub struct Finished {
+    pub time: Option<Result<TimeAnalysis, String>>,
+    pub peak_hz: Option<f64>,
+}
+
+impl Jobs {
+    pub fn simulate(&mut self, built: Arc<BuiltDesign>, sim: SimSettings, ctx: &egui::Context) {
+        self.sim.start(SimWork::new(built, sim), self.exec, ctx);
+    }
+
+    pub fn run_table(&mut self, set: u8, law: ResetLaw, ctx: &egui::Context) {
+        self.table.start(TableWork::new(set, law), self.exec, ctx);
+    }
+
+    pub fn run_tuning(&mut self, design: Design, inputs: &TuneInputs, ctx: &egui::Context) {
+        let req = TuneRequest {
+            w_lb_hz: inputs.w_lb_hz,
+            w_c_hz: inputs.w_c_hz,
+            pm_deg: inputs.pm_deg,
+        };
+        match TuneWork::new(design, req) {
+            Ok(work) => self.tune.start(work, self.exec, ctx),
+            Err(e) => {
+                self.tune.cancel();
+                self.tune_state = TuneState::Failed(e);
+            }
+        }
+    }
+
+    pub fn locate_peak(&mut self, design: Design, ctx: &egui::Context) {
+        self.peak.start(PeakWork::new(design), self.exec, ctx);
+    }
+
+    /// Collect what the lanes finished (and advance sliced work by a frame's budget).
+    pub fn poll(&mut self, ctx: &egui::Context) -> Finished {
+        if let Some(rows) = self.table.poll(ctx) {
+            self.table_rows = Some(rows);
+        }
+        if let Some(r) = self.tune.poll(ctx) {
+            self.tune_state = match r {
+                Ok(b) => TuneState::Done(b),
+                Err(e) => TuneState::Failed(e),
+            };
+        }
+        let mut finished = Finished {
+            time: self.sim.poll(ctx),
+            peak_hz: None,
+        };
+        match self.peak.poll(ctx) {
+            Some(Ok(f)) => finished.peak_hz = Some(f),
+            Some(Err(e)) => self.tune_state = TuneState::Failed(e),
+            None => {}
+        }
+        finished
+    }
+}
