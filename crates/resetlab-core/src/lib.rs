@@ -173,6 +173,7 @@ pub mod crone;
 pub mod element;
 pub mod error;
 pub mod hosidf;
+pub mod hosisf;
 pub mod lti;
 
 pub use error::{Error, Result};
