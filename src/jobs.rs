@@ -42,8 +42,9 @@ enum Msg<P, T> {
 struct Current<W> {
     id: u64,
     cancel: Arc<AtomicBool>,
-    /// The work itself when it runs in the frame (sliced); `None` when a worker has it.
-    here: Option<(W, f64)>,
+    /// The work itself when it runs in the frame (sliced), its budget per frame, and the last
+    /// frame that advanced it; `None` when a worker has it.
+    here: Option<(W, f64, Option<u64>)>,
 }
 
 /// One kind of work, one request at a time.
@@ -110,7 +111,7 @@ impl<W: Work> Lane<W> {
                 self.current = Some(Current {
                     id,
                     cancel,
-                    here: Some((work, budget_s)),
+                    here: Some((work, budget_s, None)),
                 });
                 ctx.request_repaint();
             }
@@ -148,7 +149,13 @@ impl<W: Work> Lane<W> {
                 _ => {}
             }
         }
-        let (work, budget_s) = self.current.as_mut()?.here.as_mut()?;
+        let (work, budget_s, last_frame) = self.current.as_mut()?.here.as_mut()?;
+        // One budget per frame, even when egui runs the frame in two passes.
+        let frame = ctx.cumulative_frame_nr();
+        if *last_frame == Some(frame) {
+            return None;
+        }
+        *last_frame = Some(frame);
         let t0 = crate::platform::now_s();
         loop {
             match work.step() {

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use resetlab_core::design::{BuiltDesign, Design};
-use resetlab_core::paper::{reproduce_table, TableRow};
+use resetlab_core::paper::{reproduce_row, TableRow, TABLE_ROWS};
 use resetlab_core::sim::ResetLaw;
 use resetlab_core::tune::{TuneProgress, TuneReport, TuneRequest, TuneStep, Tuner};
 
@@ -32,26 +32,39 @@ impl Work for SimWork {
     }
 }
 
-/// The paper's RMS/IAE table of one set under one law.
+/// The paper's RMS/IAE table of one set under one law, one row (one simulation) per piece.
 pub struct TableWork {
     set: u8,
     law: ResetLaw,
+    rows: Vec<TableRow>,
 }
 
 impl TableWork {
     pub fn new(set: u8, law: ResetLaw) -> Self {
-        Self { set, law }
+        Self {
+            set,
+            law,
+            rows: Vec::with_capacity(TABLE_ROWS),
+        }
     }
 }
 
-/// Rows done so far, of how many.
-pub type TableProgress = (usize, usize);
+/// The rows done so far (of [`TABLE_ROWS`]).
+pub type TableProgress = Vec<TableRow>;
 
 impl Work for TableWork {
     type Progress = TableProgress;
     type Output = Result<Vec<TableRow>, String>;
     fn step(&mut self) -> Step<TableProgress, Self::Output> {
-        Step::Done(reproduce_table(self.set, self.law).map_err(|e| e.to_string()))
+        match reproduce_row(self.set, self.rows.len(), self.law) {
+            Ok(row) => self.rows.push(row),
+            Err(e) => return Step::Done(Err(e.to_string())),
+        }
+        if self.rows.len() < TABLE_ROWS {
+            Step::Running(self.rows.clone())
+        } else {
+            Step::Done(Ok(std::mem::take(&mut self.rows)))
+        }
     }
 }
 

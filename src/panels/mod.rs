@@ -29,7 +29,8 @@ pub struct View<'a> {
     pub simulating: bool,
     pub dragging: bool,
     pub table: Option<&'a Result<Vec<TableRow>, String>>,
-    pub table_progress: Option<TableProgress>,
+    /// The rows done so far while the table runs.
+    pub table_progress: Option<&'a TableProgress>,
     pub table_running: bool,
     pub tune_inputs: &'a TuneInputs,
     pub tune: &'a TuneState,
@@ -61,7 +62,7 @@ impl<'a> View<'a> {
             simulating: jobs.sim.running(),
             dragging,
             table: jobs.table_rows.as_ref(),
-            table_progress: jobs.table.progress().copied(),
+            table_progress: jobs.table.progress(),
             table_running: jobs.table.running(),
             tune_inputs: &state.tune_inputs,
             tune: &jobs.tune_state,

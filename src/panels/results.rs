@@ -1,6 +1,6 @@
 //! Results: ω_lb, k_p, α, margins, stability checks, steady-state metrics, and the paper's table.
 
-use resetlab_core::paper::TableRow;
+use resetlab_core::paper::{TableRow, TABLE_ROWS};
 
 use super::{Panel, View};
 use crate::action::Action;
@@ -138,15 +138,20 @@ fn paper_table(ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
         }
         if view.table_running {
             ui.spinner();
-            if let Some((done, of)) = view.table_progress {
-                ui.label(format!("{done} of {of} rows"));
-            }
+            let done = view.table_progress.map_or(0, Vec::len);
+            ui.label(format!("{done} of {TABLE_ROWS} rows"));
             if ui.button("Stop").clicked() {
                 actions.push(Action::StopTable);
             }
         }
     });
-    match view.table {
+    // While a table runs, its rows so far; else the last finished table.
+    let shown = match (view.table_running, view.table_progress, view.table) {
+        (true, Some(rows), _) => Some(Ok(rows)),
+        (true, None, _) => None,
+        (false, _, t) => t.map(|r| r.as_ref().map_err(String::as_str)),
+    };
+    match shown {
         Some(Ok(rows)) => {
             egui::ScrollArea::vertical()
                 .id_salt("paper-table")

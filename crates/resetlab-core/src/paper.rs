@@ -95,37 +95,19 @@ pub struct TableRow {
     pub periodic: bool,
 }
 
+/// Rows of each reproduced table: three controllers × [`TABLE_FREQS_HZ`], controller-major.
+pub const TABLE_ROWS: usize = 12;
+
 /// Reproduce Table tab:rms_iae_2 (set 1) or tab:rms_iae_08 (set 2) under a reset law.
 pub fn reproduce_table(set: u8, law: ResetLaw) -> Result<Vec<TableRow>> {
-    let (paper, prefix) = match set {
-        1 => (&PAPER_SET1, "set1"),
-        2 => (&PAPER_SET2, "set2"),
-        _ => {
-            return Err(Error::Parameter {
-                name: "table set",
-                requirement: "must be 1 or 2",
-                value: f64::from(set),
-            })
-        }
-    };
-    // Every row is independent: run them on scoped threads (the table is a batch job).
-    let mut jobs = Vec::new();
-    for (controller, values) in paper.iter() {
-        let kind = match *controller {
-            "FOSRE CgLp" => "fosre",
-            "SOSRE CgLp" => "sosre",
-            _ => "pid",
-        };
-        for (k, v) in values.iter().enumerate() {
-            jobs.push((*controller, format!("{prefix}-{kind}"), k, *v));
-        }
-    }
+    table_source(set)?;
+    #[cfg(not(target_arch = "wasm32"))]
+    // Every row is independent: run them on scoped threads (the table is a batch job). The
+    // browser has no threads: there the rows run in turn.
+    #[allow(clippy::disallowed_methods)]
     let rows: Vec<Result<TableRow>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = jobs
-            .iter()
-            .map(|(controller, name, k, paper_values)| {
-                scope.spawn(move || row(controller, name, *k, *paper_values, law))
-            })
+        let handles: Vec<_> = (0..TABLE_ROWS)
+            .map(|i| scope.spawn(move || reproduce_row(set, i, law)))
             .collect();
         handles
             .into_iter()
@@ -135,7 +117,47 @@ pub fn reproduce_table(set: u8, law: ResetLaw) -> Result<Vec<TableRow>> {
             })
             .collect()
     });
+    #[cfg(target_arch = "wasm32")]
+    let rows: Vec<Result<TableRow>> = (0..TABLE_ROWS)
+        .map(|i| reproduce_row(set, i, law))
+        .collect();
     rows.into_iter().collect()
+}
+
+/// Row `index` (< [`TABLE_ROWS`], controller-major) of a table: one simulation, so that a caller
+/// can spread a table over frames or threads.
+pub fn reproduce_row(set: u8, index: usize, law: ResetLaw) -> Result<TableRow> {
+    let (paper, prefix) = table_source(set)?;
+    let k = index % TABLE_FREQS_HZ.len();
+    let (controller, values) = paper
+        .get(index / TABLE_FREQS_HZ.len())
+        .ok_or(Error::Parameter {
+            name: "table row",
+            requirement: "must be below 12",
+            value: index as f64,
+        })?;
+    let kind = match *controller {
+        "FOSRE CgLp" => "fosre",
+        "SOSRE CgLp" => "sosre",
+        _ => "pid",
+    };
+    row(controller, &format!("{prefix}-{kind}"), k, values[k], law)
+}
+
+/// A printed table: (controller, [(rms, iae); 4]) per row.
+type PrintedTable = [(&'static str, [(f64, f64); 4]); 3];
+
+/// The printed table of a set and the preset prefix of its controllers.
+fn table_source(set: u8) -> Result<(&'static PrintedTable, &'static str)> {
+    match set {
+        1 => Ok((&PAPER_SET1, "set1")),
+        2 => Ok((&PAPER_SET2, "set2")),
+        _ => Err(Error::Parameter {
+            name: "table set",
+            requirement: "must be 1 or 2",
+            value: f64::from(set),
+        }),
+    }
 }
 
 fn row(
