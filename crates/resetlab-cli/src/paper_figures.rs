@@ -1,8 +1,7 @@
-//! `resetlab figures --out DIR`: every paper figure that has data, as SVG plus CSV (long format:
-//! series, x, y with units in the header). The data come from resetlab-core; this module only
-//! draws and writes them.
+//! Every paper figure that has data (`resetlab figures`), as SVG plus CSV (long format: series,
+//! x, y with units in the header). The data come from resetlab-core; this module only draws and
+//! writes them.
 
-use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -16,8 +15,7 @@ use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, simulate_closed_loop, Reference, ResetLaw, SimOptions,
 };
-
-const HZ: f64 = 2.0 * PI;
+use resetlab_core::units::{db, hz_list_to_rad_s, hz_to_rad_s, log_space};
 
 /// One figure: labelled series on shared axes.
 pub struct Figure {
@@ -38,12 +36,6 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
 ];
-
-fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64))
-        .collect()
-}
 
 impl Figure {
     fn bounds(&self) -> (f64, f64, f64, f64) {
@@ -133,16 +125,12 @@ impl Figure {
     }
 }
 
-fn db(z: resetlab_core::Complex64) -> f64 {
-    20.0 * z.norm().max(1e-300).log10()
-}
-
 fn psi_sweep(
     name: &str,
     el: &ResetElement,
     f: &[f64],
 ) -> Result<(String, Vec<(f64, f64)>), String> {
-    let w: Vec<f64> = f.iter().map(|x| HZ * x).collect();
+    let w = hz_list_to_rad_s(f);
     let r = psi_response(el, &w, PsiMethod::Exact).map_err(|e| e.to_string())?;
     Ok((
         name.into(),
@@ -154,14 +142,14 @@ fn psi_sweep(
 }
 
 fn fosre(w_ra_hz: f64, lambda: f64, w_l_hz: f64) -> Result<ResetElement, String> {
-    let c = Crone::new(lambda, HZ * w_l_hz, None, None).map_err(|e| e.to_string())?;
-    ResetElement::fosre(HZ * w_ra_hz, 1.0, 0.2, c).map_err(|e| e.to_string())
+    let c = Crone::new(lambda, hz_to_rad_s(w_l_hz), None, None).map_err(|e| e.to_string())?;
+    ResetElement::fosre(hz_to_rad_s(w_ra_hz), 1.0, 0.2, c).map_err(|e| e.to_string())
 }
 
 /// Build every figure.
 pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
     let e = |x: resetlab_core::Error| x.to_string();
-    let f = log_grid_hz(0.01, 1000.0, 500);
+    let f = log_space(0.01, 1000.0, 500);
     let mut figs = Vec::new();
     // fig:lambda and fig:w_l
     let mut s = Vec::new();
@@ -195,8 +183,8 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         hline: Some(0.0),
     });
     // fig:FOSRE_HOSIDF_bpp
-    let fb = log_grid_hz(0.1, 500.0, 500);
-    let wb: Vec<f64> = fb.iter().map(|x| HZ * x).collect();
+    let fb = log_space(0.1, 500.0, 500);
+    let wb = hz_list_to_rad_s(&fb);
     let (mut mag, mut psi) = (Vec::new(), Vec::new());
     for name in ["fig-fosre", "fig-sosre"] {
         let b = preset(name).map_err(e)?.build().map_err(e)?;
@@ -206,7 +194,7 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                 format!("{name} n={}", hn.n),
                 fb.iter()
                     .zip(&hn.values)
-                    .map(|(x, g)| (*x, db(*g)))
+                    .map(|(x, g)| (*x, db(g.norm())))
                     .collect(),
             ));
         }
@@ -242,7 +230,7 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                 let l = b.linear_open_loop(&wb).map_err(e)?;
                 ol.push((
                     format!("{name} L"),
-                    fb.iter().zip(&l).map(|(x, g)| (*x, db(*g))).collect(),
+                    fb.iter().zip(&l).map(|(x, g)| (*x, db(g.norm()))).collect(),
                 ));
                 continue;
             }
@@ -252,7 +240,7 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                     format!("{name} n={}", hn.n),
                     fb.iter()
                         .zip(&hn.values)
-                        .map(|(x, g)| (*x, db(*g)))
+                        .map(|(x, g)| (*x, db(g.norm())))
                         .collect(),
                 ));
             }
@@ -260,10 +248,7 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                 if n > 1 {
                     norm.push((
                         format!("{name} |L{n}|/|L1|"),
-                        fb.iter()
-                            .zip(&v)
-                            .map(|(x, r)| (*x, 20.0 * r.max(1e-300).log10()))
-                            .collect(),
+                        fb.iter().zip(&v).map(|(x, r)| (*x, db(*r))).collect(),
                     ));
                 }
             }
@@ -290,9 +275,8 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
     // fig:FOSRE_time_compare: x₂ under sin(2πt), element alone, with its base-linear twin.
     let mut s = Vec::new();
     for name in ["fig-fosre", "fig-sosre"] {
-        let d = preset(name).map_err(e)?;
-        let el = d.element.as_ref().ok_or("no element")?.build().map_err(e)?;
-        let orbit = open_loop_orbit(&el, HZ).map_err(e)?;
+        let el = preset(name).map_err(e)?.build_element_only().map_err(e)?;
+        let orbit = open_loop_orbit(&el, hz_to_rad_s(1.0)).map_err(e)?;
         let o = orbit_samples(&el, &orbit, 1000).map_err(e)?;
         s.push((
             format!("{name} x2"),
@@ -334,7 +318,7 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                     8.0
                 };
                 let mut opts = SimOptions::new(
-                    Reference::sine(1.0, HZ * fr).map_err(e)?,
+                    Reference::sine(1.0, hz_to_rad_s(fr)).map_err(e)?,
                     periods / fr,
                     row_law,
                 );

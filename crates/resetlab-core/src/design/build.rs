@@ -11,14 +11,27 @@ use super::rules::{alpha_rule, kp_rule};
 use super::{Design, ElementSpec};
 use crate::crone::Crone;
 use crate::element::ResetElement;
-use crate::error::{finite, positive, Error, Result};
+use crate::error::{frequency, positive, Error, Result};
 use crate::hosidf::{harmonics_at, hosidf, HosidfResponse};
-use crate::lti::StateSpace;
+use crate::lti::{StateSpace, KP_MAX};
 use crate::units::hz_to_rad_s;
 
-/// A frequency of the schema (Hz) in rad/s, checked.
+/// A frequency of the schema (Hz) in rad/s, inside the core's frequency range.
 fn rad_s(name: &'static str, f_hz: f64) -> Result<f64> {
-    Ok(hz_to_rad_s(positive(name, f_hz)?))
+    frequency(name, hz_to_rad_s(f_hz))
+}
+
+/// k_p, given or from the rule, must keep every loop gain and state inside f64.
+fn kp_in_range(kp: f64) -> Result<f64> {
+    if kp.is_finite() && kp.abs() <= KP_MAX {
+        Ok(kp)
+    } else {
+        Err(Error::Parameter {
+            name: "k_p",
+            requirement: "must be a finite number with |k_p| ≤ 1e12",
+            value: kp,
+        })
+    }
 }
 
 fn no_element() -> Error {
@@ -34,18 +47,18 @@ impl ElementSpec {
             ElementSpec::Clegg => Ok(ResetElement::clegg()),
             ElementSpec::Gci { gamma } => ResetElement::gci(*gamma),
             ElementSpec::Fore { w_ra_hz, gamma } => {
-                ResetElement::fore(rad_s("ω_rα (Hz)", *w_ra_hz)?, *gamma)
+                ResetElement::fore(rad_s("ω_rα", *w_ra_hz)?, *gamma)
             }
             ElementSpec::Sore {
                 w_ra_hz,
                 beta,
                 gamma,
-            } => ResetElement::sore(rad_s("ω_rα (Hz)", *w_ra_hz)?, *beta, *gamma),
+            } => ResetElement::sore(rad_s("ω_rα", *w_ra_hz)?, *beta, *gamma),
             ElementSpec::Sosre {
                 w_ra_hz,
                 beta,
                 gamma,
-            } => ResetElement::sosre(rad_s("ω_rα (Hz)", *w_ra_hz)?, *beta, *gamma),
+            } => ResetElement::sosre(rad_s("ω_rα", *w_ra_hz)?, *beta, *gamma),
             ElementSpec::Fosre {
                 w_ra_hz,
                 beta,
@@ -55,9 +68,9 @@ impl ElementSpec {
                 w_h_hz,
                 crone_n,
             } => {
-                let w_h = w_h_hz.map(|f| rad_s("ω_h (Hz)", f)).transpose()?;
-                let crone = Crone::new(*lambda, rad_s("ω_l (Hz)", *w_l_hz)?, w_h, *crone_n)?;
-                ResetElement::fosre(rad_s("ω_rα (Hz)", *w_ra_hz)?, *beta, *gamma, crone)
+                let w_h = w_h_hz.map(|f| rad_s("ω_h", f)).transpose()?;
+                let crone = Crone::new(*lambda, rad_s("ω_l", *w_l_hz)?, w_h, *crone_n)?;
+                ResetElement::fosre(rad_s("ω_rα", *w_ra_hz)?, *beta, *gamma, crone)
             }
             ElementSpec::General { a, b, c, d, a_rho } => {
                 let n = b.len();
@@ -92,11 +105,11 @@ impl Design {
     /// Realise the whole design in rad/s, applying the α and k_p rules where not overridden.
     pub fn build(&self) -> Result<BuiltDesign> {
         let c = &self.controller;
-        let w_f = rad_s("ω_f (Hz)", c.w_f_hz)?;
-        let w_c = rad_s("ω_c (Hz)", c.w_c_hz)?;
-        let w_i = rad_s("ω_i (Hz)", c.w_i_hz)?;
-        let w_d = rad_s("ω_d (Hz)", c.w_d_hz)?;
-        let w_t = rad_s("ω_t (Hz)", c.w_t_hz)?;
+        let w_f = rad_s("ω_f", c.w_f_hz)?;
+        let w_c = rad_s("ω_c", c.w_c_hz)?;
+        let w_i = rad_s("ω_i", c.w_i_hz)?;
+        let w_d = rad_s("ω_d", c.w_d_hz)?;
+        let w_t = rad_s("ω_t", c.w_t_hz)?;
         let plant = StateSpace::from_num_den(&self.plant.num, &self.plant.den)?;
         let element = self.element.as_ref().map(ElementSpec::build).transpose()?;
         // The element's first harmonic at ω_c enters both rules; computed once, and only if a
@@ -139,10 +152,10 @@ impl Design {
             StateSpace::tamed_derivative(w_d, w_t)?,
             plant.clone(),
         ]);
-        let kp = match c.kp {
-            Some(k) => finite("k_p", k)?,
+        let kp = kp_in_range(match c.kp {
+            Some(k) => k,
             None => kp_rule(r1(element.as_ref())?, &tail_unit_kp, w_c)?,
-        };
+        })?;
         Ok(BuiltDesign {
             element,
             lead,
@@ -285,6 +298,9 @@ mod tests {
         // Only the element is realised: a broken controller does not stop its analyses.
         let mut d = preset("fig-fosre").unwrap();
         d.controller.w_c_hz = -1.0;
+        assert!(d.build().is_err());
+        d.controller.w_c_hz = 150.0;
+        d.controller.kp = Some(2e12);
         assert!(d.build().is_err());
         assert!(d.build_element_only().is_ok());
     }

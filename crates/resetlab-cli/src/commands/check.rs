@@ -1,0 +1,141 @@
+//! `resetlab check`: Lemma 1 for the element, H_β for the loop, base-linear stability.
+
+use clap::Args;
+use serde::Serialize;
+
+use resetlab_core::stability::{lemma1, HBetaReport};
+use resetlab_core::units::rad_s_to_hz;
+
+use super::Doc;
+use crate::args::DesignArgs;
+use crate::fail::Fail;
+
+#[derive(Args, Debug, Clone)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub design: DesignArgs,
+}
+
+/// Lemma 1: sup over δ > 0 of ρ(A_ρ e^{Aδ}) < 1.
+#[derive(Serialize)]
+pub struct Lemma1Out {
+    pub holds: bool,
+    pub max_spectral_radius: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub argmax_delta_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limit_delta_to_zero: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delta_range_s: Option<[f64; 2]>,
+    /// Present for a design without a reset element.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<&'static str>,
+}
+
+/// H_β (CLI.md): the β interval has an unbounded end as `null`; a certificate at the
+/// high-frequency limit is `certificate_freq_hz: null` with `certificate_at_high_frequency_limit`.
+#[derive(Serialize)]
+pub struct HBetaOut {
+    pub holds: bool,
+    pub beta_interval: Option<[Option<f64>; 2]>,
+    pub certificate_freq_hz: Option<f64>,
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub certificate_at_high_frequency_limit: bool,
+    pub note: String,
+}
+
+impl From<HBetaReport> for HBetaOut {
+    fn from(r: HBetaReport) -> Self {
+        let bound = |x: f64| x.is_finite().then_some(x);
+        let at_limit = r.certificate_freq.is_some_and(|w| w.is_infinite());
+        HBetaOut {
+            holds: r.holds,
+            beta_interval: r.beta_interval.map(|(a, b)| [bound(a), bound(b)]),
+            certificate_freq_hz: r
+                .certificate_freq
+                .filter(|w| w.is_finite())
+                .map(rad_s_to_hz),
+            certificate_at_high_frequency_limit: at_limit,
+            note: r.note,
+        }
+    }
+}
+
+#[derive(Serialize)]
+pub struct CheckOutput {
+    pub lemma1: Lemma1Out,
+    pub h_beta: HBetaOut,
+    pub base_linear_stable: bool,
+}
+
+pub fn run(a: CheckArgs) -> Result<CheckOutput, Fail> {
+    let built = a.design.load()?.build()?;
+    let lemma = match &built.element {
+        Some(el) => {
+            let r = lemma1(el)?;
+            Lemma1Out {
+                holds: r.holds,
+                max_spectral_radius: r.max_spectral_radius,
+                argmax_delta_s: Some(r.argmax_delta_s),
+                limit_delta_to_zero: Some(r.limit_delta_to_zero),
+                delta_range_s: Some([r.delta_range_s.0, r.delta_range_s.1]),
+                note: None,
+            }
+        }
+        None => Lemma1Out {
+            holds: true,
+            max_spectral_radius: 0.0,
+            argmax_delta_s: None,
+            limit_delta_to_zero: None,
+            delta_range_s: None,
+            note: Some("no reset element"),
+        },
+    };
+    let base_linear_stable = built.base_linear_closed_loop()?.is_hurwitz()?;
+    Ok(CheckOutput {
+        lemma1: lemma,
+        h_beta: built.h_beta()?.into(),
+        base_linear_stable,
+    })
+}
+
+pub const DOC: Doc = Doc {
+    example: "check --preset set1-fosre",
+    keys: &[
+        ("lemma1", "Lemma 1 for the element alone"),
+        (
+            "lemma1.holds",
+            "sup over δ > 0 of ρ(A_ρ e^{Aδ}) < 1 on the δ grid",
+        ),
+        ("lemma1.max_spectral_radius", "the largest ρ found"),
+        ("lemma1.argmax_delta_s", "the δ where it was found (s)"),
+        (
+            "lemma1.limit_delta_to_zero",
+            "ρ(A_ρ), the limit δ → 0 (excluded by the Lemma)",
+        ),
+        ("lemma1.delta_range_s", "the δ grid searched, [lo, hi] (s)"),
+        ("lemma1.note", "only without a reset element"),
+        ("h_beta", "the H_β condition for the closed loop"),
+        (
+            "h_beta.holds",
+            "true only when H_β is strictly positive real for some β",
+        ),
+        (
+            "h_beta.beta_interval",
+            "the open β interval where it holds, [lo, hi] (an unbounded end is null), or null",
+        ),
+        (
+            "h_beta.certificate_freq_hz",
+            "a frequency that certifies failure (Hz), or null",
+        ),
+        (
+            "h_beta.certificate_at_high_frequency_limit",
+            "present (true) when the failing condition is the limit ω → ∞",
+        ),
+        (
+            "h_beta.note",
+            "why: the interval, the violated condition, or why not checked",
+        ),
+        ("base_linear_stable", "the loop with A_ρ = I is Hurwitz"),
+    ],
+};

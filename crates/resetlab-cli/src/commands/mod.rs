@@ -1,0 +1,110 @@
+//! The subcommands, one file each: its arguments (clap), its output (a `Serialize` struct, so
+//! the JSON keys of CLI.md are checked by the compiler), its `run`, and its documentation entry
+//! (an example and the meaning of every output key, rendered into docs/cli.md).
+
+pub mod check;
+pub mod crone;
+pub mod design;
+pub mod figures;
+pub mod hosidf;
+pub mod preset;
+pub mod presets;
+pub mod psi;
+pub mod simulate;
+pub mod table;
+pub mod tune;
+
+use clap::{Parser, Subcommand};
+use serde::Serialize;
+
+use crate::fail::Fail;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "resetlab",
+    version,
+    about = "Reset control laboratory (FOSRE, SOSRE, CgLp): analysis as JSON"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// List the presets with a description.
+    Presets(presets::PresetsArgs),
+    /// Print a preset's design JSON.
+    Preset(preset::PresetArgs),
+    /// Zeros, poles and gain of the CRONE approximation of (s/ω_l+1)^λ.
+    Crone(crone::CroneArgs),
+    /// HOSIDF of the element, the CgLp or the open loop.
+    Hosidf(hosidf::HosidfArgs),
+    /// ψ(ω) = ∠X₂/E of the base-linear element and every ω_lb in 1e-3 … 1e5 Hz.
+    Psi(psi::PsiArgs),
+    /// k_p, α, DF and base-linear phase margins, crossover.
+    Design(design::DesignCmdArgs),
+    /// Lemma 1, H_β, base-linear closed-loop stability.
+    Check(check::CheckArgs),
+    /// Exact hybrid time simulation of the closed loop (or of the element alone).
+    Simulate(simulate::SimulateArgs),
+    /// The paper's RMS/IAE table (set 1: tab:rms_iae_2, set 2: tab:rms_iae_08), reproduced.
+    Table(table::TableArgs),
+    /// The paper's tuning guideline (Sec. 5), automated: a FOSRE CgLp for ω_lb, ω_c and a margin.
+    Tune(tune::TuneArgs),
+    /// Regenerate every paper figure with data: SVG plus CSV into DIR.
+    Figures(figures::FiguresArgs),
+    /// Print the command reference as markdown (docs/cli.md is this output).
+    #[command(hide = true)]
+    HelpMarkdown,
+}
+
+/// What a command's example and output keys are, for docs/cli.md.
+pub struct Doc {
+    /// The arguments after `resetlab`, space-separated.
+    pub example: &'static str,
+    /// Every key path of the output (`a.b` for nested objects, `[]` for array elements, `a.*`
+    /// for everything under `a`) with its meaning.
+    pub keys: &'static [(&'static str, &'static str)],
+}
+
+/// Every documented command in the order of the reference.
+pub const DOCS: &[(&str, Doc)] = &[
+    ("presets", presets::DOC),
+    ("preset", preset::DOC),
+    ("crone", crone::DOC),
+    ("hosidf", hosidf::DOC),
+    ("psi", psi::DOC),
+    ("design", design::DOC),
+    ("check", check::DOC),
+    ("simulate", simulate::DOC),
+    ("table", table::DOC),
+    ("tune", tune::DOC),
+    ("figures", figures::DOC),
+];
+
+/// Where a command's output goes: stdout in the binary, a value in tests.
+pub trait Sink {
+    fn emit<T: Serialize>(&mut self, value: &T) -> Result<(), Fail>;
+}
+
+/// Run one command and hand its output to `sink`.
+pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
+    match command {
+        Command::Presets(a) => sink.emit(&presets::run(a)?),
+        Command::Preset(a) => sink.emit(&preset::run(a)?),
+        Command::Crone(a) => sink.emit(&crone::run(a)?),
+        Command::Hosidf(a) => sink.emit(&hosidf::run(a)?),
+        Command::Psi(a) => sink.emit(&psi::run(a)?),
+        Command::Design(a) => sink.emit(&design::run(a)?),
+        Command::Check(a) => sink.emit(&check::run(a)?),
+        Command::Simulate(a) => sink.emit(&simulate::run(a)?),
+        Command::Table(a) => sink.emit(&table::run(a)?),
+        Command::Tune(a) => sink.emit(&tune::run(a)?),
+        Command::Figures(a) => sink.emit(&figures::run(a)?),
+        Command::HelpMarkdown => {
+            print!("{}", crate::docs::markdown());
+            Ok(())
+        }
+    }
+}
