@@ -169,7 +169,7 @@ fn row(
 ) -> Result<TableRow> {
     let built = preset(name)?.build()?;
     let f = TABLE_FREQS_HZ[k];
-    let w = 2.0 * std::f64::consts::PI * f;
+    let w = crate::units::hz_to_rad_s(f);
     let row_law = if built.element.is_none() {
         ResetLaw::Exact
     } else {
@@ -212,10 +212,7 @@ mod tests {
         let pid = preset("set1-pid").unwrap().build().unwrap();
         let s = pid.closed_loop().unwrap().reference_to_error();
         for r in rows.iter().filter(|r| r.controller == "PID") {
-            let expect = s
-                .freq_response(2.0 * std::f64::consts::PI * r.freq_hz)
-                .norm()
-                / 2f64.sqrt();
+            let expect = s.freq_response(crate::units::hz_to_rad_s(r.freq_hz)).norm() / 2f64.sqrt();
             assert!((r.rms / expect - 1.0).abs() < 1e-9, "{r:?}");
             // MATH.md: the paper's PID RMS is ≈ 1.15× smaller than the exact linear result.
             let ratio = r.rms / r.paper_rms;

@@ -4,6 +4,7 @@
 use crate::design::{CglpSpec, ControllerSpec, Design, ElementSpec, PlantSpec};
 use crate::error::{Error, Result};
 use crate::psi::w_ra_for_w_lb;
+use crate::units::{hz_to_rad_s, rad_s_to_hz};
 
 /// Name and one-line description of every preset, in menu order.
 pub const PRESETS: &[(&str, &str)] = &[
@@ -114,8 +115,7 @@ pub fn preset(name: &str) -> Result<Design> {
         ),
         "sosre" => (Some(sosre(2.0)), Some(None), cglp_controller()),
         "fosre" => {
-            let two_pi = 2.0 * std::f64::consts::PI;
-            let w_ra = w_ra_for_w_lb(two_pi * 2.0, -0.4, two_pi * 2.5)? / two_pi;
+            let w_ra = rad_s_to_hz(w_ra_for_w_lb(hz_to_rad_s(2.0), -0.4, hz_to_rad_s(2.5))?);
             (Some(fosre(w_ra, -0.4, 2.5)), Some(None), cglp_controller())
         }
         _ => return Err(Error::UnknownPreset(name.to_string())),

@@ -11,16 +11,14 @@
 //!
 //! [`Tuner`] runs the steps one at a time so that a UI can show progress without blocking a frame.
 
-use std::f64::consts::PI;
-
 use serde::{Deserialize, Serialize};
 
 use crate::design::{CglpSpec, Design, ElementSpec};
 use crate::error::{positive, Error, Result};
 use crate::hosidf::harmonics_at;
 use crate::psi::w_ra_for_w_lb;
+use crate::units::{db, hz_to_rad_s, log_point, rad_s_to_hz};
 
-const HZ: f64 = 2.0 * PI;
 /// ψ(ω_c) must be below this (step 5).
 pub const PSI_C_LIMIT_DEG: f64 = -85.0;
 
@@ -104,7 +102,7 @@ fn psi_cost(lambda: f64, beta: f64, w_l: f64, w_lb: f64) -> Result<(f64, f64)> {
     let n = 60;
     let s: f64 = (0..n)
         .map(|k| {
-            let w = w_lb * 10f64.powf(-2.0 + 2.0 * k as f64 / (n - 1) as f64);
+            let w = log_point(w_lb / 100.0, w_lb, k, n);
             psi_exact_deg(lambda, beta, w_ra, w_l, w).powi(2)
         })
         .sum();
@@ -171,7 +169,7 @@ impl Tuner {
 
     /// Steps 4–6 for the current (λ, β): optimise ω_l, then test ψ(ω_c).
     fn shape(&mut self) -> Result<Option<TuneProgress>> {
-        let w_lb = HZ * self.req.w_lb_hz;
+        let w_lb = hz_to_rad_s(self.req.w_lb_hz);
         // Scan log ω_l over 10⁻³ … 1 × ω_lb, then refine by golden section around the best. The
         // upper bound is part of the problem: with ω_l above ω_lb the fractional action (the lag
         // that takes ψ towards −90° near crossover) is pushed out of band, ψ flattens everywhere
@@ -203,9 +201,15 @@ impl Tuner {
         }
         let w_l = 10f64.powf(0.5 * (a + b));
         let (c, w_ra) = psi_cost(self.lambda, self.beta, w_l, w_lb)?;
-        self.w_l_hz = w_l / HZ;
-        self.w_ra_hz = w_ra / HZ;
-        let psi_c = psi_exact_deg(self.lambda, self.beta, w_ra, w_l, HZ * self.req.w_c_hz);
+        self.w_l_hz = rad_s_to_hz(w_l);
+        self.w_ra_hz = rad_s_to_hz(w_ra);
+        let psi_c = psi_exact_deg(
+            self.lambda,
+            self.beta,
+            w_ra,
+            w_l,
+            hz_to_rad_s(self.req.w_c_hz),
+        );
         self.trace.push(TuneStep {
             step: format!(
                 "optimise ω_l, ω_rα for λ = {:.1}, β = {:.1}",
@@ -283,29 +287,29 @@ impl Tuner {
         let design = self.design(gamma);
         let built = design.build()?;
         let m = built.margins()?;
-        let w_lb = HZ * self.req.w_lb_hz;
+        let w_lb = hz_to_rad_s(self.req.w_lb_hz);
         let el = built
             .element
             .as_ref()
             .ok_or_else(|| Error::Infeasible("tuned design lost its element".into()))?;
         let psi_lb = crate::psi::psi(el, w_lb, crate::psi::PsiMethod::Exact)?;
-        let (cost, _) = psi_cost(self.lambda, self.beta, HZ * self.w_l_hz, w_lb)?;
+        let (cost, _) = psi_cost(self.lambda, self.beta, hz_to_rad_s(self.w_l_hz), w_lb)?;
         let psi_c = psi_exact_deg(
             self.lambda,
             self.beta,
-            HZ * self.w_ra_hz,
-            HZ * self.w_l_hz,
-            HZ * self.req.w_c_hz,
+            hz_to_rad_s(self.w_ra_hz),
+            hz_to_rad_s(self.w_l_hz),
+            hz_to_rad_s(self.req.w_c_hz),
         );
         // Low-frequency harmonic level of the open loop, ω_lb/10 … ω_lb.
         let tail = built.tail_state_space()?;
         let mut level = f64::NEG_INFINITY;
         for k in 0..40 {
-            let w = w_lb * 10f64.powf(-1.0 + k as f64 / 39.0);
+            let w = log_point(w_lb / 10.0, w_lb, k, 40);
             let g = harmonics_at(el, w, &[1, 3])?;
             let r =
                 (g[1] * tail.freq_response(3.0 * w)).norm() / (g[0] * tail.freq_response(w)).norm();
-            level = level.max(20.0 * r.max(1e-300).log10());
+            level = level.max(db(r));
         }
         self.trace.push(TuneStep {
             step: "choose γ for the phase margin".into(),
@@ -385,7 +389,7 @@ pub fn third_harmonic_peak_hz(design: &Design) -> Result<f64> {
     let l3 = |w: f64| -> Result<f64> {
         Ok((harmonics_at(el, w, &[3])?[0] * tail.freq_response(3.0 * w)).norm())
     };
-    let (lo, hi) = ((HZ * 0.01).ln(), (built.w_c / 3.0).ln());
+    let (lo, hi) = (hz_to_rad_s(0.01).ln(), (built.w_c / 3.0).ln());
     let n = 400;
     let mut best = (f64::NEG_INFINITY, lo);
     for k in 0..n {
@@ -407,7 +411,7 @@ pub fn third_harmonic_peak_hz(design: &Design) -> Result<f64> {
             a = c;
         }
     }
-    Ok((0.5 * (a + b)).exp() / HZ)
+    Ok(rad_s_to_hz((0.5 * (a + b)).exp()))
 }
 
 /// Run the whole guideline.
@@ -463,7 +467,7 @@ mod tests {
         let el = b.element.as_ref().unwrap();
         let tail = b.tail_state_space().unwrap();
         let l3 = |fz: f64| {
-            let w = HZ * fz;
+            let w = hz_to_rad_s(fz);
             (harmonics_at(el, w, &[3]).unwrap()[0] * tail.freq_response(3.0 * w)).norm()
         };
         assert!(l3(f) >= l3(f * 1.01) && l3(f) >= l3(f / 1.01));
