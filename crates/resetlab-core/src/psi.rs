@@ -25,8 +25,8 @@ pub enum PsiMethod {
 
 /// The default search range for ω_lb: 10⁻³ … 10⁵ Hz (CLI.md), in rad/s.
 pub const ROOT_RANGE: (f64, f64) = (
-    2.0 * std::f64::consts::PI * 1e-3,
-    2.0 * std::f64::consts::PI * 1e5,
+    crate::units::RAD_PER_HZ * 1e-3,
+    crate::units::RAD_PER_HZ * 1e5,
 );
 
 /// ψ over a frequency grid with every root found in [`ROOT_RANGE`].
@@ -175,9 +175,8 @@ mod tests {
     use super::*;
     use crate::crone::Crone;
     use crate::hosidf::harmonics_at;
-    use std::f64::consts::PI;
 
-    const HZ: f64 = 2.0 * PI;
+    const HZ: f64 = crate::units::RAD_PER_HZ;
 
     fn fosre(w_ra_hz: f64, lambda: f64, w_l_hz: f64) -> ResetElement {
         let c = Crone::new(lambda, HZ * w_l_hz, None, None).unwrap();

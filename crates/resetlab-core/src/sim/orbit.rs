@@ -182,7 +182,7 @@ mod tests {
     use crate::crone::Crone;
     use crate::hosidf::harmonics_at;
 
-    const HZ: f64 = 2.0 * PI;
+    const HZ: f64 = crate::units::RAD_PER_HZ;
 
     fn elements() -> Vec<ResetElement> {
         vec![
