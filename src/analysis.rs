@@ -5,7 +5,6 @@
 //! millisecond), the margins and stability checks (Results tab only, never while dragging), and
 //! the time simulations (handed to a job, which shares the same build).
 
-use std::f64::consts::PI;
 use std::sync::Arc;
 
 use resetlab_core::design::{BuiltDesign, Design, HosidfOf, Margins};
@@ -15,24 +14,12 @@ use resetlab_core::sim::{
     SimOptions, SimResult, StepMetrics,
 };
 use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
+use resetlab_core::units::{db, hz_list_to_rad_s, hz_to_rad_s, log_space, rad_s_list_to_hz};
 
 use crate::state::{AppState, SimSettings};
 
-/// rad/s per Hz.
-pub const HZ: f64 = 2.0 * PI;
-
 /// The harmonics the Bode view offers.
 pub const HARMONICS: [usize; 4] = [1, 3, 5, 7];
-
-fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1) as f64))
-        .collect()
-}
-
-fn db(x: f64) -> f64 {
-    20.0 * x.max(1e-300).log10()
-}
 
 /// Frequency-domain results of one design.
 #[derive(Clone)]
@@ -68,8 +55,8 @@ pub struct TimeAnalysis {
 
 /// ψ and the HOSIDF of a built design (what the plots need).
 pub fn analyse(built: &BuiltDesign, of: HosidfOf) -> Result<FreqAnalysis, String> {
-    let f_hz = log_grid_hz(0.1, 1000.0, 400);
-    let w: Vec<f64> = f_hz.iter().map(|f| HZ * f).collect();
+    let f_hz = log_space(0.1, 1000.0, 400);
+    let w = hz_list_to_rad_s(&f_hz);
     let mut a = FreqAnalysis {
         f_hz,
         psi_exact_deg: Vec::new(),
@@ -96,8 +83,8 @@ pub fn analyse(built: &BuiltDesign, of: HosidfOf) -> Result<FreqAnalysis, String
         let cr = psi_response(el, &w, PsiMethod::Crone).map_err(|e| e.to_string())?;
         a.psi_exact_deg = ex.psi.iter().map(|p| p.to_degrees()).collect();
         a.psi_crone_deg = cr.psi.iter().map(|p| p.to_degrees()).collect();
-        a.w_lb_hz = ex.w_lb.iter().map(|w| w / HZ).collect();
-        a.w_lb_crone_hz = cr.w_lb.iter().map(|w| w / HZ).collect();
+        a.w_lb_hz = rad_s_list_to_hz(&ex.w_lb);
+        a.w_lb_crone_hz = rad_s_list_to_hz(&cr.w_lb);
     }
     if built.lead.is_none() && of == HosidfOf::Cglp {
         a.of_used = HosidfOf::Element;
@@ -177,7 +164,7 @@ impl TimeRun {
 
     fn piece(&mut self) -> resetlab_core::Result<Option<TimeAnalysis>> {
         let built = &*self.built;
-        let w = HZ * self.sim.freq_hz;
+        let w = hz_to_rad_s(self.sim.freq_hz);
         if self.orbit.is_none() {
             self.orbit = Some(match &built.element {
                 Some(el) => Some(orbit_samples(el, &open_loop_orbit(el, w)?, 600)?),

@@ -1,10 +1,10 @@
 //! Results: ω_lb, k_p, α, margins, stability checks, steady-state metrics, and the paper's table.
 
 use resetlab_core::paper::{TableRow, TABLE_ROWS};
+use resetlab_core::units::rad_s_to_hz;
 
 use super::{Panel, View};
 use crate::action::Action;
-use crate::analysis::HZ;
 use crate::state::Tab;
 
 pub struct ResultsPanel;
@@ -98,7 +98,7 @@ fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
         if let Some(h) = &c.h_beta {
             let detail = match (h.beta_interval, h.certificate_freq) {
                 (Some((lo, hi)), _) => format!("β in ({lo:.4e}, {hi:.4e})"),
-                (None, Some(w)) => format!("certificate at {:.2} Hz", w / HZ),
+                (None, Some(w)) => format!("certificate at {:.2} Hz", rad_s_to_hz(w)),
                 _ => h.note.clone(),
             };
             let verdict = if h.holds { "holds" } else { "fails" };
