@@ -66,6 +66,70 @@ fn main() {
         t0.elapsed().as_secs_f64() * 1e3
     );
     long_run_in_background();
+    sliced_jobs();
+}
+
+/// Median and maximum of frame times (ms).
+fn median_max(mut times: Vec<f64>) -> (f64, f64) {
+    times.sort_by(|a, b| a.total_cmp(b));
+    (times[times.len() / 2], times[times.len() - 1])
+}
+
+/// The browser's way natively: the paper table, the tuner and the peak search in time slices
+/// (one piece per frame, the web app's budget). The longest frame is the longest piece.
+fn sliced_jobs() {
+    type Start = fn(&mut ResetLabApp, &egui::Context);
+    type Busy = fn(&ResetLabApp) -> bool;
+    let runs: [(&str, &str, Tab, Start, Busy); 3] = [
+        (
+            "paper table set 1 (exact law), one row per frame",
+            "set1-sosre",
+            Tab::Results,
+            |a, ctx| a.jobs.run_table(1, a.state.shared.sim.law, ctx),
+            |a| a.jobs.table.running(),
+        ),
+        (
+            "tuning set1-fosre (45°), tuner steps per frame",
+            "set1-fosre",
+            Tab::Tune,
+            |a, ctx| {
+                let d = a.state.shared.design.clone();
+                a.jobs.run_tuning(d, &a.state.tune_inputs.clone(), ctx);
+            },
+            |a| a.jobs.tune.running(),
+        ),
+        (
+            "3rd-harmonic peak set1-sosre (one piece)",
+            "set1-sosre",
+            Tab::Tune,
+            |a, ctx| a.jobs.locate_peak(a.state.shared.design.clone(), ctx),
+            |a| a.jobs.peak.running(),
+        ),
+    ];
+    for (what, preset, tab, start, busy) in runs {
+        let mut app = ResetLabApp::default();
+        app.load_preset(preset);
+        app.state.shared.tab = tab;
+        app.jobs.exec = resetlab::platform::default_exec_web();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1280.0, 800.0))
+            .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+        h.step();
+        let ctx = h.ctx.clone();
+        start(h.state_mut(), &ctx);
+        let (t0, mut times) = (Instant::now(), Vec::new());
+        while busy(h.state()) && t0.elapsed().as_secs() < 120 {
+            let f0 = Instant::now();
+            h.step();
+            times.push(f0.elapsed().as_secs_f64() * 1e3);
+        }
+        let (med, max) = median_max(times.clone());
+        println!(
+            "{what} in slices: {:.2} s over {} frames, frame median {med:.1} ms, max {max:.1} ms",
+            t0.elapsed().as_secs_f64(),
+            times.len()
+        );
+    }
 }
 
 /// A long run (50 periods at 0.5 Hz, exact law, set1-fosre) on the time tab with background

@@ -104,7 +104,7 @@ impl<W: Work> Lane<W> {
                         });
                     }
                     // No thread to be had: work in slices instead.
-                    Err(task) => self.start(task.work, Exec::Sliced { budget_s: 0.012 }, ctx),
+                    Err(task) => self.start(task.work, crate::platform::default_exec_web(), ctx),
                 }
             }
             Exec::Sliced { budget_s } => {

@@ -17,10 +17,15 @@ pub enum Exec {
 /// no threads.
 pub fn default_exec() -> Exec {
     if cfg!(target_arch = "wasm32") {
-        Exec::Sliced { budget_s: 0.012 }
+        default_exec_web()
     } else {
         Exec::Worker
     }
+}
+
+/// The browser's slices: pieces until 12 ms of a frame are spent (at least one).
+pub fn default_exec_web() -> Exec {
+    Exec::Sliced { budget_s: 0.012 }
 }
 
 /// Start `f` on a named thread natively; `false` if none could be started (always in the
