@@ -1,6 +1,9 @@
 //! Realising a design in rad/s: the element, the lead with its α, and the linear tail after the
-//! element — realised once, as one state space with k_p = 1, and shared by the k_p rule, the
-//! margins, the open-loop HOSIDF and the tuning guideline.
+//! element — its blocks realised once, with k_p = 1, and shared by the k_p rule, the margins, the
+//! open-loop HOSIDF and the tuning guideline. The tail's frequency response is the product of the
+//! blocks' responses (a series connection): each block is a small solve, and the PI's
+//! integrator keeps its exact zero pole, which one dense solve of the chained realisation blurs
+//! at low frequencies.
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 use num_complex::Complex64;
@@ -146,15 +149,16 @@ impl Design {
             Some(l) => l.state_space(w_f)?,
             None => StateSpace::low_pass2(w_f)?,
         };
-        let tail_unit_kp = StateSpace::chain(&[
+        let tail_blocks = vec![
             lead_ss.clone(),
             StateSpace::pi(1.0, w_i)?,
             StateSpace::tamed_derivative(w_d, w_t)?,
             plant.clone(),
-        ]);
+        ];
+        let tail_unit_kp = StateSpace::chain(&tail_blocks);
         let kp = kp_in_range(match c.kp {
             Some(k) => k,
-            None => kp_rule(r1(element.as_ref())?, &tail_unit_kp, w_c)?,
+            None => kp_rule(r1(element.as_ref())?, series_response(&tail_blocks, w_c))?,
         })?;
         Ok(BuiltDesign {
             element,
@@ -168,6 +172,7 @@ impl Design {
             kp_from_rule: c.kp.is_none(),
             plant,
             lead_ss,
+            tail_blocks,
             tail_unit_kp,
         })
     }
@@ -189,7 +194,14 @@ pub struct BuiltDesign {
     /// D(s) with its low-pass, or the low-pass alone.
     lead_ss: StateSpace,
     /// Lead → PI with k_p = 1 → tamed derivative → plant: the tail is linear in k_p.
+    tail_blocks: Vec<StateSpace>,
+    /// The same blocks chained into one state space.
     tail_unit_kp: StateSpace,
+}
+
+/// The frequency response of blocks in series at ω (rad/s).
+fn series_response(blocks: &[StateSpace], w: f64) -> Complex64 {
+    blocks.iter().map(|b| b.freq_response(w)).product()
 }
 
 /// Which part of the loop a HOSIDF is wanted of.
@@ -214,8 +226,8 @@ impl BuiltDesign {
             .then(&StateSpace::tamed_derivative(self.w_d, self.w_t)?))
     }
 
-    /// Everything after the reset element for k_p = 1: lead (with low-pass), PI, tamed
-    /// derivative, plant.
+    /// Everything after the reset element for k_p = 1 (lead with low-pass, PI, tamed derivative,
+    /// plant), chained into one state space.
     pub fn tail_unit_kp(&self) -> &StateSpace {
         &self.tail_unit_kp
     }
@@ -234,7 +246,19 @@ impl BuiltDesign {
 
     /// The linear part after the element at ω (rad/s), with the design's k_p.
     pub fn tail_freq_response(&self, w: f64) -> Complex64 {
-        self.kp * self.tail_unit_kp.freq_response(w)
+        self.kp * series_response(&self.tail_blocks, w)
+    }
+
+    /// The n-th harmonic of the element times the tail at nω (MATH.md, "In series").
+    fn times_tail(&self, mut r: HosidfResponse) -> HosidfResponse {
+        for h in &mut r.harmonics {
+            for (g, &w) in h.values.iter_mut().zip(&r.freq) {
+                if *g != Complex64::new(0.0, 0.0) {
+                    *g *= self.tail_freq_response(h.n as f64 * w);
+                }
+            }
+        }
+        r
     }
 
     /// HOSIDF of the element, the CgLp, or the open loop, over `freqs` (rad/s).
@@ -249,7 +273,7 @@ impl BuiltDesign {
                 }
                 Ok(base.then(&self.lead_ss))
             }
-            HosidfOf::OpenLoop => Ok(base.then(&self.tail_state_space()?)),
+            HosidfOf::OpenLoop => Ok(self.times_tail(base)),
         }
     }
 }

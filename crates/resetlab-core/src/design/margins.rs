@@ -7,8 +7,9 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use super::BuiltDesign;
+use crate::element::ResetElement;
 use crate::error::{Error, Result};
-use crate::hosidf::harmonics_at;
+use crate::hosidf::{harmonics_at, Modal};
 use crate::units::{hz_to_rad_s, log_point, points_for_decades, rad_s_to_hz};
 
 /// Phase margins and crossover of a loop (first-harmonic / DF based).
@@ -43,10 +44,24 @@ impl BuiltDesign {
     }
 
     /// DF and base-linear phase margins, DF crossover. The crossover is the highest frequency in
-    /// 10⁻² … 10⁵ Hz where |L₁| falls through 1.
+    /// 10⁻² … 10⁵ Hz where |L₁| falls through 1. The element is prepared once for the ~900
+    /// evaluations of each scan (its modal form, its Hessenberg form).
     pub fn margins(&self) -> Result<Margins> {
-        let df = crossover_and_margin(|w| self.l1(w, false))?;
-        let bl = crossover_and_margin(|w| self.l1(w, true))?;
+        let element = self.element.as_ref().map(ElementScan::new);
+        let df = crossover_and_margin(|w| {
+            let r = match &element {
+                None => Complex64::new(1.0, 0.0),
+                Some(e) => e.first_harmonic(w)?,
+            };
+            Ok(r * self.tail_freq_response(w))
+        })?;
+        let bl = crossover_and_margin(|w| {
+            let r = match &element {
+                None => Complex64::new(1.0, 0.0),
+                Some(e) => e.base_linear(w),
+            };
+            Ok(r * self.tail_freq_response(w))
+        })?;
         Ok(Margins {
             kp: self.kp,
             alpha: self.lead.as_ref().map(|l| l.alpha),
@@ -54,6 +69,38 @@ impl BuiltDesign {
             base_linear_phase_margin_deg: bl.1,
             crossover_hz: rad_s_to_hz(df.0),
         })
+    }
+}
+
+/// The element, ready for many frequencies: its first harmonic from the modal form when that is
+/// safe (no matrix exponential per frequency; the HOSIDF sweep's own test bounds the difference
+/// from the direct formulas by 10⁻¹⁰), else from the direct formulas.
+struct ElementScan<'a> {
+    el: &'a ResetElement,
+    modal: Option<Modal>,
+}
+
+impl<'a> ElementScan<'a> {
+    fn new(el: &'a ResetElement) -> Self {
+        Self {
+            el,
+            modal: Modal::new(el),
+        }
+    }
+
+    fn first_harmonic(&self, w: f64) -> Result<Complex64> {
+        match &self.modal {
+            Some(m) => {
+                let mut g = [Complex64::new(0.0, 0.0)];
+                m.harmonics(w, &[1], &mut g)?;
+                Ok(g[0])
+            }
+            None => Ok(harmonics_at(self.el, w, &[1])?[0]),
+        }
+    }
+
+    fn base_linear(&self, w: f64) -> Complex64 {
+        self.el.sys.freq_response(w)
     }
 }
 

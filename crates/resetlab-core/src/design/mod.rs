@@ -9,7 +9,8 @@
 //! - `schema`: [`Design`] and its parts, plain serde data;
 //! - `overrides`: [`Override`], the CLI flags and app sliders applied to a design in order;
 //! - `build`: [`Design::build`] realises everything in rad/s as a [`BuiltDesign`], whose linear
-//!   tail after the element (lead, PI, tamed derivative, plant) is realised once, with k_p = 1;
+//!   tail after the element (lead, PI, tamed derivative, plant) is realised once, block by block
+//!   with k_p = 1, and evaluated as the product of those blocks (the series connection);
 //!   [`Design::build_element_only`] realises the element alone, for the analyses that need nothing
 //!   else;
 //! - `lead`: the CgLp lead D(s) ([`Lead`], [`LeadKind`]);

@@ -12,7 +12,6 @@ use num_complex::Complex64;
 
 use super::lead::LeadKind;
 use crate::error::{Error, Result};
-use crate::lti::StateSpace;
 use crate::units::rad_s_to_hz;
 
 /// The α rule for an element whose first harmonic at ω_c has magnitude `g1`.
@@ -39,10 +38,10 @@ pub(super) fn alpha_rule(g1: f64, kind: &LeadKind, w_c: f64) -> Result<f64> {
     Ok((lo * hi).sqrt())
 }
 
-/// The k_p rule, from the element's first harmonic at ω_c (1 without an element) and the tail
-/// realised with k_p = 1.
-pub(super) fn kp_rule(r1_at_wc: Complex64, tail_unit_kp: &StateSpace, w_c: f64) -> Result<f64> {
-    let g = (r1_at_wc * tail_unit_kp.freq_response(w_c)).norm();
+/// The k_p rule, from the element's first harmonic at ω_c (1 without an element) and the tail's
+/// response at ω_c for k_p = 1.
+pub(super) fn kp_rule(r1_at_wc: Complex64, tail_unit_kp_at_wc: Complex64) -> Result<f64> {
+    let g = (r1_at_wc * tail_unit_kp_at_wc).norm();
     if !(g.is_finite() && g > 0.0) {
         return Err(Error::Infeasible(
             "the k_p rule fails: the open loop has no finite non-zero gain at ω_c".into(),
@@ -146,12 +145,24 @@ mod tests {
                 "{name}: k_p {} vs {kp}",
                 b.kp
             );
-            // And the tail itself, over the band the margins scan.
-            for f in [0.01, 1.0, 150.0, 1e4, 1e5] {
-                let s = Complex64::new(0.0, std::f64::consts::TAU * f);
+            // And the tail itself: as evaluated (the product of its realised blocks) and chained
+            // into one state space. The lead's realisation carries a feedthrough (ω_f/ω_r)² of
+            // 10⁴–10⁶ that its dynamics cancel towards DC, which costs digits below 1 Hz.
+            for f in [1e-3, 0.01, 1.0, 150.0, 1e4, 1e5] {
+                let w = std::f64::consts::TAU * f;
+                let s = Complex64::new(0.0, w);
                 let blocks = tail_from_blocks(&b, &d.plant, s);
-                let ss = b.tail_unit_kp().eval(s);
-                assert!((ss - blocks).norm() < 1e-9 * blocks.norm(), "{name} {f} Hz");
+                let used = b.tail_freq_response(w) / b.kp;
+                let tol = if f <= 1.0 { 1e-8 } else { 1e-12 };
+                assert!(
+                    (used - blocks).norm() < tol * blocks.norm(),
+                    "{name} {f} Hz: {used} vs {blocks}"
+                );
+                let chained = b.tail_unit_kp().eval(s);
+                assert!(
+                    (chained - blocks).norm() < 10.0 * tol * blocks.norm(),
+                    "{name} {f} Hz"
+                );
             }
         }
         // Every kind of lead had its α checked (FORE, SORE/SOSRE, FOSRE).
