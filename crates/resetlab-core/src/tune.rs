@@ -302,13 +302,12 @@ impl Tuner {
             hz_to_rad_s(self.req.w_c_hz),
         );
         // Low-frequency harmonic level of the open loop, ω_lb/10 … ω_lb.
-        let tail = built.tail_state_space()?;
         let mut level = f64::NEG_INFINITY;
         for k in 0..40 {
             let w = log_point(w_lb / 10.0, w_lb, k, 40);
             let g = harmonics_at(el, w, &[1, 3])?;
-            let r =
-                (g[1] * tail.freq_response(3.0 * w)).norm() / (g[0] * tail.freq_response(w)).norm();
+            let r = (g[1] * built.tail_freq_response(3.0 * w)).norm()
+                / (g[0] * built.tail_freq_response(w)).norm();
             level = level.max(db(r));
         }
         self.trace.push(TuneStep {
@@ -385,9 +384,8 @@ pub fn third_harmonic_peak_hz(design: &Design) -> Result<f64> {
     let el = built.element.as_ref().ok_or_else(|| {
         Error::Infeasible("a linear design (PID) has no 3rd harmonic to locate".into())
     })?;
-    let tail = built.tail_state_space()?;
     let l3 = |w: f64| -> Result<f64> {
-        Ok((harmonics_at(el, w, &[3])?[0] * tail.freq_response(3.0 * w)).norm())
+        Ok((harmonics_at(el, w, &[3])?[0] * built.tail_freq_response(3.0 * w)).norm())
     };
     let (lo, hi) = (hz_to_rad_s(0.01).ln(), (built.w_c / 3.0).ln());
     let n = 400;
