@@ -353,3 +353,224 @@ fn tune_returns_a_design_that_round_trips() {
     assert_eq!(code, 2);
     assert!(err.contains("unreachable"), "{err}");
 }
+
+#[test]
+fn flags_are_named_in_the_core_messages() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &[
+                "hosidf",
+                "--preset",
+                "clegg",
+                "--freq-hz",
+                "1",
+                "--harmonics",
+                "1000",
+            ],
+            "--harmonics",
+        ),
+        (
+            &["hosidf", "--preset", "clegg", "--freq-hz", "1e-80"],
+            "--freq-hz",
+        ),
+        (
+            &["hosidf", "--preset", "nope", "--freq-hz", "1"],
+            "--preset",
+        ),
+        (
+            &[
+                "simulate",
+                "--preset",
+                "set1-pid",
+                "--input",
+                "sine",
+                "--freq-hz",
+                "1",
+                "--samples",
+                "1",
+            ],
+            "--samples",
+        ),
+        (
+            &[
+                "simulate",
+                "--preset",
+                "set1-pid",
+                "--input",
+                "sine",
+                "--freq-hz",
+                "1",
+                "--t-end",
+                "1e9",
+            ],
+            "--t-end",
+        ),
+        (
+            &[
+                "simulate",
+                "--preset",
+                "set1-pid",
+                "--input",
+                "sine",
+                "--freq-hz",
+                "1",
+                "--amplitude",
+                "inf",
+            ],
+            "--amplitude",
+        ),
+        (
+            &[
+                "simulate",
+                "--preset",
+                "set1-pid",
+                "--input",
+                "sine",
+                "--freq-hz",
+                "0",
+            ],
+            "--freq-hz",
+        ),
+        (
+            &[
+                "simulate",
+                "--preset",
+                "set1-pid",
+                "--input",
+                "step",
+                "--reset-law",
+                "sampled:0",
+            ],
+            "--reset-law",
+        ),
+        (&["figures", "--out", "/dev/null/figures"], "--out"),
+    ];
+    for (args, flag) in cases {
+        let (code, _, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?} should name {flag}: {err}");
+    }
+}
+
+#[test]
+fn a_failed_write_is_an_internal_failure() {
+    // Output larger than a pipe's buffer, with the reading end closed: writing fails (EPIPE).
+    let freqs: Vec<String> = (1..=3000).map(|k| format!("{}", k as f64 * 0.01)).collect();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_resetlab"))
+        .args(["hosidf", "--preset", "clegg", "--freq-hz", &freqs.join(",")])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run resetlab");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("writing the output"), "{err}");
+}
+
+#[test]
+fn element_hosidf_needs_only_the_element() {
+    // A controller the core refuses does not stop the element's own HOSIDF (nothing else is
+    // built), but it does stop the open loop's.
+    let (_, mut d, _) = run(&["preset", "fig-fosre"]);
+    d["controller"]["w_c_hz"] = serde_json::json!(-1.0);
+    let path = std::env::temp_dir().join(format!("resetlab-broken-{}.json", std::process::id()));
+    std::fs::write(&path, d.to_string()).unwrap();
+    let p = path.to_str().unwrap();
+    let (code, el, err) = run(&["hosidf", "--design", p, "--freq-hz", "1,10"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, good, _) = run(&["hosidf", "--preset", "fig-fosre", "--freq-hz", "1,10"]);
+    assert_eq!(el, good);
+    let (code, _, err) = run(&[
+        "hosidf",
+        "--design",
+        p,
+        "--freq-hz",
+        "1,10",
+        "--of",
+        "open-loop",
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("ω_c"), "{err}");
+    std::fs::remove_file(path).ok();
+}
+
+#[test]
+fn a_long_sweep_equals_its_halves() {
+    // Long lists are swept on two threads; the result must be the one-pass result, bit for bit:
+    // two other pieces of the list (each short enough for one thread) joined.
+    let f: Vec<String> = (0..400)
+        .map(|k| format!("{:e}", 0.05 * 10f64.powf(k as f64 / 100.0)))
+        .collect();
+    let sweep = |list: &[String]| {
+        let (code, v, err) = run(&[
+            "hosidf",
+            "--preset",
+            "set1-fosre",
+            "--freq-hz",
+            &list.join(","),
+            "--harmonics",
+            "1,3,5",
+            "--of",
+            "open-loop",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        v
+    };
+    let whole = sweep(&f);
+    let (a, b) = (sweep(&f[..150]), sweep(&f[150..]));
+    for (k, h) in whole["harmonics"].as_array().unwrap().iter().enumerate() {
+        for part in ["re", "im"] {
+            let mut joined = nums(&a["harmonics"][k][part]);
+            joined.extend(nums(&b["harmonics"][k][part]));
+            assert_eq!(nums(&h[part]), joined, "harmonic {k} {part}");
+        }
+    }
+}
+
+#[test]
+fn simulate_reports_steady_state_null_and_the_two_reset_choice() {
+    let (code, v, _) = run(&[
+        "simulate",
+        "--preset",
+        "set1-pid",
+        "--input",
+        "step",
+        "--samples",
+        "100",
+    ]);
+    assert_eq!(code, 0);
+    assert!(v["steady_state"].is_null());
+    assert!(v.get("two_reset").is_none());
+    let (code, v, err) = run(&[
+        "simulate",
+        "--preset",
+        "set1-sosre",
+        "--input",
+        "sine",
+        "--freq-hz",
+        "2",
+        "--reset-law",
+        "two-reset",
+        "--samples",
+        "200",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let tr = &v["two_reset"];
+    let roots = tr["roots"].as_u64().unwrap();
+    assert!(roots >= 1);
+    assert_eq!(tr["roots_s"].as_array().unwrap().len() as u64, roots);
+    // The chosen t₁ is one of the roots, and validity agrees with the older key.
+    let t1 = tr["chosen_t1_s"].as_f64().unwrap();
+    assert!(nums(&tr["roots_s"]).iter().any(|r| (r - t1).abs() < 1e-12));
+    assert_eq!(tr["valid"], v["two_reset_valid"]);
+    // Two resets per period, the first at t₁ (mod the half period).
+    let resets = nums(&v["resets_s"]);
+    let half = 0.25;
+    assert!(resets
+        .iter()
+        .any(|r| ((r - t1) / half - ((r - t1) / half).round()).abs() < 1e-9));
+}
