@@ -16,10 +16,12 @@
 //! G_uy = −C_s C_post/(1 + P_par). The paper's loop has C_s = 1, no C_par, and C_post = L_lin
 //! (lead, PID, plant): G_wz = G_wy = 1, G_uz = G_uy = −L_lin.
 
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 use num_complex::Complex64;
 
-use crate::design::BuiltDesign;
+use crate::design::{BuiltDesign, Lead, LeadKind};
 use crate::element::ResetElement;
 use crate::error::{Error, Result};
 use crate::hosidf::{harmonics_at, Modal};
@@ -27,8 +29,11 @@ use crate::lti::StateSpace;
 
 /// A SISO state space prepared for many frequency evaluations. A = Q T Qᴴ (complex Schur form of
 /// the balanced realisation), so C (sI − A)⁻¹ B + D = C̃ (sI − T)⁻¹ B̃ + D is one back substitution
-/// per point, O(n²), backward stable also for the repeated poles of a critically damped low-pass
-/// (where an eigenvector basis does not exist).
+/// per point, O(n²), and stays defined for the repeated poles of a critically damped low-pass
+/// (where an eigenvector basis does not exist). Repeated poles and a large feedthrough can cost
+/// the Schur form digits that the original realisation keeps, so the preparation checks it
+/// against LU solves of the original at frequencies across the block's poles and keeps LU
+/// (exact to rounding, O(n³) per point) where they differ by more than 1e-12.
 #[derive(Debug, Clone)]
 pub struct Resolvent {
     n: usize,
@@ -37,7 +42,13 @@ pub struct Resolvent {
     b: Vec<Complex64>,
     c: Vec<Complex64>,
     d: f64,
+    /// The original realisation, evaluated by LU when the Schur form is not accurate enough.
+    direct: Option<StateSpace>,
 }
+
+/// Largest relative difference between the Schur-form and the LU evaluation a prepared block may
+/// show at its check frequencies.
+const SCHUR_CHECK_TOL: f64 = 1e-12;
 
 impl Resolvent {
     /// Prepare `sys` (its transfer function is unchanged).
@@ -51,6 +62,7 @@ impl Resolvent {
                 b: Vec::new(),
                 c: Vec::new(),
                 d: sys.d,
+                direct: None,
             });
         }
         let a = sys.a.map(|x| Complex64::new(x, 0.0));
@@ -79,7 +91,7 @@ impl Resolvent {
             n,
             |i, j| if j >= i { t[(i, j)] } else { Complex64::ZERO },
         );
-        Ok(Self {
+        let mut prepared = Self {
             n,
             t: (0..n)
                 .flat_map(|i| (0..n).map(move |j| (i, j)))
@@ -88,11 +100,43 @@ impl Resolvent {
             b: bt.iter().copied().collect(),
             c: ct.iter().copied().collect(),
             d: sys.d,
-        })
+            direct: None,
+        };
+        // Check frequencies: four decades either side of every pole magnitude.
+        let mut worst = 0.0f64;
+        for i in 0..n {
+            let r = prepared.t[i * n + i].norm().max(1e-3);
+            for k in -4..=4 {
+                let s = Complex64::new(0.0, r * 10f64.powi(k));
+                let (fast, exact) = (prepared.eval(s), sys.eval(s));
+                if exact.re.is_finite() && exact.im.is_finite() && exact.norm() > 0.0 {
+                    let err = (fast - exact).norm() / exact.norm();
+                    // NaN (a non-finite Schur form) counts as the worst.
+                    worst = if err.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        worst.max(err)
+                    };
+                }
+            }
+        }
+        if worst > SCHUR_CHECK_TOL {
+            prepared.direct = Some(sys);
+        }
+        Ok(prepared)
+    }
+
+    /// Whether this block is evaluated by LU on its original realisation (the Schur form failed
+    /// its accuracy check).
+    pub fn is_direct(&self) -> bool {
+        self.direct.is_some()
     }
 
     /// The transfer function at s (∞ or NaN at a pole; callers check).
     pub fn eval(&self, s: Complex64) -> Complex64 {
+        if let Some(sys) = &self.direct {
+            return sys.eval(s);
+        }
         let n = self.n;
         let mut x = [Complex64::ZERO; 32];
         let mut heap;
@@ -126,7 +170,7 @@ impl Resolvent {
         const LANES: usize = 8;
         const MAX_N: usize = 32;
         let n = self.n;
-        if n > MAX_N {
+        if n > MAX_N || self.direct.is_some() {
             for (o, &sk) in out.iter_mut().zip(s) {
                 *o *= self.eval(sk);
             }
@@ -175,26 +219,88 @@ impl Resolvent {
     }
 }
 
-/// A series chain of linear blocks, first block first; empty means the unit gain.
+/// How one block of a chain is evaluated.
+#[derive(Clone)]
+enum Evaluator {
+    State(Resolvent),
+    /// A closed-form evaluation of the same transfer function (faster, and more accurate than
+    /// a realisation with a large feedthrough or repeated poles).
+    Formula(Arc<dyn Fn(Complex64) -> Complex64 + Send + Sync>),
+}
+
+impl Evaluator {
+    fn mul_many(&self, s: &[Complex64], out: &mut [Complex64]) {
+        match self {
+            Evaluator::State(r) => r.mul_many(s, out),
+            Evaluator::Formula(f) => {
+                for (o, &sk) in out.iter_mut().zip(s) {
+                    *o *= f(sk);
+                }
+            }
+        }
+    }
+
+    fn eval(&self, s: Complex64) -> Complex64 {
+        match self {
+            Evaluator::State(r) => r.eval(s),
+            Evaluator::Formula(f) => f(s),
+        }
+    }
+}
+
+impl std::fmt::Debug for Evaluator {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Evaluator::State(r) => r.fmt(f),
+            Evaluator::Formula(_) => f.write_str("Formula(..)"),
+        }
+    }
+}
+
+/// A series chain of linear blocks, first block first; empty means the unit gain. Each block is a
+/// state space (kept for time-domain use) evaluated either through its prepared Schur form or by
+/// a closed-form formula of the same transfer function.
 #[derive(Debug, Clone)]
 pub struct Chain {
     blocks: Vec<StateSpace>,
-    prepared: Vec<Resolvent>,
+    evaluators: Vec<Evaluator>,
 }
 
 impl Chain {
-    /// The chain of `blocks` (first block first).
+    /// The chain of `blocks` (first block first), each evaluated through its realisation.
     pub fn new(blocks: Vec<StateSpace>) -> Result<Self> {
-        let prepared = blocks.iter().map(Resolvent::new).collect::<Result<_>>()?;
-        Ok(Self { blocks, prepared })
+        let mut chain = Self::unit();
+        for b in blocks {
+            chain.push(b)?;
+        }
+        Ok(chain)
     }
 
     /// The unit gain.
     pub fn unit() -> Self {
         Self {
             blocks: Vec::new(),
-            prepared: Vec::new(),
+            evaluators: Vec::new(),
         }
+    }
+
+    /// Append a block evaluated through its realisation.
+    pub fn push(&mut self, sys: StateSpace) -> Result<()> {
+        self.evaluators
+            .push(Evaluator::State(Resolvent::new(&sys)?));
+        self.blocks.push(sys);
+        Ok(())
+    }
+
+    /// Append a block whose transfer function `formula` gives in closed form; `sys` is its
+    /// realisation (the two must agree: the caller's tests check that they do).
+    pub fn push_formula(
+        &mut self,
+        sys: StateSpace,
+        formula: impl Fn(Complex64) -> Complex64 + Send + Sync + 'static,
+    ) {
+        self.evaluators.push(Evaluator::Formula(Arc::new(formula)));
+        self.blocks.push(sys);
     }
 
     /// The blocks, first first.
@@ -209,16 +315,16 @@ impl Chain {
 
     /// The product of the blocks' transfer functions at s.
     pub fn eval(&self, s: Complex64) -> Complex64 {
-        self.prepared
+        self.evaluators
             .iter()
-            .fold(Complex64::new(1.0, 0.0), |acc, r| acc * r.eval(s))
+            .fold(Complex64::new(1.0, 0.0), |acc, e| acc * e.eval(s))
     }
 
-    /// out\[k\] = the chain at s\[k\].
+    /// out[k] = the chain at s[k].
     pub fn eval_many(&self, s: &[Complex64], out: &mut [Complex64]) {
         out.iter_mut().for_each(|o| *o = Complex64::new(1.0, 0.0));
-        for r in &self.prepared {
-            r.mul_many(s, out);
+        for e in &self.evaluators {
+            e.mul_many(s, out);
         }
     }
 }
@@ -284,13 +390,42 @@ impl LureForm {
 
     /// The paper's loop (Fig. closed-loop) of a built design: C_s = 1, no parallel path,
     /// C_post = lead (with its low-pass) · PI · tamed derivative · plant. For a PID design the
-    /// reset element is absent and the loop is linear.
+    /// reset element is absent and the loop is linear. The lead and the PID are evaluated by their
+    /// formulas (the lead's realisation has a feedthrough of (ω_f/ω_r)², which costs a Schur form
+    /// digits at low frequencies), the plant through its realisation.
     pub fn from_design(design: &BuiltDesign) -> Result<Self> {
-        let post = Chain::new(vec![
-            design.lead_state_space()?,
-            design.controller_state_space()?,
-            design.plant.clone(),
-        ])?;
+        let mut post = Chain::unit();
+        let w_f = design.w_f;
+        let lead = design.lead.clone();
+        // The FOSRE numerator's CRONE factor with its corners computed once (`Crone::eval`
+        // recomputes them per call): (s/ω_r² + 2β/ω_r)/CRONE(s) + 1 (MATH.md "CgLp").
+        let crone = match &lead {
+            Some(Lead {
+                kind: LeadKind::Fosre { w_ra, beta, crone },
+                alpha,
+            }) => Some((alpha * w_ra, *beta, crone.zeros(), crone.poles())),
+            _ => None,
+        };
+        post.push_formula(design.lead_state_space()?, move |s| {
+            let one = Complex64::new(1.0, 0.0);
+            match (&lead, &crone) {
+                (Some(l), Some((w_r, beta, zeros, poles))) => {
+                    let c: Complex64 = zeros
+                        .iter()
+                        .zip(poles)
+                        .map(|(z, p)| (one + s / z) / (one + s / p))
+                        .product();
+                    ((s / (w_r * w_r) + 2.0 * beta / w_r) / c + 1.0) * l.lpf_eval(w_f, s)
+                }
+                (Some(l), None) => l.eval_no_lpf(s) * l.lpf_eval(w_f, s),
+                (None, _) => 1.0 / ((s / w_f) * (s / w_f) + 2.0 * s / w_f + 1.0),
+            }
+        });
+        let (kp, w_i, w_d, w_t) = (design.kp, design.w_i, design.w_d, design.w_t);
+        post.push_formula(design.controller_state_space()?, move |s| {
+            kp * (1.0 + w_i / s) * (s / w_d + 1.0) / (s / w_t + 1.0)
+        });
+        post.push(design.plant.clone())?;
         Self::new(design.element.clone(), Chain::unit(), None, post)
     }
 
