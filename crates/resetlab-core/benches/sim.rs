@@ -1,12 +1,15 @@
 //! Closed-loop simulation benchmark (issue: simulation): FOSRE set 1 at 2 Hz, 10 s of simulated
-//! time, exact reset law. Prints wall time and reset count.
+//! time, exact reset law. Prints wall time per run and per reset, and the same run as a job
+//! advanced in 4 ms time slices (as the browser does per frame).
 //! `cargo bench -p resetlab-core --bench sim -- --dump FILE` also writes the hybrid system
 //! (M, q_e, A_ρ, z0) as JSON for `bench/sim_scipy.py`.
 
 use std::time::Instant;
 
 use resetlab_core::presets::preset;
-use resetlab_core::sim::{simulate_closed_loop, Hybrid, Reference, ResetLaw, SimOptions};
+use resetlab_core::sim::{
+    simulate_closed_loop, Budget, Hybrid, Reference, ResetLaw, SimJob, SimOptions,
+};
 
 fn main() {
     let design = preset("set1-fosre")
@@ -25,9 +28,30 @@ fn main() {
     let resets = reset_times.len();
     let per = t0.elapsed().as_secs_f64() / reps as f64;
     println!(
-        "closed-loop sim set1-fosre, 2 Hz sine, 10 s, exact law: {:.1} ms wall, {resets} resets ({:.0} per period)",
+        "closed-loop sim set1-fosre, 2 Hz sine, 10 s, exact law: {:.1} ms wall per run, {:.2} µs per reset, {resets} resets ({:.0} per period)",
         per * 1e3,
+        per / resets as f64 * 1e6,
         resets as f64 / 20.0
+    );
+    // The same run in time slices: the job reads this clock every few dozen steps.
+    let origin = Instant::now();
+    let mut clock = || origin.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let mut job = SimJob::closed_loop(&design, &opts).expect("job");
+    let mut slices = 0;
+    while !job.is_done() {
+        job.advance(Budget::Time {
+            clock: &mut clock,
+            seconds: 4e-3,
+        })
+        .expect("slice");
+        slices += 1;
+    }
+    let sliced = t1.elapsed().as_secs_f64();
+    assert_eq!(job.partial().resets_s, reset_times, "slices change nothing");
+    println!(
+        "the same as a job in 4 ms slices: {:.1} ms wall in {slices} slices",
+        sliced * 1e3
     );
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--dump") {

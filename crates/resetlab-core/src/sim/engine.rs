@@ -1,17 +1,24 @@
 //! The piecewise-exact integrator.
+//!
+//! One step of Δ is one product of the state with a stack of precomputed rows (`Kit`): the state
+//! after the step, e and ė at its end, and (inside the metrics window) the rows of the exact
+//! integrals. A sign change of e at the step end, or a grazing touch found by the cubic Hermite
+//! test and dyadic subdivision, brackets a crossing; it is located on e's Chebyshev series on the
+//! step, the state is advanced there once (radix-16 exponentials) and the instant is polished by a
+//! Newton step on the exact e and ė (with the matching first-order move of the state). Where that
+//! does not settle, the bracket is bisected on the exact flow to Δ·2⁻⁴⁵ as before.
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 use num_complex::Complex64;
 
-use super::integrals::{Integrals, Window};
-use super::{Reference, ResetLaw, SimOptions, SteadyState, TwoResetReport};
+use super::flow::{dot, refine, Cheb, Flow, Stack, CHEB};
+use super::integrals::{peak_between, Ends, Integrals, Scratch, Window, GL8, LEVELS};
+use super::{Reference, ResetLaw, SimOptions, SimResult, SteadyState, TwoResetReport};
 use crate::closed_loop::ClosedLoop;
 use crate::element::ResetElement;
 use crate::error::{Error, Result};
 use crate::lti::resolvent_apply;
 
-/// Bisection depth: crossings are located to Δ·2⁻⁴⁵.
-pub(crate) const LEVELS: usize = 45;
 /// Most flow steps one run may take (each is one matrix-vector product and a crossing test):
 /// with the reset and sample caps this bounds every run to seconds.
 pub const MAX_STEPS: f64 = 1e7;
@@ -19,6 +26,8 @@ pub const MAX_STEPS: f64 = 1e7;
 pub const GROWTH_LIMIT: f64 = 1e9;
 /// Grazing subdivision depth (steps of Δ/256 at the finest).
 const GRAZE_DEPTH: usize = 8;
+/// Sub-intervals of a bracket scanned for the first sign change of the series.
+const ROOT_SCAN: usize = 8;
 
 /// A hybrid system ż = M z between resets; z = [x; ξ] with the reset element's states first in x.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,15 +150,6 @@ impl Hybrid {
         })
     }
 
-    pub(crate) fn apply_reset(&self, z: &mut DVector<f64>) {
-        let k = self.a_rho.nrows();
-        if k == 0 {
-            return;
-        }
-        let xr = &self.a_rho * z.rows(0, k);
-        z.rows_mut(0, k).copy_from(&xr);
-    }
-
     pub(crate) fn e(&self, z: &DVector<f64>) -> f64 {
         self.q_e.dot(&z.transpose())
     }
@@ -172,53 +172,7 @@ pub struct HybridRun {
     pub dt_out: f64,
 }
 
-impl HybridRun {
-    pub(crate) fn push(&mut self, h: &Hybrid, t: f64, z: &DVector<f64>) {
-        let zt = z.transpose();
-        self.t.push(t);
-        self.r.push(h.r_row.dot(&zt));
-        self.e.push(h.q_e.dot(&zt));
-        self.u.push(h.u_row.dot(&zt));
-        self.y.push(h.y_row.dot(&zt));
-        if let Some(xr) = &h.x_reset_row {
-            self.x_reset.push(xr.dot(&zt));
-        }
-    }
-}
-
-/// e^{MΔ/2^k}, k = 0..=LEVELS: every sub-step needed for bisection and output sampling.
-pub(crate) struct Powers {
-    pub step: f64,
-    pub p: Vec<DMatrix<f64>>,
-}
-
-impl Powers {
-    pub fn new(m: &DMatrix<f64>, step: f64) -> Self {
-        let p = (0..=LEVELS)
-            .map(|k| crate::lti::expm_balanced(m, step / 2f64.powi(k as i32)))
-            .collect();
-        Self { step, p }
-    }
-
-    /// z(τ) from z(0) for 0 ≤ τ ≤ Δ, by the binary expansion of τ/Δ.
-    pub fn advance(&self, z: &DVector<f64>, tau: f64) -> DVector<f64> {
-        if tau >= self.step {
-            return &self.p[0] * z;
-        }
-        let mut frac = (tau / self.step).max(0.0);
-        let mut out = z.clone();
-        for k in 1..=LEVELS {
-            let w = 0.5f64.powi(k as i32);
-            if frac >= w {
-                out = &self.p[k] * &out;
-                frac -= w;
-            }
-        }
-        out
-    }
-}
-
-fn sgn(x: f64) -> i8 {
+pub(crate) fn sgn(x: f64) -> i8 {
     if x > 0.0 {
         1
     } else if x < 0.0 {
@@ -228,256 +182,703 @@ fn sgn(x: f64) -> i8 {
     }
 }
 
-struct Crossing {
-    /// offset from the step start (s)
-    tau: f64,
-    /// state just after the crossing (before any reset)
-    z: DVector<f64>,
+/// The precomputed rows of one step length and the scratch to use them without allocating.
+#[derive(Debug, Clone)]
+pub(crate) struct Kit {
+    pub flow: Flow,
+    pub n: usize,
+    pub q: Vec<f64>,
+    pub qm: Vec<f64>,
+    q_abs: Vec<f64>,
+    /// Chebyshev coefficients of e on a step from z.
+    cheb: Stack,
+    /// [e^{MΔ}; q e^{MΔ}; qM e^{MΔ}] and the same with the full-step integral rows below.
+    outer: Stack,
+    inner: Option<Stack>,
+    /// Uniform output rows r, e, u, y (and x_reset).
+    outputs: Stack,
+    has_x_reset: bool,
+    /// √(wᵢΔ) of the Gauss–Legendre rows (to read e from them).
+    gl_scale: [f64; 8],
+    pub out: Vec<f64>,
+    pub b1: Vec<f64>,
+    pub b2: Vec<f64>,
+    pub b3: Vec<f64>,
+    coef: Vec<f64>,
+    outv: Vec<f64>,
+    pub sc: Scratch,
 }
 
-struct Finder<'a> {
-    h: &'a Hybrid,
-    pw: &'a Powers,
-    qm: RowDVector<f64>,
+impl Kit {
+    /// Rows for steps of `step` seconds; `full_rows` are the metrics' rows of a full step.
+    pub fn new(h: &Hybrid, step: f64) -> Self {
+        let flow = Flow::new(&h.m, step);
+        let n = flow.n;
+        let q: Vec<f64> = h.q_e.iter().copied().collect();
+        let qm: Vec<f64> = (&h.q_e * &h.m).iter().copied().collect();
+        let cheb = super::flow::chebyshev_rows(&flow, &q);
+        let p_rows: Vec<Vec<f64>> = (0..n).map(|i| flow.p0.row(i)).collect();
+        let e_row = flow.p0.left(&q);
+        let d_row = flow.p0.left(&qm);
+        let mut rows: Vec<&[f64]> = p_rows.iter().map(|r| r.as_slice()).collect();
+        rows.push(&e_row);
+        rows.push(&d_row);
+        let outer = Stack::from_rows(n, rows);
+        let mut out_rows: Vec<Vec<f64>> = [&h.r_row, &h.q_e, &h.u_row, &h.y_row]
+            .iter()
+            .map(|r| r.iter().copied().collect())
+            .collect();
+        if let Some(x) = &h.x_reset_row {
+            out_rows.push(x.iter().copied().collect());
+        }
+        let outputs = Stack::from_rows(n, out_rows.iter().map(|r| r.as_slice()));
+        let mut gl_scale = [0.0; 8];
+        for (s, &(_, w)) in gl_scale.iter_mut().zip(&GL8) {
+            *s = (w * step).sqrt();
+        }
+        let sc = Scratch::new(&flow);
+        Self {
+            n,
+            q_abs: q.iter().map(|v| v.abs()).collect(),
+            q,
+            qm,
+            cheb,
+            out: vec![0.0; outer.ld],
+            outer,
+            inner: None,
+            has_x_reset: h.x_reset_row.is_some(),
+            outv: vec![0.0; outputs.ld],
+            outputs,
+            gl_scale,
+            b1: flow.buffer(),
+            b2: flow.buffer(),
+            b3: flow.buffer(),
+            coef: vec![0.0; super::flow::padded(CHEB)],
+            sc,
+            flow,
+        }
+    }
+
+    /// Stack the metrics' full-step rows under the step rows.
+    pub fn with_integrals(mut self, acc: &Integrals) -> Self {
+        let n = self.n;
+        let mut rows: Vec<Vec<f64>> = (0..self.outer.rows).map(|i| self.outer.row(i)).collect();
+        rows.extend(acc.full_rows().into_iter().map(|r| r.to_vec()));
+        let inner = Stack::from_rows(n, rows.iter().map(|r| r.as_slice()));
+        self.out = vec![0.0; inner.ld];
+        self.inner = Some(inner);
+        self
+    }
+
+    /// One step from z into `out`: the state after Δ in out[..n], e and ė at Δ in out[n], out[n+1],
+    /// and with `integrals` the full-step rows' values from out[n+2].
+    pub fn step(&mut self, z: &[f64], integrals: bool) {
+        let s = match (&self.inner, integrals) {
+            (Some(s), true) => s,
+            _ => &self.outer,
+        };
+        s.apply(z, &mut self.out);
+    }
+
+    /// e's Chebyshev series on the step from z.
+    pub fn poly(&mut self, z: &[f64]) -> Cheb {
+        self.cheb.apply(z, &mut self.coef);
+        Cheb::new(&self.coef, self.flow.step)
+    }
+
+    /// The series agrees with the exact e at the eight Gauss–Legendre points of the step (the
+    /// values `gl` of the rows gᵢ), to 10⁻¹¹ of |e| there or 10⁻¹³ of the rounding scale Σ|qᵢzᵢ|.
+    pub fn trusted(&self, p: &Cheb, gl: &[f64], z: &[f64]) -> bool {
+        let scale: f64 = self.q_abs.iter().zip(z).map(|(a, b)| (a * b).abs()).sum();
+        let mut exact = [0.0; 8];
+        let mut vmax = 0.0f64;
+        for i in 0..8 {
+            exact[i] = gl[i] / self.gl_scale[i];
+            vmax = vmax.max(exact[i].abs());
+        }
+        let tol = 1e-11 * vmax + 1e-13 * scale;
+        GL8.iter()
+            .zip(&exact)
+            .all(|(&(x, _), &v)| (p.eval(x * self.flow.step) - v).abs() <= tol)
+    }
+
+    /// Append the outputs at time t in state z.
+    pub fn push(&mut self, res: &mut SimResult, t: f64, z: &[f64]) {
+        self.outputs.apply(z, &mut self.outv);
+        res.t.push(t);
+        res.r.push(self.outv[0]);
+        res.e.push(self.outv[1]);
+        res.u.push(self.outv[2]);
+        res.y.push(self.outv[3]);
+        if self.has_x_reset {
+            res.x_reset.push(self.outv[4]);
+        }
+    }
+
+    pub fn e(&self, z: &[f64]) -> f64 {
+        dot(&self.q, &z[..self.n])
+    }
+
+    pub fn de(&self, z: &[f64]) -> f64 {
+        dot(&self.qm, &z[..self.n])
+    }
 }
 
-impl Finder<'_> {
-    /// First sign change of e relative to `s_prev` in [0, Δ/2^level] from z_a, with z_b at the end.
-    fn find(
-        &self,
-        z_a: &DVector<f64>,
-        z_b: &DVector<f64>,
-        s_prev: i8,
-        level: usize,
-    ) -> Option<Crossing> {
-        let e_b = self.h.e(z_b);
-        if sgn(e_b) != 0 && sgn(e_b) != s_prev {
-            return Some(self.bisect(z_a, s_prev, level));
+/// Add the piece [t, t + len] of the step from z (len ≤ Δ, no event inside) to the metrics: a
+/// whole step inside the window from the stacked rows in `kit.out`, otherwise from the series
+/// (checked against the exact Gauss–Legendre values `gl`) or, failing that, exactly. e keeps
+/// `sign`, or may change sign (`None`). `poly` caches the step's series.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate(
+    kit: &mut Kit,
+    acc: &mut Integrals,
+    poly: &mut Option<Cheb>,
+    z: &[f64],
+    t: f64,
+    len: f64,
+    ends: Ends,
+    sign: Option<f64>,
+    gl: &[f64; 8],
+) {
+    let n = kit.n;
+    let whole = len >= kit.flow.step && acc.inside(t, len);
+    let whole_sign = match sign {
+        Some(s) => Some(s),
+        None if ends.e_a * ends.e_b >= 0.0 => Some(if ends.e_a != 0.0 {
+            ends.e_a.signum()
+        } else {
+            ends.e_b.signum()
+        }),
+        None => None,
+    };
+    if let (true, Some(s)) = (whole, whole_sign) {
+        let peak = if ends.d_a * ends.d_b < 0.0 {
+            let p = *poly.get_or_insert_with(|| kit.poly(z));
+            Some(if kit.trusted(&p, gl, z) {
+                peak_between(&p, 0.0, len)
+            } else {
+                acc.extremum_exact(&kit.flow, &mut kit.sc, z, 0, ends.d_a)
+            })
+        } else {
+            None
+        };
+        acc.full(t, &kit.out[n + 2..], s, ends, peak);
+        return;
+    }
+    let p = *poly.get_or_insert_with(|| kit.poly(z));
+    if kit.trusted(&p, gl, z) {
+        acc.part(t, &p, 0.0, len, sign);
+    } else {
+        acc.part_exact(&kit.flow, &mut kit.sc, z, t, 0.0, len, sign);
+    }
+}
+
+/// Does the cubic Hermite interpolant of e (values and slopes·length at both ends) touch zero on
+/// the 16 test points? `da`, `db` are the slopes times the piece length.
+fn suspicious(ea: f64, eb: f64, da: f64, db: f64, s_prev: i8) -> bool {
+    let s = f64::from(s_prev);
+    // The interpolant is ≥ min(s·ea, s·eb) − 4/27 (|da| + |db|) (the value basis is a partition
+    // of unity, the slope basis is bounded by 4/27); far above zero no test point can fail.
+    let lower = (s * ea).min(s * eb) - 4.0 / 27.0 * (da.abs() + db.abs());
+    if lower > 1e-12 * (ea.abs() + eb.abs() + da.abs() + db.abs()) {
+        return false;
+    }
+    (1..=16).any(|i| {
+        let t = i as f64 / 16.0;
+        let (t2, t3) = (t * t, t * t * t);
+        let p = (2.0 * t3 - 3.0 * t2 + 1.0) * ea
+            + (t3 - 2.0 * t2 + t) * da
+            + (-2.0 * t3 + 3.0 * t2) * eb
+            + (t3 - t2) * db;
+        s * p <= 0.0
+    })
+}
+
+/// The first sub-bracket [offset, offset + Δ/2^level] of the piece from za (level `level`) whose
+/// end leaves the sign `s`, by the grazing subdivision (e and ė at both ends given; the states of
+/// the midpoints are computed as needed).
+#[allow(clippy::too_many_arguments)]
+fn graze(
+    kit: &Kit,
+    za: &[f64],
+    (ea, da): (f64, f64),
+    (eb, db): (f64, f64),
+    s: i8,
+    level: usize,
+    bufs: &mut [Vec<f64>],
+) -> Option<(f64, usize)> {
+    if sgn(eb) != 0 && sgn(eb) != s {
+        return Some((0.0, level));
+    }
+    let len = kit.flow.step / 2f64.powi(level as i32);
+    if level >= GRAZE_DEPTH || !suspicious(ea, eb, da * len, db * len, s) {
+        return None;
+    }
+    let (head, tail) = bufs.split_first_mut()?;
+    kit.flow.dyadic(level + 1).apply(za, head);
+    let zm: &[f64] = head;
+    let mid = (kit.e(zm), kit.de(zm));
+    if let Some(r) = graze(kit, za, (ea, da), mid, s, level + 1, tail) {
+        return Some(r);
+    }
+    graze(kit, zm, mid, (eb, db), s, level + 1, tail).map(|(o, l)| (o + len / 2.0, l))
+}
+
+/// Counters of the paths taken (for tests: the fast paths must be the common ones).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Stats {
+    pub steps: u64,
+    pub grazing: u64,
+    pub located: u64,
+    pub bisected: u64,
+}
+
+/// The `exact`, `dwell` and `sampled` laws as a resumable loop: one `step` at a time.
+#[derive(Debug, Clone)]
+pub(crate) struct FlowRun {
+    kit: Kit,
+    acc: Option<Integrals>,
+    a_rho: Stack,
+    k_el: usize,
+    law: ResetLaw,
+    t_end: f64,
+    step: f64,
+    max_resets: usize,
+    /// Crossings are not events (sampled law, no reset element): a piece may hold one.
+    unsigned: bool,
+    linear: bool,
+    z: Vec<f64>,
+    zc: Vec<f64>,
+    rho: Vec<f64>,
+    graze_bufs: Vec<Vec<f64>>,
+    e_a: f64,
+    d_a: f64,
+    s_prev: i8,
+    anchor: f64,
+    k: u64,
+    next_j: usize,
+    n_out: usize,
+    dt_out: f64,
+    last_reset: f64,
+    close_resets: usize,
+    crossings: usize,
+    growth_limit: f64,
+    pub stopped: Option<String>,
+    pub done: bool,
+    pub stats: Stats,
+}
+
+impl FlowRun {
+    /// Set up a run from t = 0 with crossing checks every `step` seconds (the sampling period
+    /// itself for `sampled`).
+    pub fn new(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Self> {
+        let step = match opts.law {
+            ResetLaw::Sampled { f_s_hz } => 1.0 / f_s_hz,
+            _ => step,
+        };
+        let t_end = opts.t_end;
+        let n_steps = t_end / step;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(Error::Infeasible(format!(
+                "the integration step {step:e} s is not a positive number"
+            )));
         }
-        if level >= GRAZE_DEPTH || !self.suspicious(z_a, z_b, s_prev, level) {
-            return None;
+        if n_steps > MAX_STEPS {
+            return Err(Error::Budget {
+                what: "the run",
+                value: n_steps,
+                unit: "steps",
+                limit: MAX_STEPS,
+                hint: "shorten t_end, raise the reference frequency or lower the sampling rate",
+            });
         }
-        let z_m = &self.pw.p[level + 1] * z_a;
-        let half = self.pw.step / 2f64.powi(level as i32 + 1);
-        if let Some(c) = self.find(z_a, &z_m, s_prev, level + 1) {
-            return Some(c);
+        let mut kit = Kit::new(h, step);
+        let acc = opts
+            .reference
+            .period()
+            .and_then(|t| Window::second_half(t_end, t))
+            .map(|w| Integrals::new(&kit.flow, &kit.q, &kit.qm, w, opts.harmonics));
+        if let Some(acc) = &acc {
+            kit = kit.with_integrals(acc);
         }
-        self.find(&z_m, z_b, s_prev, level + 1).map(|c| Crossing {
-            tau: c.tau + half,
-            z: c.z,
+        let linear = h.a_rho.nrows() == 0;
+        let n = kit.n;
+        let z: Vec<f64> = h.z0.iter().copied().collect();
+        let growth_limit = GROWTH_LIMIT
+            * z.iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()))
+                .max(f64::MIN_POSITIVE);
+        let e_a = kit.e(&z);
+        let d_a = kit.de(&z);
+        let mut s_prev = sgn(e_a);
+        if s_prev == 0 {
+            s_prev = match sgn(d_a) {
+                0 => 1,
+                s => s,
+            };
+        }
+        let dt_out = output_dt(opts);
+        let mut zc = kit.flow.buffer();
+        zc[..n].copy_from_slice(&z);
+        Ok(Self {
+            a_rho: Stack::from_matrix(&h.a_rho),
+            k_el: h.a_rho.nrows(),
+            rho: vec![0.0; super::flow::padded(h.a_rho.nrows().max(1))],
+            graze_bufs: (0..GRAZE_DEPTH).map(|_| kit.flow.buffer()).collect(),
+            acc,
+            law: opts.law,
+            t_end,
+            step,
+            max_resets: opts.max_resets,
+            unsigned: matches!(opts.law, ResetLaw::Sampled { .. }) || linear,
+            linear,
+            z: zc.clone(),
+            zc,
+            e_a,
+            d_a,
+            s_prev,
+            anchor: 0.0,
+            k: 0,
+            next_j: 0,
+            n_out: (t_end / dt_out).floor() as usize + 1,
+            dt_out,
+            last_reset: f64::NEG_INFINITY,
+            close_resets: 0,
+            crossings: 0,
+            growth_limit,
+            stopped: None,
+            done: false,
+            stats: Stats::default(),
+            kit,
         })
     }
 
-    /// Does the cubic Hermite interpolant of e (values and slopes at both ends) touch zero?
-    fn suspicious(&self, z_a: &DVector<f64>, z_b: &DVector<f64>, s_prev: i8, level: usize) -> bool {
-        let len = self.pw.step / 2f64.powi(level as i32);
-        let (ea, eb) = (self.h.e(z_a), self.h.e(z_b));
-        let da = self.qm.dot(&z_a.transpose()) * len;
-        let db = self.qm.dot(&z_b.transpose()) * len;
-        let s = f64::from(s_prev);
-        (1..=16).any(|i| {
-            let t = i as f64 / 16.0;
-            let (t2, t3) = (t * t, t * t * t);
-            let p = (2.0 * t3 - 3.0 * t2 + 1.0) * ea
-                + (t3 - 2.0 * t2 + t) * da
-                + (-2.0 * t3 + 3.0 * t2) * eb
-                + (t3 - t2) * db;
-            s * p <= 0.0
-        })
+    /// Simulated time reached.
+    pub fn time(&self) -> f64 {
+        (self.anchor + self.k as f64 * self.step).min(self.t_end)
     }
 
-    /// Bisection on [0, Δ/2^level] with the precomputed exponentials: one product per halving.
-    fn bisect(&self, z_a: &DVector<f64>, s_prev: i8, level: usize) -> Crossing {
-        let mut lo = 0.0;
-        let mut z_lo = z_a.clone();
-        for k in level + 1..=LEVELS {
-            let z_mid = &self.pw.p[k] * &z_lo;
-            let em = self.h.e(&z_mid);
-            if sgn(em) == s_prev || em == 0.0 {
-                lo += self.pw.step / 2f64.powi(k as i32);
-                z_lo = z_mid;
+    /// Samples in [a, b) from the state `self.z` at a.
+    fn emit(&mut self, res: &mut SimResult, a: f64, b: f64) {
+        while self.next_j < self.n_out {
+            let tj = self.next_j as f64 * self.dt_out;
+            if tj >= b {
+                break;
+            }
+            let kit = &mut self.kit;
+            kit.flow.advance(&self.z, tj - a, &mut kit.b1, &mut kit.b2);
+            let zj = std::mem::take(&mut kit.b1);
+            kit.push(res, tj, &zj);
+            kit.b1 = zj;
+            self.next_j += 1;
+        }
+    }
+
+    /// The crossing in [a, a + Δ/2^level] of the step from `self.z` (e leaves `s_prev` there):
+    /// its offset, with the state there in `self.zc`.
+    fn locate(&mut self, poly: &mut Option<Cheb>, a: f64, level: usize) -> f64 {
+        self.stats.located += 1;
+        let b = a + self.step / 2f64.powi(level as i32);
+        let p = *poly.get_or_insert_with(|| self.kit.poly(&self.z));
+        let s = f64::from(self.s_prev);
+        if let Some(guess) = first_crossing(&p, a, b, s) {
+            if let Some(tau) = self.polish(guess, a, b) {
+                return tau;
             }
         }
-        Crossing {
-            tau: lo + self.pw.step / 2f64.powi(LEVELS as i32),
-            z: &self.pw.p[LEVELS] * &z_lo,
-        }
+        self.stats.bisected += 1;
+        self.bisect(a, level)
     }
+
+    /// Advance to `guess` and correct by Newton steps on the exact e and ė; `None` when they do not
+    /// settle inside [a, b].
+    fn polish(&mut self, guess: f64, a: f64, b: f64) -> Option<f64> {
+        let n = self.kit.n;
+        let slack = 1e-12 * self.step;
+        let mut target = guess;
+        for _ in 0..3 {
+            let kit = &mut self.kit;
+            let reached = kit.flow.advance(&self.z, target, &mut self.zc, &mut kit.b2);
+            let (e, d) = (kit.e(&self.zc), kit.de(&self.zc));
+            let delta = -e / d;
+            let tau = reached + delta;
+            if !delta.is_finite() || tau < a - slack || tau > b + slack {
+                return None;
+            }
+            let x = delta.abs() * kit.flow.m_norm;
+            if x <= 1e-5 {
+                // z(τ + δ) = z + δ M z (+ δ²/2 M² z): the remainder is below 10⁻¹⁶ relative.
+                kit.flow.m.apply(&self.zc, &mut kit.b3);
+                if x > 1e-8 {
+                    kit.flow.m.apply(&kit.b3, &mut kit.b2);
+                    for i in 0..n {
+                        self.zc[i] += delta * kit.b3[i] + 0.5 * delta * delta * kit.b2[i];
+                    }
+                } else {
+                    for i in 0..n {
+                        self.zc[i] += delta * kit.b3[i];
+                    }
+                }
+                return Some(tau);
+            }
+            target = tau;
+        }
+        None
+    }
+
+    /// Bisection on [a, a + Δ/2^level] with the dyadic exponentials to Δ·2⁻⁴⁵ (the state just
+    /// after the sign change in `self.zc`).
+    fn bisect(&mut self, a: f64, level: usize) -> f64 {
+        let n = self.kit.n;
+        let kit = &mut self.kit;
+        let mut z_lo = std::mem::take(&mut kit.b1);
+        kit.flow.advance(&self.z, a, &mut z_lo, &mut kit.b2);
+        let mut lo = a;
+        for k in level + 1..=LEVELS {
+            kit.flow.dyadic(k).apply(&z_lo, &mut kit.b3);
+            let em = kit.e(&kit.b3);
+            if sgn(em) == self.s_prev || em == 0.0 {
+                lo += self.step / 2f64.powi(k as i32);
+                z_lo[..n].copy_from_slice(&kit.b3[..n]);
+            }
+        }
+        kit.flow.dyadic(LEVELS).apply(&z_lo, &mut self.zc);
+        kit.b1 = z_lo;
+        lo + self.step / 2f64.powi(LEVELS as i32)
+    }
+
+    fn apply_reset(&mut self) {
+        let k = self.k_el;
+        if k == 0 {
+            return;
+        }
+        self.a_rho.apply(&self.zc[..k], &mut self.rho);
+        self.zc[..k].copy_from_slice(&self.rho[..k]);
+    }
+
+    /// One step (up to Δ or to the next crossing); false once the run is over.
+    pub fn step(&mut self, res: &mut SimResult) -> bool {
+        if self.done {
+            return false;
+        }
+        let n = self.kit.n;
+        let step = self.step;
+        let t0 = self.anchor + self.k as f64 * step;
+        if t0 > self.t_end {
+            self.done = true;
+            return false;
+        }
+        self.stats.steps += 1;
+        let in_window = self.acc.as_ref().is_some_and(|a| a.overlaps(t0, t0 + step));
+        self.kit.step(&self.z, in_window);
+        let (e_b, d_b) = (self.kit.out[n], self.kit.out[n + 1]);
+        let mut gl = [0.0; 8];
+        if in_window {
+            gl.copy_from_slice(&self.kit.out[n + 2..n + 10]);
+        }
+        // `!(≤)` also catches NaN.
+        let limit = self.growth_limit;
+        if !self.kit.out[..n].iter().all(|v| v.abs() <= limit) {
+            self.emit(res, t0, t0 + step);
+            self.stopped = Some(format!(
+                "unstable: the loop state grew beyond {GROWTH_LIMIT:.0e} times its initial size by t = {:.6} s",
+                t0 + step
+            ));
+            self.done = true;
+            return false;
+        }
+        let ends = Ends {
+            e_a: self.e_a,
+            e_b,
+            d_a: self.d_a,
+            d_b,
+        };
+        let mut poly = None;
+        let crossing = if self.linear {
+            // A linear controller has nothing to reset: no crossing search at all.
+            None
+        } else if let ResetLaw::Sampled { .. } = self.law {
+            let s1 = sgn(e_b);
+            (s1 != 0 && s1 != self.s_prev).then(|| {
+                self.zc[..n].copy_from_slice(&self.kit.out[..n]);
+                step
+            })
+        } else {
+            let hit = graze(
+                &self.kit,
+                &self.z,
+                (self.e_a, self.d_a),
+                (e_b, d_b),
+                self.s_prev,
+                0,
+                &mut self.graze_bufs,
+            );
+            if hit.is_some_and(|(_, l)| l > 0) {
+                self.stats.grazing += 1;
+            }
+            hit.map(|(a, level)| self.locate(&mut poly, a, level))
+        };
+        let sign = (!self.unsigned).then_some(f64::from(self.s_prev));
+        match crossing {
+            None => {
+                if let Some(acc) = self.acc.as_mut() {
+                    if in_window {
+                        integrate(
+                            &mut self.kit,
+                            acc,
+                            &mut poly,
+                            &self.z,
+                            t0,
+                            step,
+                            ends,
+                            sign,
+                            &gl,
+                        );
+                    }
+                    acc.boundaries(&self.kit.flow, &mut self.kit.sc, &self.z, t0, step);
+                }
+                self.emit(res, t0, t0 + step);
+                let s1 = sgn(e_b);
+                if s1 != 0 {
+                    self.s_prev = s1;
+                }
+                self.z[..n].copy_from_slice(&self.kit.out[..n]);
+                self.e_a = e_b;
+                self.d_a = d_b;
+                self.k += 1;
+            }
+            Some(tau) => {
+                let tc = t0 + tau;
+                if let Some(acc) = self.acc.as_mut() {
+                    if in_window {
+                        integrate(
+                            &mut self.kit,
+                            acc,
+                            &mut poly,
+                            &self.z,
+                            t0,
+                            tau,
+                            ends,
+                            sign,
+                            &gl,
+                        );
+                    }
+                    acc.boundaries(&self.kit.flow, &mut self.kit.sc, &self.z, t0, tau);
+                }
+                self.emit(res, t0, tc);
+                if tc > self.t_end {
+                    self.done = true;
+                    return false;
+                }
+                let new_sign = -self.s_prev;
+                let allowed = match self.law {
+                    ResetLaw::Dwell { tau_s } => tc - self.last_reset >= tau_s,
+                    _ => true,
+                };
+                if allowed {
+                    self.apply_reset();
+                    res.resets_s.push(tc);
+                    self.close_resets = if tc - self.last_reset < 1e-9 {
+                        self.close_resets + 1
+                    } else {
+                        0
+                    };
+                    self.last_reset = tc;
+                    if self.close_resets >= 1000 {
+                        self.stopped = Some(format!(
+                            "Zeno behaviour: 1000 consecutive resets less than 1 ns apart at t = {tc:.9} s; run stopped"
+                        ));
+                        self.done = true;
+                        return false;
+                    }
+                    if res.resets_s.len() >= self.max_resets {
+                        self.stopped = Some(format!(
+                            "chattering: {} resets by t = {tc:.6} s (limit {}); run stopped",
+                            res.resets_s.len(),
+                            self.max_resets
+                        ));
+                        self.done = true;
+                        return false;
+                    }
+                }
+                // Keep the post-crossing sign (MATH.md): e evaluated right at the crossing is
+                // rounding noise, and trusting it would make one crossing reset many times.
+                self.s_prev = new_sign;
+                self.crossings += 1;
+                if self.crossings >= 20 * self.max_resets {
+                    self.stopped = Some(format!(
+                        "{} zero crossings by t = {tc:.6} s; run stopped",
+                        self.crossings
+                    ));
+                    self.done = true;
+                    return false;
+                }
+                std::mem::swap(&mut self.z, &mut self.zc);
+                self.e_a = self.kit.e(&self.z);
+                self.d_a = self.kit.de(&self.z);
+                self.anchor = tc;
+                self.k = 0;
+            }
+        }
+        true
+    }
+
+    /// The exact steady-state metrics of a finished run that did not stop.
+    pub fn steady(&self, resets: &[f64]) -> Option<SteadyState> {
+        if self.stopped.is_some() {
+            return None;
+        }
+        self.acc.as_ref().map(|a| a.finish(resets))
+    }
+
+    #[cfg(test)]
+    pub fn fallbacks(&self) -> usize {
+        self.acc.as_ref().map_or(0, |a| a.fallbacks)
+    }
+}
+
+/// The first point in [a, b] where s·p goes from > 0 to ≤ 0 (a start at or below zero is the
+/// previous crossing's rounding and is skipped), refined on the series.
+fn first_crossing(p: &Cheb, a: f64, b: f64, s: f64) -> Option<f64> {
+    let f = |t: f64| s * p.eval(t);
+    let mut lo = a;
+    let mut armed = f(a) > 0.0;
+    for i in 1..=ROOT_SCAN {
+        let hi = if i == ROOT_SCAN {
+            b
+        } else {
+            a + (b - a) * i as f64 / ROOT_SCAN as f64
+        };
+        let fh = f(hi);
+        if armed && fh <= 0.0 {
+            let d = p.derivative();
+            return Some(refine(|t| (f(t), s * d.eval(t)), lo, hi, 1e-15));
+        }
+        armed |= fh > 0.0;
+        lo = hi;
+    }
+    None
 }
 
 /// Simulate under `exact`, `dwell` or `sampled` from t = 0 to t_end with crossing checks every
 /// `step` seconds (the sampling period itself for `sampled`).
 pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<HybridRun> {
-    let step = match opts.law {
-        ResetLaw::Sampled { f_s_hz } => 1.0 / f_s_hz,
-        _ => step,
-    };
-    let t_end = opts.t_end;
-    let n_steps = t_end / step;
-    if !(step.is_finite() && step > 0.0) {
-        return Err(Error::Infeasible(format!(
-            "the integration step {step:e} s is not a positive number"
-        )));
-    }
-    if n_steps > MAX_STEPS {
-        return Err(Error::Budget {
-            what: "the run",
-            value: n_steps,
-            unit: "steps",
-            limit: MAX_STEPS,
-            hint: "shorten t_end, raise the reference frequency or lower the sampling rate",
-        });
-    }
-    let pw = Powers::new(&h.m, step);
-    let finder = Finder {
-        h,
-        pw: &pw,
-        qm: &h.q_e * &h.m,
-    };
-    let mut run = HybridRun {
-        dt_out: output_dt(opts),
-        ..Default::default()
-    };
-    let mut acc = opts
-        .reference
-        .period()
-        .and_then(|t| Window::second_half(t_end, t))
-        .map(|w| Integrals::new(h, &pw, w, opts.harmonics));
-    // Where crossings are not events (sampled law, no reset element) a piece may hold one.
-    let sampled = matches!(opts.law, ResetLaw::Sampled { .. }) || h.a_rho.nrows() == 0;
-    let mut z = h.z0.clone();
-    let growth_limit = GROWTH_LIMIT * z.amax().max(f64::MIN_POSITIVE);
-    let mut s_prev = sgn(h.e(&z));
-    if s_prev == 0 {
-        s_prev = match sgn(finder.qm.dot(&z.transpose())) {
-            0 => 1,
-            s => s,
-        };
-    }
-    let (mut anchor, mut k) = (0.0f64, 0u64);
-    let mut next_j = 0usize;
-    let mut last_reset = f64::NEG_INFINITY;
-    let mut close_resets = 0usize;
-    let mut crossings = 0usize;
-    let n_out = (t_end / run.dt_out).floor() as usize + 1;
-    let emit = |run: &mut HybridRun, z: &DVector<f64>, a: f64, b: f64, next_j: &mut usize| {
-        while *next_j < n_out {
-            let tj = *next_j as f64 * run.dt_out;
-            if tj >= b {
-                break;
-            }
-            let zj = pw.advance(z, tj - a);
-            run.push(h, tj, &zj);
-            *next_j += 1;
-        }
-    };
-    loop {
-        let t0 = anchor + k as f64 * step;
-        if t0 > t_end {
-            break;
-        }
-        let z1 = &pw.p[0] * &z;
-        // `!(≤)` also catches NaN.
-        if !(z1.amax() <= growth_limit) {
-            emit(&mut run, &z, t0, t0 + step, &mut next_j);
-            run.stopped = Some(format!(
-                "unstable: the loop state grew beyond {GROWTH_LIMIT:.0e} times its initial size by t = {:.6} s",
-                t0 + step
-            ));
-            break;
-        }
-        let crossing = match opts.law {
-            // A linear controller has nothing to reset: no crossing search at all.
-            _ if h.a_rho.nrows() == 0 => None,
-            ResetLaw::Sampled { .. } => {
-                let s1 = sgn(h.e(&z1));
-                (s1 != 0 && s1 != s_prev).then(|| Crossing {
-                    tau: step,
-                    z: z1.clone(),
-                })
-            }
-            _ => finder.find(&z, &z1, s_prev, 0),
-        };
-        match crossing {
-            None => {
-                if let Some(acc) = acc.as_mut() {
-                    if sampled {
-                        acc.piece_unsigned(&pw, &z, t0, step);
-                    } else {
-                        acc.piece(&pw, &z, Some(&z1), t0, step, f64::from(s_prev));
-                    }
-                }
-                emit(&mut run, &z, t0, t0 + step, &mut next_j);
-                let s1 = sgn(h.e(&z1));
-                if s1 != 0 {
-                    s_prev = s1;
-                }
-                z = z1;
-                k += 1;
-            }
-            Some(c) => {
-                let tc = t0 + c.tau;
-                if let Some(acc) = acc.as_mut() {
-                    if sampled {
-                        acc.piece_unsigned(&pw, &z, t0, c.tau);
-                    } else {
-                        acc.piece(&pw, &z, None, t0, c.tau, f64::from(s_prev));
-                    }
-                }
-                emit(&mut run, &z, t0, tc, &mut next_j);
-                if tc > t_end {
-                    break;
-                }
-                let mut zc = c.z;
-                let new_sign = -s_prev;
-                let allowed = match opts.law {
-                    ResetLaw::Dwell { tau_s } => tc - last_reset >= tau_s,
-                    _ => true,
-                };
-                if allowed {
-                    h.apply_reset(&mut zc);
-                    run.resets.push(tc);
-                    close_resets = if tc - last_reset < 1e-9 {
-                        close_resets + 1
-                    } else {
-                        0
-                    };
-                    last_reset = tc;
-                    if close_resets >= 1000 {
-                        run.stopped = Some(format!(
-                            "Zeno behaviour: 1000 consecutive resets less than 1 ns apart at t = {tc:.9} s; run stopped"
-                        ));
-                        break;
-                    }
-                    if run.resets.len() >= opts.max_resets {
-                        run.stopped = Some(format!(
-                            "chattering: {} resets by t = {tc:.6} s (limit {}); run stopped",
-                            run.resets.len(),
-                            opts.max_resets
-                        ));
-                        break;
-                    }
-                }
-                // Keep the post-crossing sign (MATH.md): e evaluated right at the crossing is
-                // rounding noise, and trusting it would make one crossing reset many times.
-                s_prev = new_sign;
-                crossings += 1;
-                if crossings >= 20 * opts.max_resets {
-                    run.stopped = Some(format!(
-                        "{crossings} zero crossings by t = {tc:.6} s; run stopped"
-                    ));
-                    break;
-                }
-                z = zc;
-                anchor = tc;
-                k = 0;
-            }
-        }
-    }
-    if run.stopped.is_none() {
-        run.steady = acc.map(|a| a.finish(&run.resets));
-    }
-    Ok(run)
+    let mut run = FlowRun::new(h, opts, step)?;
+    let mut res = SimResult::empty(opts);
+    while run.step(&mut res) {}
+    Ok(HybridRun {
+        steady: run.steady(&res.resets_s),
+        t: res.t,
+        r: res.r,
+        e: res.e,
+        u: res.u,
+        y: res.y,
+        x_reset: res.x_reset,
+        resets: res.resets_s,
+        stopped: run.stopped,
+        two_reset: None,
+        dt_out: run.dt_out,
+    })
 }
 
 /// Output spacing: uniform, dividing the reference period when there is one.

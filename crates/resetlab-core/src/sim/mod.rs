@@ -2,12 +2,16 @@
 //!
 //! Between resets the element (or the closed loop) together with the reference generator is a
 //! linear autonomous system ż = M z, propagated by matrix exponentials, never by a time-stepping
-//! integrator. Zero crossings of the reset element's input are located on the exact flow by
-//! bisection with precomputed exponentials e^{MΔ/2^k} (to Δ·2⁻⁴⁵ s), with a grazing check so two
-//! crossings inside one step are not missed. The reset laws of MATH.md decide what a crossing does.
+//! integrator. Zero crossings of the reset element's input are bracketed on steps of Δ (with a
+//! grazing check so two crossings inside one step are not missed), located on e's Chebyshev
+//! series on the step and polished by Newton on the exact flow (bisection on the exact flow when
+//! that does not settle). The reset laws of MATH.md decide what a crossing does. A run is a
+//! [`SimJob`] that can be advanced in slices; [`simulate_closed_loop`] runs one to completion.
 
 mod engine;
+mod flow;
 mod integrals;
+mod job;
 mod metrics;
 pub mod orbit;
 mod reference;
@@ -15,6 +19,7 @@ mod two_reset;
 
 pub use engine::{simulate_hybrid, Hybrid, HybridRun, GROWTH_LIMIT, MAX_STEPS};
 pub use integrals::MAX_HARMONICS;
+pub use job::{Budget, Progress, SimJob};
 pub use metrics::{step_metrics, SteadyState, StepMetrics};
 pub use orbit::{open_loop_orbit, orbit_harmonics, orbit_samples, OrbitSamples, PeriodicOrbit};
 pub use reference::Reference;
@@ -242,6 +247,25 @@ pub struct SimResult {
 }
 
 impl SimResult {
+    /// No samples yet (a job's partial result before its first step).
+    pub(crate) fn empty(opts: &SimOptions) -> Self {
+        Self {
+            t: Vec::new(),
+            r: Vec::new(),
+            e: Vec::new(),
+            u: Vec::new(),
+            y: Vec::new(),
+            x_reset: Vec::new(),
+            resets_s: Vec::new(),
+            steady_state: None,
+            stopped: None,
+            two_reset: None,
+            two_reset_valid: None,
+            law: opts.law.label(),
+            unstable_pole: None,
+        }
+    }
+
     /// Overshoot, rise and settling time, peak control input (for a step reference).
     pub fn step_metrics(&self) -> StepMetrics {
         step_metrics(&self.t, &self.r, &self.y, &self.u)
@@ -249,86 +273,15 @@ impl SimResult {
 }
 
 /// Closed-loop simulation of a design (Fig. closed-loop), from the base-linear steady state of a
-/// sine reference (so a linear loop is periodic from t = 0) or from rest for a step.
+/// sine reference (so a linear loop is periodic from t = 0) or from rest for a step: a
+/// [`SimJob`] run to completion.
 pub fn simulate_closed_loop(design: &BuiltDesign, opts: &SimOptions) -> Result<SimResult> {
-    opts.validate()?;
-    let cl = design.closed_loop()?;
-    let hybrid = Hybrid::closed_loop(&cl, design.element.as_ref(), &opts.reference)?;
-    let step_hint = 1.0 / (200.0 * design.w_c / (2.0 * std::f64::consts::PI));
-    run(&hybrid, opts, step_hint)
+    SimJob::closed_loop(design, opts)?.finish()
 }
 
 /// Open-loop simulation: the element alone driven by r (then e = r and u is its output).
 pub fn simulate_open_loop(element: &ResetElement, opts: &SimOptions) -> Result<SimResult> {
-    opts.validate()?;
-    let hybrid = Hybrid::open_loop(element, &opts.reference)?;
-    run(&hybrid, opts, f64::INFINITY)
-}
-
-/// The rightmost eigenvalue of the loop block of M (the base-linear loop, A_ρ = I) when its real
-/// part is ≥ 0 (relative to its size; a pure integrator of the reference generator is excluded).
-fn unstable_pole(hybrid: &Hybrid) -> Result<Option<Complex64>> {
-    let a = hybrid.m.view((0, 0), (hybrid.n_x, hybrid.n_x)).into_owned();
-    let poles = crate::lti::eigenvalues(&a)?;
-    Ok(poles
-        .into_iter()
-        .filter(|p| p.re > 1e-9 * p.norm().max(1e-12))
-        .max_by(|a, b| a.re.total_cmp(&b.re)))
-}
-
-fn run(hybrid: &Hybrid, opts: &SimOptions, step_hint: f64) -> Result<SimResult> {
-    let period = opts.reference.period();
-    let pole = unstable_pole(hybrid)?;
-    let mut step = opts.max_step.unwrap_or(step_hint);
-    if let Some(t) = period {
-        step = step.min(t / 400.0);
-    }
-    step = step.min(opts.t_end / 50.0);
-    let mut run = match opts.law {
-        ResetLaw::TwoReset => two_reset::run(hybrid, opts, step)?,
-        _ => simulate_hybrid(hybrid, opts, step)?,
-    };
-    if let Some(p) = pole {
-        let where_ = format!(
-            "the base-linear loop (no resets) has a pole at s = {:.4e} {} {:.4e}j rad/s",
-            p.re,
-            if p.im < 0.0 { '-' } else { '+' },
-            p.im.abs()
-        );
-        run.stopped = Some(match (run.stopped.take(), opts.law) {
-            (Some(msg), _) if msg.starts_with("unstable") => format!("{msg}; {where_}"),
-            (Some(msg), _) => format!("{msg}; note: {where_}"),
-            (None, ResetLaw::TwoReset) => format!(
-                "unstable: {where_}, so the two-reset orbit found by shooting need not attract anything"
-            ),
-            // The resets kept the state bounded over the run although the base-linear loop is
-            // unstable: report it, do not call the run a steady state.
-            (None, _) => format!(
-                "unstable base-linear loop: {where_}; the state stayed bounded over this run, but no steady state is claimed"
-            ),
-        });
-    }
-    let steady = if run.stopped.is_some() {
-        None
-    } else {
-        run.steady.take()
-    };
-    let two_reset_valid = run.two_reset.as_ref().map(|r| r.valid);
-    Ok(SimResult {
-        t: run.t,
-        r: run.r,
-        e: run.e,
-        u: run.u,
-        y: run.y,
-        x_reset: run.x_reset,
-        resets_s: run.resets,
-        steady_state: steady,
-        stopped: run.stopped,
-        two_reset: run.two_reset,
-        two_reset_valid,
-        law: opts.law.label(),
-        unstable_pole: pole,
-    })
+    SimJob::open_loop(element, opts)?.finish()
 }
 
 #[cfg(test)]

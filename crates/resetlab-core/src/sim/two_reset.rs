@@ -3,13 +3,23 @@
 //! t₁ and t₁ + T/2 the state just after the first reset satisfies
 //! x⁺ = −R(Φ_xx x⁺ + Φ_xξ ξ(t₁)), R = blockdiag(A_ρ, I) — linear in x⁺ for a given t₁ — and t₁ is
 //! the root of e(t₁) = 0. The orbit is flagged invalid when e crosses zero between its resets.
+//!
+//! The computation is resumable: one residual, one candidate orbit, one metrics piece or one
+//! output sample per `step`.
 
 use nalgebra::{DMatrix, DVector};
 
-use super::engine::{output_dt, Hybrid, HybridRun, Powers};
-use super::integrals::{Integrals, Window};
-use super::{SimOptions, TwoResetReport};
+use super::engine::{integrate, output_dt, Hybrid, Kit};
+use super::integrals::{Ends, Integrals, Window};
+use super::{SimOptions, SimResult, SteadyState, TwoResetReport};
 use crate::error::{Error, Result};
+
+/// Points of the scan of e(t₁) over a half period.
+const SCAN: usize = 400;
+/// Bisection steps per root of e(t₁).
+const ROOT_BISECTIONS: usize = 80;
+/// Points of the check for extra zero crossings between the resets.
+const CHECK_POINTS: usize = 2000;
 
 fn post_reset_state(h: &Hybrid, t1: f64, flow_half: &DMatrix<f64>) -> Result<DVector<f64>> {
     let n = h.n_x;
@@ -34,90 +44,325 @@ fn post_reset_state(h: &Hybrid, t1: f64, flow_half: &DMatrix<f64>) -> Result<DVe
     Ok(z)
 }
 
-/// Compute the two-reset orbit and sample it over [0, t_end].
-/// `step` is the engine's crossing-check step for this loop: the metrics' pieces are no longer, so
-/// that extra zero crossings of e (ringing between resets) are located.
-pub fn run(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<HybridRun> {
-    let period = match (&opts.reference.sines[..], opts.reference.constant) {
-        ([(_, w, _)], 0.0) => 2.0 * std::f64::consts::PI / w,
-        _ => {
+#[derive(Debug, Clone)]
+enum Stage {
+    Start,
+    Scan {
+        i: usize,
+        prev: f64,
+    },
+    Bisect {
+        i: usize,
+        a: f64,
+        b: f64,
+        fa: f64,
+        iter: usize,
+        cur: f64,
+    },
+    Choose {
+        idx: usize,
+    },
+    Metrics {
+        acc: Box<Integrals>,
+        kit: Box<Kit>,
+        /// Pieces per half period, and the next piece (0 … 2·pieces − 1).
+        pieces: usize,
+        piece: usize,
+        z: Vec<f64>,
+    },
+    Sample {
+        j: usize,
+    },
+    Done,
+}
+
+/// The orbit computation as a resumable sequence of small units of work.
+#[derive(Debug, Clone)]
+pub(crate) struct TwoResetRun {
+    h: Hybrid,
+    period: f64,
+    flow_half: DMatrix<f64>,
+    /// The engine's crossing-check step: the metrics' pieces are no longer, so that extra zero
+    /// crossings of e (ringing between resets) are located.
+    step: f64,
+    t_end: f64,
+    harmonics: usize,
+    dt_out: f64,
+    n_out: usize,
+    stage: Stage,
+    roots: Vec<f64>,
+    chosen: Option<(f64, Vec<f64>, bool)>,
+    /// Flow over a half period (sampling and the crossing check).
+    kit_half: Kit,
+    pub steady: Option<SteadyState>,
+    pub report: Option<TwoResetReport>,
+}
+
+impl TwoResetRun {
+    pub fn new(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Self> {
+        let period = match (&opts.reference.sines[..], opts.reference.constant) {
+            ([(_, w, _)], 0.0) => 2.0 * std::f64::consts::PI / w,
+            _ => {
+                return Err(Error::Infeasible(
+                    "the two-reset law needs a single sine reference".into(),
+                ))
+            }
+        };
+        if h.a_rho.nrows() == 0 {
             return Err(Error::Infeasible(
-                "the two-reset law needs a single sine reference".into(),
-            ))
+                "the two-reset law needs a reset element".into(),
+            ));
         }
-    };
-    if h.a_rho.nrows() == 0 {
-        return Err(Error::Infeasible(
-            "the two-reset law needs a reset element".into(),
-        ));
+        let half = period / 2.0;
+        let dt_out = output_dt(opts);
+        Ok(Self {
+            flow_half: crate::lti::expm_balanced(&h.m, half),
+            kit_half: Kit::new(h, half),
+            h: h.clone(),
+            period,
+            step,
+            t_end: opts.t_end,
+            harmonics: opts.harmonics,
+            dt_out,
+            n_out: (opts.t_end / dt_out).floor() as usize + 1,
+            stage: Stage::Start,
+            roots: Vec::new(),
+            chosen: None,
+            steady: None,
+            report: None,
+        })
     }
-    let half = period / 2.0;
-    let flow_half = crate::lti::expm_balanced(&h.m, half);
-    let residual = |t1: f64| -> Result<f64> { Ok(h.e(&post_reset_state(h, t1, &flow_half)?)) };
-    // Scan t₁ over one half period for roots of e(t₁), refine by bisection.
-    let scan = 400;
-    let mut roots = Vec::new();
-    let mut prev = residual(0.0)?;
-    for i in 1..=scan {
-        let t = half * i as f64 / scan as f64;
-        let cur = residual(t)?;
-        if prev == 0.0 || prev * cur < 0.0 {
-            let (mut a, mut b, fa) = (half * (i - 1) as f64 / scan as f64, t, prev);
-            for _ in 0..80 {
+
+    fn residual(&self, t1: f64) -> Result<f64> {
+        Ok(self.h.e(&post_reset_state(&self.h, t1, &self.flow_half)?))
+    }
+
+    fn scan_t(&self, i: usize) -> f64 {
+        self.period / 2.0 * i as f64 / SCAN as f64
+    }
+
+    /// Share of the work done (the scan, the orbit and its metrics, the samples).
+    pub fn fraction(&self) -> f64 {
+        match &self.stage {
+            Stage::Start => 0.0,
+            Stage::Scan { i, .. } | Stage::Bisect { i, .. } => 0.4 * *i as f64 / SCAN as f64,
+            Stage::Choose { .. } => 0.4,
+            Stage::Metrics { piece, pieces, .. } => {
+                0.4 + 0.4 * *piece as f64 / (2 * *pieces) as f64
+            }
+            Stage::Sample { j } => 0.8 + 0.2 * *j as f64 / self.n_out.max(1) as f64,
+            Stage::Done => 1.0,
+        }
+    }
+
+    /// Simulated time the samples cover.
+    pub fn time(&self) -> f64 {
+        match self.stage {
+            Stage::Sample { j } => (j as f64 * self.dt_out).min(self.t_end),
+            Stage::Done => self.t_end,
+            _ => 0.0,
+        }
+    }
+
+    /// One unit of work; false once the run is over.
+    pub fn step(&mut self, res: &mut SimResult) -> Result<bool> {
+        let stage = std::mem::replace(&mut self.stage, Stage::Done);
+        self.stage = match stage {
+            Stage::Start => Stage::Scan {
+                i: 1,
+                prev: self.residual(0.0)?,
+            },
+            Stage::Scan { i, prev } => {
+                let cur = self.residual(self.scan_t(i))?;
+                if prev == 0.0 || prev * cur < 0.0 {
+                    Stage::Bisect {
+                        i,
+                        a: self.scan_t(i - 1),
+                        b: self.scan_t(i),
+                        fa: prev,
+                        iter: 0,
+                        cur,
+                    }
+                } else {
+                    self.after_scan(i, cur)?
+                }
+            }
+            Stage::Bisect {
+                i,
+                mut a,
+                mut b,
+                fa,
+                iter,
+                cur,
+            } => {
                 let mid = 0.5 * (a + b);
-                let fm = residual(mid)?;
+                let fm = self.residual(mid)?;
                 if fm == 0.0 || (fm > 0.0) == (fa > 0.0) {
                     a = mid;
                 } else {
                     b = mid;
                 }
+                if iter + 1 < ROOT_BISECTIONS {
+                    Stage::Bisect {
+                        i,
+                        a,
+                        b,
+                        fa,
+                        iter: iter + 1,
+                        cur,
+                    }
+                } else {
+                    self.roots.push(0.5 * (a + b));
+                    self.after_scan(i, cur)?
+                }
             }
-            roots.push(0.5 * (a + b));
-        }
-        prev = cur;
+            Stage::Choose { idx } => {
+                // Prefer an orbit where e does not cross zero between its resets.
+                let t1 = self.roots[idx];
+                let z1: Vec<f64> = post_reset_state(&self.h, t1, &self.flow_half)?
+                    .iter()
+                    .copied()
+                    .collect();
+                let valid = self.no_extra_crossing(&z1);
+                if valid || self.chosen.is_none() {
+                    self.chosen = Some((t1, z1, valid));
+                }
+                if valid || idx + 1 == self.roots.len() {
+                    self.start_metrics()
+                } else {
+                    Stage::Choose { idx: idx + 1 }
+                }
+            }
+            Stage::Metrics {
+                mut acc,
+                mut kit,
+                pieces,
+                piece,
+                mut z,
+            } => {
+                let (t1, z1) = match &self.chosen {
+                    Some((t1, z1, _)) => (*t1, z1),
+                    None => return Err(Error::Infeasible("no orbit".into())),
+                };
+                let len = kit.flow.step;
+                let n = kit.n;
+                if piece == pieces {
+                    // The second half starts from −z₁ (antisymmetry).
+                    for (a, b) in z.iter_mut().zip(z1) {
+                        *a = -b;
+                    }
+                }
+                let half = piece / pieces;
+                let a = t1 + half as f64 * self.period / 2.0 + (piece % pieces) as f64 * len;
+                kit.step(&z, true);
+                let mut gl = [0.0; 8];
+                gl.copy_from_slice(&kit.out[n + 2..n + 10]);
+                let ends = Ends {
+                    e_a: kit.e(&z),
+                    e_b: kit.out[n],
+                    d_a: kit.de(&z),
+                    d_b: kit.out[n + 1],
+                };
+                let mut poly = None;
+                integrate(&mut kit, &mut acc, &mut poly, &z, a, len, ends, None, &gl);
+                acc.boundaries(&kit.flow, &mut kit.sc, &z, a, len);
+                z[..n].copy_from_slice(&kit.out[..n]);
+                if piece + 1 < 2 * pieces {
+                    Stage::Metrics {
+                        acc,
+                        kit,
+                        pieces,
+                        piece: piece + 1,
+                        z,
+                    }
+                } else {
+                    self.steady = Some(acc.finish(&[t1, t1 + self.period / 2.0]));
+                    Stage::Sample { j: 0 }
+                }
+            }
+            Stage::Sample { j } => {
+                if j >= self.n_out {
+                    self.resets(res);
+                    Stage::Done
+                } else {
+                    self.sample(res, j);
+                    Stage::Sample { j: j + 1 }
+                }
+            }
+            Stage::Done => return Ok(false),
+        };
+        Ok(!matches!(self.stage, Stage::Done))
     }
-    if roots.is_empty() {
-        return Err(Error::Infeasible(
-            "no two-reset periodic orbit: e(t₁) has no root over a half period".into(),
-        ));
-    }
-    let pw = Powers::new(&h.m, half);
-    // Prefer an orbit where e does not cross zero between its resets.
-    let mut chosen = None;
-    for &t1 in &roots {
-        let z1 = post_reset_state(h, t1, &flow_half)?;
-        let valid = no_extra_crossing(h, &pw, &z1, half);
-        if valid || chosen.is_none() {
-            chosen = Some((t1, z1, valid));
+
+    /// After the scan point i (with residual `cur`): the next point, or the choice of orbit.
+    fn after_scan(&mut self, i: usize, cur: f64) -> Result<Stage> {
+        if i < SCAN {
+            return Ok(Stage::Scan {
+                i: i + 1,
+                prev: cur,
+            });
         }
-        if valid {
-            break;
+        if self.roots.is_empty() {
+            return Err(Error::Infeasible(
+                "no two-reset periodic orbit: e(t₁) has no root over a half period".into(),
+            ));
+        }
+        Ok(Stage::Choose { idx: 0 })
+    }
+
+    fn start_metrics(&mut self) -> Stage {
+        let Some((t1, z1, valid)) = &self.chosen else {
+            return Stage::Done;
+        };
+        self.report = Some(TwoResetReport {
+            roots: self.roots.len(),
+            roots_s: self.roots.clone(),
+            chosen_t1_s: *t1,
+            valid: *valid,
+            rule: if *valid {
+                "the earliest root t₁ in [0, T/2) whose orbit has no zero crossing of e between its resets"
+                    .into()
+            } else {
+                "no root gives an orbit without extra zero crossings of e between resets: the earliest root, flagged invalid"
+                    .into()
+            },
+        });
+        // The exact metrics of the orbit over one period from the reset at t₁: two half periods,
+        // from z₁ and from −z₁, in pieces no longer than the engine's step (and T/400), so that
+        // extra zero crossings and extrema are located.
+        let pieces = ((self.period / 2.0) / self.step.min(self.period / 400.0))
+            .ceil()
+            .max(1.0);
+        let piece = self.period / 2.0 / pieces;
+        let pieces = pieces as usize;
+        let window = Window {
+            t0: *t1,
+            t1: *t1 + self.period,
+            period: self.period,
+            periods: 1,
+        };
+        let kit = Kit::new(&self.h, piece);
+        let acc = Integrals::new(&kit.flow, &kit.q, &kit.qm, window, self.harmonics);
+        let kit = kit.with_integrals(&acc);
+        let mut z = kit.flow.buffer();
+        z[..z1.len()].copy_from_slice(z1);
+        Stage::Metrics {
+            acc: Box::new(acc),
+            kit: Box::new(kit),
+            pieces,
+            piece: 0,
+            z,
         }
     }
-    let (t1, z1, valid) = chosen.ok_or_else(|| Error::Infeasible("no orbit".into()))?;
-    let report = TwoResetReport {
-        roots: roots.len(),
-        roots_s: roots.clone(),
-        chosen_t1_s: t1,
-        valid,
-        rule: if valid {
-            "the earliest root t₁ in [0, T/2) whose orbit has no zero crossing of e between its resets"
-                .into()
-        } else {
-            "no root gives an orbit without extra zero crossings of e between resets: the earliest root, flagged invalid"
-                .into()
-        },
-    };
-    let mut run = HybridRun {
-        dt_out: output_dt(opts),
-        two_reset: Some(report),
-        steady: Some(orbit_metrics(h, &z1, t1, period, step, opts.harmonics)),
-        ..Default::default()
-    };
-    // State after the reset at t₁ + kT/2 is (−1)^k z₁ (antisymmetry, the reference included).
-    let n_out = (opts.t_end / run.dt_out).floor() as usize + 1;
-    for j in 0..n_out {
-        let t = j as f64 * run.dt_out;
+
+    /// Output sample j: the state after the reset at t₁ + kT/2 is (−1)^k z₁ (antisymmetry, the
+    /// reference included).
+    fn sample(&mut self, res: &mut SimResult, j: usize) {
+        let Some((t1, z1, _)) = &self.chosen else {
+            return;
+        };
+        let half = self.period / 2.0;
+        let t = j as f64 * self.dt_out;
         let kf = ((t - t1) / half).floor();
         let start = t1 + kf * half;
         let sign = if (kf as i64).rem_euclid(2) == 0 {
@@ -125,71 +370,57 @@ pub fn run(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<HybridRun> {
         } else {
             -1.0
         };
-        let z = pw.advance(&(&z1 * sign), t - start);
-        run.push(h, t, &z);
-    }
-    let mut k = 0.0;
-    loop {
-        let t = t1 + k * half;
-        if t > opts.t_end {
-            break;
+        let kit = &mut self.kit_half;
+        let mut z0 = std::mem::take(&mut kit.b3);
+        for (a, b) in z0.iter_mut().zip(z1) {
+            *a = sign * b;
         }
-        run.resets.push(t);
-        k += 1.0;
+        kit.flow.advance(&z0, t - start, &mut kit.b1, &mut kit.b2);
+        let zj = std::mem::take(&mut kit.b1);
+        kit.push(res, t, &zj);
+        kit.b1 = zj;
+        kit.b3 = z0;
     }
-    Ok(run)
-}
 
-/// The exact metrics of the orbit over one period from the reset at t₁: two half periods, from
-/// z₁ and from −z₁, in pieces no longer than `step` (and T/400), so that extra zero crossings and
-/// extrema are located.
-fn orbit_metrics(
-    h: &Hybrid,
-    z1: &DVector<f64>,
-    t1: f64,
-    period: f64,
-    step: f64,
-    n_harm: usize,
-) -> super::SteadyState {
-    let pieces = ((period / 2.0) / step.min(period / 400.0)).ceil().max(1.0) as usize;
-    let piece = period / 2.0 / pieces as f64;
-    let pw = Powers::new(&h.m, piece);
-    let window = Window {
-        t0: t1,
-        t1: t1 + period,
-        period,
-        periods: 1,
-    };
-    let mut acc = Integrals::new(h, &pw, window, n_harm);
-    for (half, start) in [(0usize, z1.clone()), (1, -z1)] {
-        let mut z = start;
-        for i in 0..pieces {
-            let a = t1 + half as f64 * period / 2.0 + i as f64 * piece;
-            acc.piece_unsigned(&pw, &z, a, piece);
-            z = &pw.p[0] * &z;
-        }
-    }
-    let resets = [t1, t1 + period / 2.0];
-    acc.finish(&resets)
-}
-
-/// No sign change of e strictly inside (0, T/2) after the reset (checked on 2000 points).
-fn no_extra_crossing(h: &Hybrid, pw: &Powers, z1: &DVector<f64>, half: f64) -> bool {
-    let pts = 2000;
-    let mut prev: Option<bool> = None;
-    for i in 1..pts {
-        let z = pw.advance(z1, half * i as f64 / pts as f64);
-        let e = h.e(&z);
-        if e == 0.0 {
-            continue;
-        }
-        let pos = e > 0.0;
-        if let Some(p) = prev {
-            if p != pos {
-                return false;
+    fn resets(&self, res: &mut SimResult) {
+        let Some((t1, _, _)) = &self.chosen else {
+            return;
+        };
+        let mut k = 0.0;
+        loop {
+            let t = t1 + k * self.period / 2.0;
+            if t > self.t_end {
+                break;
             }
+            res.resets_s.push(t);
+            k += 1.0;
         }
-        prev = Some(pos);
     }
-    true
+
+    /// No sign change of e strictly inside (0, T/2) after the reset (checked on 2000 points).
+    fn no_extra_crossing(&mut self, z1: &[f64]) -> bool {
+        let half = self.period / 2.0;
+        let kit = &mut self.kit_half;
+        let mut prev: Option<bool> = None;
+        for i in 1..CHECK_POINTS {
+            kit.flow.advance(
+                z1,
+                half * i as f64 / CHECK_POINTS as f64,
+                &mut kit.b1,
+                &mut kit.b2,
+            );
+            let e = kit.e(&kit.b1);
+            if e == 0.0 {
+                continue;
+            }
+            let pos = e > 0.0;
+            if let Some(p) = prev {
+                if p != pos {
+                    return false;
+                }
+            }
+            prev = Some(pos);
+        }
+        true
+    }
 }
