@@ -75,12 +75,24 @@ fn median_max(mut times: Vec<f64>) -> (f64, f64) {
     (times[times.len() / 2], times[times.len() - 1])
 }
 
-/// The browser's way natively: the paper table, the tuner and the peak search in time slices
-/// (one piece per frame, the web app's budget). The longest frame is the longest piece.
+/// The browser's way natively: a long simulation, the paper table, the tuner and the peak
+/// search in time slices (the web app's budget per frame). The longest frame is about the
+/// budget plus the longest piece.
 fn sliced_jobs() {
     type Start = fn(&mut ResetLabApp, &egui::Context);
     type Busy = fn(&ResetLabApp) -> bool;
-    let runs: [(&str, &str, Tab, Start, Busy); 3] = [
+    let runs: [(&str, &str, Tab, Start, Busy); 4] = [
+        (
+            "long run set1-fosre (50 periods at 0.5 Hz, exact law), simulation pieces per frame",
+            "set1-fosre",
+            Tab::Time,
+            |a, _| {
+                a.state.shared.sim.freq_hz = 0.5;
+                a.state.shared.sim.periods = 50.0;
+                a.analysis.sim_changed();
+            },
+            |a| a.jobs.sim.running(),
+        ),
         (
             "paper table set 1 (exact law), one row per frame",
             "set1-sosre",
@@ -118,10 +130,13 @@ fn sliced_jobs() {
         let ctx = h.ctx.clone();
         start(h.state_mut(), &ctx);
         let (t0, mut times) = (Instant::now(), Vec::new());
-        while busy(h.state()) && t0.elapsed().as_secs() < 120 {
+        loop {
             let f0 = Instant::now();
             h.step();
             times.push(f0.elapsed().as_secs_f64() * 1e3);
+            if !busy(h.state()) || t0.elapsed().as_secs() > 120 {
+                break;
+            }
         }
         let (med, max) = median_max(times.clone());
         println!(

@@ -10,8 +10,8 @@ use std::sync::Arc;
 use resetlab_core::design::{BuiltDesign, Design, HosidfOf, Margins};
 use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::sim::{
-    open_loop_orbit, orbit_samples, simulate_closed_loop, OrbitSamples, Reference, ResetLaw,
-    SimOptions, SimResult, StepMetrics,
+    open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
+    SimResult, StepMetrics,
 };
 use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
 use resetlab_core::units::{db, hz_list_to_rad_s, hz_to_rad_s, log_space, rad_s_list_to_hz};
@@ -126,13 +126,19 @@ pub fn checks(built: &BuiltDesign) -> Checks {
     }
 }
 
-/// The time responses in three pieces (element orbit, closed loop under the chosen law, step
-/// response), so that the browser can draw frames between them.
+/// Units of simulation work (flow steps, ~0.1 µs to a few µs each) in one piece.
+const STEPS_PER_PIECE: u64 = 2000;
+
+/// The time responses in pieces: the element's orbit, then the closed loop under the chosen
+/// law and the step response in slices of [`STEPS_PER_PIECE`], so that the browser draws
+/// frames in between and a worker can be cancelled within a piece.
 pub struct TimeRun {
     built: Arc<BuiltDesign>,
     sim: SimSettings,
     orbit: Option<Option<OrbitSamples>>,
+    closed_job: Option<SimJob>,
     closed: Option<SimResult>,
+    step_job: Option<SimJob>,
 }
 
 impl TimeRun {
@@ -141,11 +147,13 @@ impl TimeRun {
             built,
             sim,
             orbit: None,
+            closed_job: None,
             closed: None,
+            step_job: None,
         }
     }
 
-    /// Do the next piece; the analysis once all three are done.
+    /// Do the next piece; the analysis once all are done.
     pub fn step(&mut self) -> Option<Result<TimeAnalysis, String>> {
         match self.piece() {
             Ok(done) => done.map(Ok),
@@ -163,7 +171,7 @@ impl TimeRun {
     }
 
     fn piece(&mut self) -> resetlab_core::Result<Option<TimeAnalysis>> {
-        let built = &*self.built;
+        let built = self.built.clone();
         let w = hz_to_rad_s(self.sim.freq_hz);
         if self.orbit.is_none() {
             self.orbit = Some(match &built.element {
@@ -172,30 +180,60 @@ impl TimeRun {
             });
             return Ok(None);
         }
-        let Some(closed) = self.closed.take() else {
-            let periods = self.sim.periods.clamp(1.0, 50.0);
-            // A PID has no reset: its run is the linear loop whatever the law.
-            let law = match built.element {
-                Some(_) => self.sim.law,
-                None => ResetLaw::Exact,
-            };
-            let reference = Reference::sine(self.sim.amplitude, w)?;
-            let mut opts = SimOptions::new(reference, periods / self.sim.freq_hz, law);
-            opts.samples = 3000;
+        if self.closed.is_none() {
+            let sim = &self.sim;
+            self.closed = advance(&mut self.closed_job, || {
+                let periods = sim.periods.clamp(1.0, 50.0);
+                // A PID has no reset: its run is the linear loop whatever the law.
+                let law = match built.element {
+                    Some(_) => sim.law,
+                    None => ResetLaw::Exact,
+                };
+                let reference = Reference::sine(sim.amplitude, w)?;
+                let mut opts = SimOptions::new(reference, periods / sim.freq_hz, law);
+                opts.samples = 3000;
+                opts.max_resets = 50_000;
+                SimJob::closed_loop(&built, &opts)
+            })?;
+            return Ok(None);
+        }
+        let step = advance(&mut self.step_job, || {
+            let mut opts = SimOptions::new(Reference::step(1.0)?, 0.05, ResetLaw::Exact);
+            opts.samples = 2000;
             opts.max_resets = 50_000;
-            self.closed = Some(simulate_closed_loop(built, &opts)?);
+            SimJob::closed_loop(&built, &opts)
+        })?;
+        // Taken only once the step response is done too (until then the run goes on).
+        let Some(step) = step else {
             return Ok(None);
         };
-        let mut step_opts = SimOptions::new(Reference::step(1.0)?, 0.05, ResetLaw::Exact);
-        step_opts.samples = 2000;
-        step_opts.max_resets = 50_000;
-        let step = simulate_closed_loop(built, &step_opts)?;
+        let Some(closed) = self.closed.take() else {
+            return Ok(None);
+        };
         Ok(Some(TimeAnalysis {
             orbit: self.orbit.take().flatten(),
             closed,
             step_metrics: step.step_metrics(),
             step,
         }))
+    }
+}
+
+/// Advance a simulation (started by `start` on the first call) by one piece; its result once
+/// it is done.
+fn advance(
+    job: &mut Option<SimJob>,
+    start: impl FnOnce() -> resetlab_core::Result<SimJob>,
+) -> resetlab_core::Result<Option<SimResult>> {
+    let run = match job {
+        Some(run) => run,
+        None => job.insert(start()?),
+    };
+    run.advance(Budget::Steps(STEPS_PER_PIECE))?;
+    if run.is_done() {
+        job.take().map(SimJob::finish).transpose()
+    } else {
+        Ok(None)
     }
 }
 

@@ -192,3 +192,40 @@ fn a_newer_simulation_cancels_the_older() {
         "{peak} vs {amplitude}"
     );
 }
+
+#[test]
+fn a_long_simulation_runs_in_slices_and_equals_one_run() {
+    // 10 periods at 0.5 Hz under the exact law (thousands of resets), one piece per frame.
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.state.shared.tab = Tab::Time;
+    app.state.shared.sim.freq_hz = 0.5;
+    app.state.shared.sim.periods = 10.0;
+    app.jobs.exec = ONE_PIECE;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    let frames = frames_until_idle(&mut h, |a| a.jobs.sim.running());
+    assert!(frames > 20, "only {frames} frames");
+    // The core's simulation run in one go with the options the time view states (sine of the
+    // side panel, 3000 samples, the chattering guard at 50 000 resets): the same run.
+    let built = resetlab_core::presets::preset("set1-fosre")
+        .and_then(|d| d.build())
+        .unwrap();
+    let w = resetlab_core::units::hz_to_rad_s(0.5);
+    let reference = resetlab_core::sim::Reference::sine(1.0, w).unwrap();
+    let mut opts = resetlab_core::sim::SimOptions::new(
+        reference,
+        10.0 / 0.5,
+        resetlab_core::sim::ResetLaw::Exact,
+    );
+    opts.samples = 3000;
+    opts.max_resets = 50_000;
+    let whole = resetlab_core::sim::simulate_closed_loop(&built, &opts).unwrap();
+    let sliced = match h.state().analysis.time() {
+        Some(Ok(t)) => &t.closed,
+        _ => panic!("no run"),
+    };
+    assert!(whole.resets_s.len() > 100, "{}", whole.resets_s.len());
+    assert_eq!(*sliced, whole);
+}
