@@ -11,6 +11,14 @@ use resetlab_core::sim::{
     simulate_closed_loop, Budget, Hybrid, Reference, ResetLaw, SimJob, SimOptions,
 };
 
+/// CPU time of this thread (s), where the kernel reports it (Linux): wall time on a busy machine
+/// also counts other processes.
+fn cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
 fn main() {
     let design = preset("set1-fosre")
         .expect("preset")
@@ -20,6 +28,7 @@ fn main() {
     let opts = SimOptions::new(reference.clone(), 10.0, ResetLaw::Exact);
     let _ = simulate_closed_loop(&design, &opts).expect("warm-up");
     let reps = 5;
+    let c0 = cpu_s();
     let t0 = Instant::now();
     let mut reset_times = Vec::new();
     for _ in 0..reps {
@@ -27,12 +36,20 @@ fn main() {
     }
     let resets = reset_times.len();
     let per = t0.elapsed().as_secs_f64() / reps as f64;
+    let cpu = c0.zip(cpu_s()).map(|(a, b)| (b - a) / reps as f64);
     println!(
         "closed-loop sim set1-fosre, 2 Hz sine, 10 s, exact law: {:.1} ms wall per run, {:.2} µs per reset, {resets} resets ({:.0} per period)",
         per * 1e3,
         per / resets as f64 * 1e6,
         resets as f64 / 20.0
     );
+    if let Some(cpu) = cpu {
+        println!(
+            "  CPU time of the run: {:.1} ms, {:.2} µs per reset",
+            cpu * 1e3,
+            cpu / resets as f64 * 1e6
+        );
+    }
     // The same run in time slices: the job reads this clock every few dozen steps.
     let origin = Instant::now();
     let mut clock = || origin.elapsed().as_secs_f64();

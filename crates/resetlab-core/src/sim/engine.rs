@@ -375,6 +375,7 @@ pub(crate) fn integrate(
 
 /// Does the cubic Hermite interpolant of e (values and slopes·length at both ends) touch zero on
 /// the 16 test points? `da`, `db` are the slopes times the piece length.
+#[inline]
 fn suspicious(ea: f64, eb: f64, da: f64, db: f64, s_prev: i8) -> bool {
     let s = f64::from(s_prev);
     // The interpolant is ≥ min(s·ea, s·eb) − 4/27 (|da| + |db|) (the value basis is a partition
@@ -518,7 +519,8 @@ impl FlowRun {
             };
         }
         let dt_out = output_dt(opts);
-        let mut zc = kit.flow.buffer();
+        // z, zc and kit.out are swapped, not copied: one length for all three.
+        let mut zc = vec![0.0; kit.out.len()];
         zc[..n].copy_from_slice(&z);
         Ok(Self {
             a_rho: Stack::from_matrix(&h.a_rho),
@@ -704,15 +706,23 @@ impl FlowRun {
                 step
             })
         } else {
-            let hit = graze(
-                &self.kit,
-                &self.z,
-                (self.e_a, self.d_a),
-                (e_b, d_b),
-                self.s_prev,
-                0,
-                &mut self.graze_bufs,
-            );
+            // The common case inline: a sign change at the step end, or a step far from zero.
+            let s = self.s_prev;
+            let hit = if sgn(e_b) != 0 && sgn(e_b) != s {
+                Some((0.0, 0))
+            } else if !suspicious(self.e_a, e_b, self.d_a * step, d_b * step, s) {
+                None
+            } else {
+                graze(
+                    &self.kit,
+                    &self.z,
+                    (self.e_a, self.d_a),
+                    (e_b, d_b),
+                    self.s_prev,
+                    0,
+                    &mut self.graze_bufs,
+                )
+            };
             if hit.is_some_and(|(_, l)| l > 0) {
                 self.stats.grazing += 1;
             }
@@ -742,7 +752,7 @@ impl FlowRun {
                 if s1 != 0 {
                     self.s_prev = s1;
                 }
-                self.z[..n].copy_from_slice(&self.kit.out[..n]);
+                std::mem::swap(&mut self.z, &mut self.kit.out);
                 self.e_a = e_b;
                 self.d_a = d_b;
                 self.k += 1;

@@ -241,6 +241,8 @@ impl Flow {
         out[..n].copy_from_slice(&z[..n]);
         let mut reached = 0.0;
         let mut scale = 1.0;
+        // The products alternate between the two buffers; `in_out` says where the state is.
+        let mut in_out = true;
         for k in 1..=RADIX_LEVELS {
             // Multiplying by 16 and removing the integer part are exact in binary floating point.
             frac *= 16.0;
@@ -248,13 +250,21 @@ impl Flow {
             let d = frac.floor();
             frac -= d;
             if d >= 1.0 {
-                self.digit(k, d as usize).apply(out, tmp);
-                out[..n].copy_from_slice(&tmp[..n]);
+                let m = self.digit(k, d as usize);
+                if in_out {
+                    m.apply(out, tmp);
+                } else {
+                    m.apply(tmp, out);
+                }
+                in_out = !in_out;
                 reached += d * scale;
             }
             if frac == 0.0 {
                 break;
             }
+        }
+        if !in_out {
+            out[..n].copy_from_slice(&tmp[..n]);
         }
         reached * self.step
     }
