@@ -500,10 +500,10 @@ fn element_hosidf_needs_only_the_element() {
 
 #[test]
 fn a_long_sweep_equals_its_halves() {
-    // Long lists are swept on two threads; the result must be the one-pass result, bit for bit:
-    // two other pieces of the list (each short enough for one thread) joined.
-    let f: Vec<String> = (0..400)
-        .map(|k| format!("{:e}", 0.05 * 10f64.powf(k as f64 / 100.0)))
+    // Very long lists are swept on two threads; the result must be the one-pass result, bit for
+    // bit: two other pieces of the list (each short enough for one thread) joined.
+    let f: Vec<String> = (0..5000)
+        .map(|k| format!("{:.6e}", 0.05 * 10f64.powf(k as f64 / 1000.0)))
         .collect();
     let sweep = |list: &[String]| {
         let (code, v, err) = run(&[
@@ -514,14 +514,12 @@ fn a_long_sweep_equals_its_halves() {
             &list.join(","),
             "--harmonics",
             "1,3,5",
-            "--of",
-            "open-loop",
         ]);
         assert_eq!(code, 0, "{err}");
         v
     };
     let whole = sweep(&f);
-    let (a, b) = (sweep(&f[..150]), sweep(&f[150..]));
+    let (a, b) = (sweep(&f[..1500]), sweep(&f[1500..]));
     for (k, h) in whole["harmonics"].as_array().unwrap().iter().enumerate() {
         for part in ["re", "im"] {
             let mut joined = nums(&a["harmonics"][k][part]);

@@ -1,8 +1,8 @@
 //! `resetlab hosidf`: the HOSIDF of the element, the CgLp or the open loop over a frequency list.
 //! For the element alone only the element is realised (no controller, no α or k_p rule). A script
-//! pays for the whole process, so a long list is swept on two threads (every frequency is
-//! independent: the result is the same, bit for bit) and the output is written straight from the
-//! response.
+//! pays for the whole process, so the output is written straight from the response, and a very
+//! long list is swept on two threads (every frequency is independent: the result is the same, bit
+//! for bit).
 
 use clap::{Args, ValueEnum};
 use serde::ser::{SerializeSeq, SerializeStruct, Serializer};
@@ -80,9 +80,11 @@ pub struct HosidfOutput {
     pub harmonics: Vec<HarmonicOut>,
 }
 
-/// Lists at least this long are split over two threads (below it a thread costs more than it
-/// saves).
-const SPLIT_MIN: usize = 256;
+/// Lists at least this long are split over two threads. Below it the saving (half of a sweep of a
+/// few milliseconds) is smaller than what a thread can cost on a busy machine, where it may wait a
+/// scheduler slice before it runs: measured on 2 busy cores, a split 1000-point sweep was slower
+/// than one pass.
+const SPLIT_MIN: usize = 4096;
 
 /// `sweep` over `w`, on two threads for a long list; the halves are joined in order, and an error
 /// is the one the lower half meets first, as in one pass.
