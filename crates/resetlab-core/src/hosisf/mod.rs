@@ -21,11 +21,17 @@
 
 mod lure;
 mod periodic;
+mod simulated;
 #[cfg(test)]
 mod tests;
 
 pub use lure::{Chain, LureAt, LureForm, Resolvent};
 pub use periodic::PeriodicSignal;
+pub use simulated::{
+    SimulatedOptions, SimulatedPoint, SimulatedResponse, SimulatedSweep,
+    DEFAULT_MAX_RESETS_PER_PERIOD, MAX_SIMULATED_FREQUENCIES, MIN_WINDOW_PERIODS, SETTLE_FACTOR,
+    STEP_BUDGET,
+};
 
 use std::f64::consts::PI;
 

@@ -1,0 +1,557 @@
+//! The exact steady state of the closed loop at each frequency of a grid, to set beside the
+//! prediction (MATH.md, "Closed-loop frequency analysis": "the tool must show both").
+//!
+//! At every ω the loop of Fig. closed-loop is simulated under a reset law for r = sin(ωt) by the
+//! exact hybrid simulation, from the base-linear steady state, and the steady state is read off
+//! its second half by exact integrals over the flow pieces: RMS, max|e|, resets per period and the
+//! harmonics E_n of e (e ≈ Σ|E_n| sin(nωt + ∠E_n), the convention of the HOSISFs, so E_n sits
+//! beside S_n). Only the simulation's public API is used.
+//!
+//! Run length. The simulation starts at the base-linear steady state, so what has to die out is
+//! the transient the first resets excite. Its decay is estimated by the base-linear loop's slowest
+//! pole σ = min −Re p: the first half of the run (the part not analysed) lasts at least
+//! ln(10⁸)/σ, so a transient decaying like the base-linear loop is below 10⁻⁸ of its start where
+//! the window begins (the simulation's own `periodic` flag, state repeating to 10⁻⁶ from period
+//! to period, then holds), and at least [`MIN_WINDOW_PERIODS`] periods. The number of
+//! periods is bounded so the run stays within [`STEP_BUDGET`] flow steps (at high frequencies the
+//! window then starts earlier than the estimate; `periodic` says whether it settled).
+//!
+//! Chattering. Under the literal (`exact`) law the paper's loops reset hundreds of times per
+//! period at most frequencies. A run is stopped beyond
+//! [`SimulatedOptions::max_resets_per_period`] resets per simulated period on average; a stopped
+//! run has no steady state and says why (the simulation's message).
+
+use num_complex::Complex64;
+
+use crate::design::BuiltDesign;
+use crate::error::{frequencies, Error, Result};
+use crate::sim::{
+    simulate_closed_loop, Reference, ResetLaw, SimOptions, SimResult, SteadyState, MAX_HARMONICS,
+    MAX_RESETS,
+};
+
+/// The base-linear transient must have decayed by this factor where the window starts.
+pub const SETTLE_FACTOR: f64 = 1e8;
+/// Fewest periods in the analysed window (the run is twice as long).
+pub const MIN_WINDOW_PERIODS: usize = 4;
+/// Most flow steps one frequency's run may take, estimated with the step the simulation
+/// chooses by default (T/400, or 1/(200 f_c) when that is shorter). Keeps one frequency below a
+/// second or so.
+pub const STEP_BUDGET: f64 = 2e6;
+/// Most frequencies one simulated sweep may take (each is a run of up to a second or so).
+pub const MAX_SIMULATED_FREQUENCIES: usize = 1000;
+/// Default chattering cap: resets per simulated period, on average.
+pub const DEFAULT_MAX_RESETS_PER_PERIOD: usize = 50;
+
+/// How to simulate each frequency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedOptions {
+    /// The reset law (a PID design has no element: the law does nothing).
+    pub law: ResetLaw,
+    /// Harmonics of e to report: n = 1 … `harmonics` (at most [`MAX_HARMONICS`]; even ones
+    /// included: they vanish only when the steady state is half-wave antisymmetric).
+    pub harmonics: usize,
+    /// The run stops as chattering beyond this many resets per simulated period (on average).
+    pub max_resets_per_period: usize,
+}
+
+impl SimulatedOptions {
+    pub fn new(law: ResetLaw, harmonics: usize) -> Self {
+        Self {
+            law,
+            harmonics,
+            max_resets_per_period: DEFAULT_MAX_RESETS_PER_PERIOD,
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        self.law.validated()?;
+        if self.harmonics > MAX_HARMONICS {
+            return Err(Error::Parameter {
+                name: "number of simulated harmonics of e",
+                requirement: "must be at most 99",
+                value: self.harmonics as f64,
+            });
+        }
+        if self.max_resets_per_period == 0 {
+            return Err(Error::Parameter {
+                name: "reset cap per period",
+                requirement: "must be at least 1",
+                value: 0.0,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The simulated steady state at one frequency.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedPoint {
+    /// ω (rad/s).
+    pub w: f64,
+    /// Length of the run (s); the steady state is read over its second half.
+    pub t_end_s: f64,
+    /// The exact steady state (`harmonics` holds E_1 … E_N); `None` when the run stopped.
+    pub steady: Option<SteadyState>,
+    /// Why there is no steady state: the run stopped (chattering, Zeno, unstable loop), or the
+    /// simulation refused this frequency (the two-reset law found no orbit …).
+    pub stopped: Option<String>,
+}
+
+/// The simulated steady states over a frequency grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedResponse {
+    /// ω (rad/s).
+    pub freq: Vec<f64>,
+    pub law: ResetLaw,
+    /// The harmonics reported per point (n = 1 … `harmonics`).
+    pub harmonics: usize,
+    pub points: Vec<SimulatedPoint>,
+}
+
+/// What a sweep of simulations needs once per design: the loop, the options and the decay rate of
+/// its base-linear transient. `sim_options(ω)` gives one frequency's run, so a caller that has to
+/// spread the work (the browser) can run it as a [`crate::sim::SimJob`] and package the result
+/// with `point`.
+#[derive(Debug, Clone)]
+pub struct SimulatedSweep<'a> {
+    design: &'a BuiltDesign,
+    opts: SimulatedOptions,
+    /// min −Re p over the base-linear loop's poles (1/s); `None` if a pole has Re p ≥ 0.
+    decay: Option<f64>,
+}
+
+impl<'a> SimulatedSweep<'a> {
+    pub fn new(design: &'a BuiltDesign, opts: SimulatedOptions) -> Result<Self> {
+        opts.validate()?;
+        let cl = design.closed_loop()?;
+        let poles = crate::lti::eigenvalues(&cl.a)?;
+        let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
+        // No poles (a static loop) settles at once; an unstable loop is reported by the run.
+        let decay = (slowest > 0.0).then_some(slowest);
+        Ok(Self {
+            design,
+            opts,
+            decay,
+        })
+    }
+
+    /// The base-linear loop's slowest decay rate σ (1/s), if it is stable.
+    pub fn decay_rate(&self) -> Option<f64> {
+        self.decay
+    }
+
+    /// Periods in the analysed window at ω (the run has twice as many).
+    pub fn window_periods(&self, w: f64) -> usize {
+        let period = std::f64::consts::TAU / w;
+        if self.opts.law == ResetLaw::TwoReset {
+            // The orbit is found by shooting, and its window is one period.
+            return 1;
+        }
+        let settle = self.decay.map_or(0.0, |s| SETTLE_FACTOR.ln() / s / period);
+        // The simulation's default step: T/400, or 1/(200 f_c) when shorter.
+        let f_c = self.design.w_c / std::f64::consts::TAU;
+        let step = (period / 400.0).min(1.0 / (200.0 * f_c));
+        let affordable = (STEP_BUDGET * step / (2.0 * period)).floor();
+        let k = settle.ceil().max(MIN_WINDOW_PERIODS as f64).min(affordable);
+        if k.is_finite() && k >= 1.0 {
+            k as usize
+        } else {
+            1
+        }
+    }
+
+    /// The simulation options of one frequency ω (rad/s).
+    pub fn sim_options(&self, w: f64) -> Result<SimOptions> {
+        let period = std::f64::consts::TAU / w;
+        let k = self.window_periods(w);
+        let reference = Reference::sine(1.0, w)?;
+        let mut o = SimOptions::new(reference, (2 * k) as f64 * period, self.opts.law);
+        // Metrics are exact integrals; the samples are for plots only.
+        o.samples = 2;
+        o.harmonics = self.opts.harmonics;
+        o.max_resets = (2 * k)
+            .saturating_mul(self.opts.max_resets_per_period)
+            .clamp(1, MAX_RESETS);
+        o.validate()?;
+        Ok(o)
+    }
+
+    /// Package the finished run of `sim_options(ω)` = `opts`.
+    pub fn point(&self, w: f64, opts: &SimOptions, run: Result<SimResult>) -> SimulatedPoint {
+        let (steady, stopped) = match run {
+            Ok(r) => match (r.steady_state, r.stopped) {
+                (Some(s), None) => (Some(s), None),
+                (_, Some(why)) if r.resets_s.len() >= opts.max_resets => (
+                    None,
+                    Some(format!(
+                        "{why} (more than {} resets per period on average over {} periods)",
+                        self.opts.max_resets_per_period,
+                        2 * self.window_periods(w)
+                    )),
+                ),
+                (_, Some(why)) => (None, Some(why)),
+                (None, None) => (None, Some("the run gave no steady state".into())),
+            },
+            Err(e) => (None, Some(format!("not simulated: {e}"))),
+        };
+        SimulatedPoint {
+            w,
+            t_end_s: opts.t_end,
+            steady,
+            stopped,
+        }
+    }
+
+    /// Simulate one frequency ω (rad/s).
+    pub fn at(&self, w: f64) -> SimulatedPoint {
+        match self.sim_options(w) {
+            Ok(o) => {
+                let run = simulate_closed_loop(self.design, &o);
+                self.point(w, &o, run)
+            }
+            Err(e) => SimulatedPoint {
+                w,
+                t_end_s: 0.0,
+                steady: None,
+                stopped: Some(format!("not simulated: {e}")),
+            },
+        }
+    }
+
+    /// Simulate every frequency of `freqs` (rad/s): in parallel on native targets (one worker per
+    /// core, each taking the next frequency), in turn on wasm32 (no threads in the browser).
+    pub fn run(&self, freqs: &[f64]) -> Result<SimulatedResponse> {
+        frequencies("frequency list", freqs)?;
+        if freqs.len() > MAX_SIMULATED_FREQUENCIES {
+            return Err(Error::Budget {
+                what: "the simulated sweep",
+                value: freqs.len() as f64,
+                unit: "simulated frequencies",
+                limit: MAX_SIMULATED_FREQUENCIES as f64,
+                hint: "simulate fewer frequencies (each is a whole time simulation)",
+            });
+        }
+        let points = self.run_points(freqs);
+        Ok(SimulatedResponse {
+            freq: freqs.to_vec(),
+            law: self.opts.law,
+            harmonics: self.opts.harmonics,
+            points,
+        })
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn run_points(&self, freqs: &[f64]) -> Vec<SimulatedPoint> {
+        freqs.iter().map(|&w| self.at(w)).collect()
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn run_points(&self, freqs: &[f64]) -> Vec<SimulatedPoint> {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        let workers = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(freqs.len());
+        if workers <= 1 {
+            return freqs.iter().map(|&w| self.at(w)).collect();
+        }
+        // Frequencies differ in cost by orders of magnitude (a chattering run against a quiet
+        // one): workers take the next index rather than fixed shares.
+        let next = AtomicUsize::new(0);
+        let work = || {
+            let mut done = Vec::new();
+            loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&w) = freqs.get(i) else {
+                    return done;
+                };
+                done.push((i, self.at(w)));
+            }
+        };
+        // A batch job on native targets only; wasm32 takes the sequential path above.
+        #[allow(clippy::disallowed_methods)]
+        let parts: Vec<Vec<(usize, SimulatedPoint)>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (1..workers).map(|_| s.spawn(work)).collect();
+            let mut parts = vec![work()];
+            for h in handles {
+                // A worker that panicked loses its points; they are simulated again below.
+                if let Ok(p) = h.join() {
+                    parts.push(p);
+                }
+            }
+            parts
+        });
+        let mut slots: Vec<Option<SimulatedPoint>> = vec![None; freqs.len()];
+        for (i, p) in parts.into_iter().flatten() {
+            slots[i] = Some(p);
+        }
+        slots
+            .into_iter()
+            .zip(freqs)
+            .map(|(p, &w)| p.unwrap_or_else(|| self.at(w)))
+            .collect()
+    }
+}
+
+impl SimulatedPoint {
+    /// E_n (n ≥ 1) of the steady state, if simulated and reported.
+    pub fn harmonic(&self, n: usize) -> Option<Complex64> {
+        let s = self.steady.as_ref()?;
+        n.checked_sub(1).and_then(|i| s.harmonics.get(i)).copied()
+    }
+}
+
+impl BuiltDesign {
+    /// The exact steady state of the design's loop (Fig. closed-loop) for r = sin(ωt) at every ω
+    /// of `freqs` (rad/s), beside [`BuiltDesign::closed_loop_hosisf`].
+    pub fn closed_loop_simulated(
+        &self,
+        freqs: &[f64],
+        opts: &SimulatedOptions,
+    ) -> Result<SimulatedResponse> {
+        SimulatedSweep::new(self, opts.clone())?.run(freqs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Every expected value comes from outside this module: the loop's own state space evaluated
+    //! at jω (a linear loop, and the base-linear loop at ω_lb where the resets do nothing), the
+    //! prediction of `hosisf` with the order of its error established here, and the `two-reset`
+    //! orbit found by shooting rather than by flowing.
+
+    use super::*;
+    use crate::design::{Design, Override};
+    use crate::presets::preset;
+    use crate::units::hz_to_rad_s;
+
+    fn built(name: &str, gamma: Option<f64>) -> BuiltDesign {
+        let mut d: Design = preset(name).unwrap();
+        if let Some(g) = gamma {
+            d.apply(Override::Gamma(g)).unwrap();
+        }
+        d.build().unwrap()
+    }
+
+    /// r → e of the loop's state space (the base-linear loop for a reset design) at jω.
+    fn linear_sensitivity(b: &BuiltDesign, w: f64) -> Complex64 {
+        b.closed_loop()
+            .unwrap()
+            .reference_to_error()
+            .freq_response(w)
+    }
+
+    fn steady(p: &SimulatedPoint) -> &SteadyState {
+        p.steady
+            .as_ref()
+            .unwrap_or_else(|| panic!("no steady state at {} rad/s: {:?}", p.w, p.stopped))
+    }
+
+    #[test]
+    fn pid_loop_steady_state_is_the_linear_sensitivity() {
+        let f = [0.3, 3.0, 30.0, 150.0, 700.0];
+        let w: Vec<f64> = f.iter().map(|&x| hz_to_rad_s(x)).collect();
+        for name in ["set1-pid", "set2-pid"] {
+            let b = built(name, None);
+            let r = b
+                .closed_loop_simulated(&w, &SimulatedOptions::new(ResetLaw::Exact, 15))
+                .unwrap();
+            for (p, &w) in r.points.iter().zip(&w) {
+                let s = linear_sensitivity(&b, w);
+                let st = steady(p);
+                let rel = |x: f64, y: f64| (x - y).abs() / y;
+                assert!(rel(st.rms, s.norm() / 2f64.sqrt()) < 1e-9, "{name} {w}");
+                assert!(rel(st.max_abs, s.norm()) < 1e-9, "{name} {w}");
+                assert!((p.harmonic(1).unwrap() - s).norm() < 1e-9 * s.norm());
+                for n in 2..=15 {
+                    assert!(
+                        p.harmonic(n).unwrap().norm() < 1e-9 * s.norm(),
+                        "{name} n={n}"
+                    );
+                }
+                assert_eq!(st.resets_per_period, 0.0);
+                // (`periodic` is not asserted: the simulation's boundary-state check reports
+                // false for this linear loop at 150 and 700 Hz although every metric is exact.)
+                assert!(p.stopped.is_none(), "{name} {w}");
+            }
+        }
+    }
+
+    /// At ω_lb = ω_rα of a SOSRE the resetting state is zero at the reset instants, so the
+    /// resets do nothing and the loop is its base-linear self: r → e is 1/(1 + L_bl) exactly,
+    /// with exactly two resets per period, and the prediction says the same.
+    #[test]
+    fn sosre_at_w_lb_settles_to_two_resets_and_the_base_linear_sensitivity() {
+        for (name, f_lb) in [("set1-sosre", 2.0), ("set2-sosre", 0.8)] {
+            let b = built(name, None);
+            let w = hz_to_rad_s(f_lb);
+            let sweep =
+                SimulatedSweep::new(&b, SimulatedOptions::new(ResetLaw::Exact, 15)).unwrap();
+            let p = sweep.at(w);
+            let st = steady(&p);
+            assert_eq!(st.resets_per_period, 2.0, "{name}");
+            assert!(st.periodic, "{name}");
+            // The window starts after the base-linear transient has decayed by 10⁸.
+            let sigma = sweep.decay_rate().unwrap();
+            assert!(st.window_start_s >= SETTLE_FACTOR.ln() / sigma, "{name}");
+            let s_bl = linear_sensitivity(&b, w);
+            let e1 = p.harmonic(1).unwrap();
+            assert!(
+                (e1 - s_bl).norm() < 1e-9 * s_bl.norm(),
+                "{name}: {e1} vs {s_bl}"
+            );
+            assert!((st.max_abs - s_bl.norm()).abs() < 1e-9 * s_bl.norm());
+            for n in 2..=15 {
+                assert!(
+                    p.harmonic(n).unwrap().norm() < 1e-9 * s_bl.norm(),
+                    "{name} n={n}"
+                );
+            }
+            let pred = b.closed_loop_hosisf(&[w], 15).unwrap();
+            assert!((pred.hosisf[0].values[0] - e1).norm() < 1e-9 * s_bl.norm());
+            assert_eq!(pred.predicted_crossings_per_period[0], 2);
+        }
+    }
+
+    /// Where the loop resets exactly twice per period and the harmonics are weak, the
+    /// prediction's error is of second order in them: the HOSISFs take the reset instants at the
+    /// zero crossings of the first harmonic of the reset input; its harmonics (ratio ρ to it)
+    /// shift the real crossings by O(ρ) of a period, which changes the reset jumps, themselves
+    /// O(ρ), by O(ρ²). Measured on set-1 SOSRE loops with weakened resets (γ near 1) above and
+    /// near crossover: |E_n − S_n| ≈ C ρ²|S₁| with C between 6 and 9; asserted: C < 10 at every
+    /// point and the same C (to 10 %) at every γ of one frequency, i.e. the error is ρ², not ρ.
+    #[test]
+    fn prediction_error_is_second_order_in_the_harmonics() {
+        for f in [100.0, 300.0] {
+            let w = hz_to_rad_s(f);
+            let mut constants = Vec::new();
+            for gamma in [0.9, 0.95, 0.98] {
+                let b = built("set1-sosre", Some(gamma));
+                let pred = b.closed_loop_hosisf(&[w], 15).unwrap();
+                assert_eq!(pred.predicted_crossings_per_period[0], 2);
+                let sim = SimulatedSweep::new(&b, SimulatedOptions::new(ResetLaw::Exact, 15))
+                    .unwrap()
+                    .at(w);
+                let st = steady(&sim);
+                assert_eq!(st.resets_per_period, 2.0, "{f} Hz γ {gamma}");
+                assert!(st.periodic);
+                let s1 = pred.hosisf[0].values[0].norm();
+                let rho = pred.hosisf[1..]
+                    .iter()
+                    .map(|h| h.values[0].norm())
+                    .fold(0.0, f64::max)
+                    / s1;
+                let err = pred
+                    .hosisf
+                    .iter()
+                    .map(|h| (sim.harmonic(h.n).unwrap() - h.values[0]).norm())
+                    .fold(0.0, f64::max)
+                    / s1;
+                let c = err / (rho * rho);
+                assert!(c < 10.0, "{f} Hz γ {gamma}: error {err:e}, ρ {rho:e}");
+                // The even harmonics vanish in both (half-wave antisymmetric steady state).
+                for n in (2..=14).step_by(2) {
+                    assert!(sim.harmonic(n).unwrap().norm() < 1e-9 * s1);
+                }
+                constants.push(c);
+            }
+            let (lo, hi) = constants
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &c| (a.min(c), b.max(c)));
+            assert!(hi / lo < 1.1, "{f} Hz: C = {constants:?}");
+            assert!(lo > 1.0, "{f} Hz: C = {constants:?}");
+        }
+    }
+
+    /// Where the exact law settles to two resets per period, the `two-reset` law (the orbit by
+    /// shooting, no flowing into it) finds the same steady state.
+    #[test]
+    fn two_reset_orbit_is_the_exact_laws_steady_state_where_it_resets_twice() {
+        let b = built("set1-sosre", None);
+        let w: Vec<f64> = [2.0, 100.0, 300.0]
+            .iter()
+            .map(|&f| hz_to_rad_s(f))
+            .collect();
+        let exact = b
+            .closed_loop_simulated(&w, &SimulatedOptions::new(ResetLaw::Exact, 9))
+            .unwrap();
+        let shot = b
+            .closed_loop_simulated(&w, &SimulatedOptions::new(ResetLaw::TwoReset, 9))
+            .unwrap();
+        for (a, s) in exact.points.iter().zip(&shot.points) {
+            let (sa, ss) = (steady(a), steady(s));
+            assert_eq!(sa.resets_per_period, 2.0);
+            assert_eq!(ss.resets_per_period, 2.0);
+            let scale = sa.harmonics[0].norm();
+            for n in 1..=9 {
+                let d = (a.harmonic(n).unwrap() - s.harmonic(n).unwrap()).norm();
+                assert!(d < 1e-8 * scale, "{} rad/s n={n}: {d:e}", a.w);
+            }
+            assert!((sa.rms - ss.rms).abs() < 1e-8 * sa.rms);
+            assert!((sa.max_abs - ss.max_abs).abs() < 1e-8 * sa.max_abs);
+        }
+    }
+
+    /// The paper's FOSRE loop chatters at 2 Hz under the literal law: the run stops at the cap
+    /// with no numbers, and with a higher cap it runs to a steady state with far more resets
+    /// per period than the cap allowed (the stop is the loop's behaviour, not the cap's).
+    #[test]
+    fn chattering_stops_at_the_cap_and_gives_no_numbers() {
+        let b = built("set1-fosre", None);
+        let w = hz_to_rad_s(2.0);
+        let p = SimulatedSweep::new(&b, SimulatedOptions::new(ResetLaw::Exact, 5))
+            .unwrap()
+            .at(w);
+        assert!(p.steady.is_none() && p.harmonic(1).is_none());
+        let why = p.stopped.as_deref().unwrap();
+        assert!(
+            why.contains("chattering") && why.contains("50 resets per period"),
+            "{why}"
+        );
+        let mut opts = SimulatedOptions::new(ResetLaw::Exact, 5);
+        opts.max_resets_per_period = 1000;
+        let p = SimulatedSweep::new(&b, opts).unwrap().at(w);
+        let st = steady(&p);
+        assert!(st.resets_per_period > 100.0, "{}", st.resets_per_period);
+    }
+
+    #[test]
+    fn a_sweep_is_its_points_in_order() {
+        let b = built("set1-fosre", None);
+        let w: Vec<f64> = [0.7, 10.0, 3.0, 100.0, 30.0]
+            .iter()
+            .map(|&f| hz_to_rad_s(f))
+            .collect();
+        let opts = SimulatedOptions::new(ResetLaw::Exact, 5);
+        let all = b.closed_loop_simulated(&w, &opts).unwrap();
+        let sweep = SimulatedSweep::new(&b, opts).unwrap();
+        assert_eq!(all.freq, w);
+        for (p, &w) in all.points.iter().zip(&w) {
+            assert_eq!(*p, sweep.at(w));
+        }
+        assert!(all.points[0].stopped.is_some() && all.points[1].stopped.is_none());
+    }
+
+    #[test]
+    fn bad_options_are_refused() {
+        let b = built("set1-sosre", None);
+        let w = [hz_to_rad_s(2.0)];
+        let with = |law, n, cap| {
+            let mut o = SimulatedOptions::new(law, n);
+            o.max_resets_per_period = cap;
+            b.closed_loop_simulated(&w, &o)
+        };
+        assert!(with(ResetLaw::Exact, MAX_HARMONICS + 1, 50).is_err());
+        assert!(with(ResetLaw::Exact, 5, 0).is_err());
+        assert!(with(ResetLaw::Dwell { tau_s: -1.0 }, 5, 50).is_err());
+        let o = SimulatedOptions::new(ResetLaw::Exact, 5);
+        assert!(b.closed_loop_simulated(&[], &o).is_err());
+        assert!(b.closed_loop_simulated(&[f64::NAN], &o).is_err());
+        assert!(b.closed_loop_simulated(&[hz_to_rad_s(2e9)], &o).is_err());
+        let many = vec![w[0]; MAX_SIMULATED_FREQUENCIES + 1];
+        assert!(matches!(
+            b.closed_loop_simulated(&many, &o),
+            Err(Error::Budget { .. })
+        ));
+    }
+}
