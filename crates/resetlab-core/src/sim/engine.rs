@@ -467,6 +467,9 @@ pub(crate) struct FlowRun {
     pub stopped: Option<String>,
     pub done: bool,
     pub stats: Stats,
+    /// Tests: locate every crossing by the bisection.
+    #[cfg(test)]
+    pub force_bisect: bool,
 }
 
 impl FlowRun {
@@ -551,6 +554,8 @@ impl FlowRun {
             stopped: None,
             done: false,
             stats: Stats::default(),
+            #[cfg(test)]
+            force_bisect: false,
             kit,
         })
     }
@@ -583,7 +588,11 @@ impl FlowRun {
         let b = a + self.step / 2f64.powi(level as i32);
         let p = *poly.get_or_insert_with(|| self.kit.poly(&self.z));
         let s = f64::from(self.s_prev);
-        if let Some(guess) = first_crossing(&p, a, b, s) {
+        #[cfg(test)]
+        let skip = self.force_bisect;
+        #[cfg(not(test))]
+        let skip = false;
+        if let Some(guess) = first_crossing(&p, a, b, s).filter(|_| !skip) {
             if let Some(tau) = self.polish(guess, a, b) {
                 return tau;
             }

@@ -219,6 +219,13 @@ impl SimJob {
     }
 
     #[cfg(test)]
+    pub(crate) fn force_bisection(&mut self) {
+        if let Engine::Flow(run) = &mut self.engine {
+            run.force_bisect = true;
+        }
+    }
+
+    #[cfg(test)]
     pub(crate) fn flow_stats(&self) -> Option<(super::engine::Stats, usize)> {
         match &self.engine {
             Engine::Flow(run) => Some((run.stats, run.fallbacks())),

@@ -651,3 +651,68 @@ fn radix_advance_and_series_equal_the_exponential() {
         );
     }
 }
+
+#[test]
+fn the_bisection_fallback_finds_the_same_instants() {
+    // Every crossing by the bisection on the exact flow (as the engine did before the series):
+    // the same resets as the series-and-Newton locator, to the rounding of e (≤ 1e-10 s here),
+    // and the same metrics.
+    for name in ["set2-sosre", "set1-sosre", "fore"] {
+        let b = preset(name).unwrap().build().unwrap();
+        let opts = SimOptions::new(
+            Reference::sine(1.0, HZ * 2.0).unwrap(),
+            0.8,
+            ResetLaw::Exact,
+        );
+        let fast = simulate_closed_loop(&b, &opts).unwrap();
+        let mut job = SimJob::closed_loop(&b, &opts).unwrap();
+        job.force_bisection();
+        job.advance(Budget::Unlimited).unwrap();
+        let (stats, _) = job.flow_stats().unwrap();
+        assert!(
+            stats.bisected == stats.located && stats.located > 0,
+            "{stats:?}"
+        );
+        let slow = job.finish().unwrap();
+        assert_eq!(slow.resets_s.len(), fast.resets_s.len(), "{name}");
+        let d = max_diff(&slow.resets_s, &fast.resets_s);
+        assert!(d < 1e-10, "{name}: {d:e}");
+        let (a, c) = (slow.steady_state.unwrap(), fast.steady_state.unwrap());
+        assert!((a.rms / c.rms - 1.0).abs() < 1e-9, "{name}");
+    }
+}
+
+#[test]
+fn a_step_too_long_for_the_series_falls_back_to_the_exact_paths() {
+    // With Δ = T/400 = 1.25 ms the loop's fastest modes (|λ|Δ ≈ 100) defeat e's Chebyshev series:
+    // partial pieces are integrated by the dyadic decomposition (the crossings still settle by
+    // Newton on the exact flow). The run must equal the default one (Δ = 33 µs) on the same exact
+    // flow: the same resets to 1e-9 s and the same metrics to 1e-8.
+    let b = preset("set2-sosre").unwrap().build().unwrap();
+    let mut opts = SimOptions::new(
+        Reference::sine(1.0, HZ * 2.0).unwrap(),
+        1.0,
+        ResetLaw::Exact,
+    );
+    opts.harmonics = 3;
+    let fine = simulate_closed_loop(&b, &opts).unwrap();
+    opts.max_step = Some(1.0);
+    let mut job = SimJob::closed_loop(&b, &opts).unwrap();
+    job.advance(Budget::Unlimited).unwrap();
+    let (stats, fallbacks) = job.flow_stats().unwrap();
+    assert!(fallbacks > 0, "{stats:?} {fallbacks}");
+    let coarse = job.finish().unwrap();
+    assert_eq!(coarse.resets_s.len(), fine.resets_s.len());
+    assert!(max_diff(&coarse.resets_s, &fine.resets_s) < 1e-9);
+    let (c, f) = (coarse.steady_state.unwrap(), fine.steady_state.unwrap());
+    for (a, b) in [
+        (c.rms, f.rms),
+        (c.iae_per_period, f.iae_per_period),
+        (c.max_abs, f.max_abs),
+    ] {
+        assert!((a / b - 1.0).abs() < 1e-8, "{a} vs {b}");
+    }
+    for (a, b) in c.harmonics.iter().zip(&f.harmonics) {
+        assert!((a - b).norm() < 1e-8 * f.harmonics[0].norm(), "{a} vs {b}");
+    }
+}
