@@ -3,6 +3,7 @@
 //! (an example and the meaning of every output key, rendered into docs/cli.md).
 
 pub mod check;
+pub mod closed_loop;
 pub mod crone;
 pub mod design;
 pub mod figures;
@@ -50,6 +51,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// The paper's RMS/IAE table (set 1: tab:rms_iae_2, set 2: tab:rms_iae_08), reproduced.
     Table(table::TableArgs),
+    /// Closed-loop frequency analysis: HOSISFs, pseudo-sensitivity, and with --simulate the exact steady state beside them.
+    ClosedLoop(closed_loop::ClosedLoopArgs),
     /// The paper's tuning guideline (Sec. 5), automated: a FOSRE CgLp for ω_lb, ω_c and a margin.
     Tune(tune::TuneArgs),
     /// Regenerate every paper figure with data: SVG plus CSV into DIR.
@@ -79,6 +82,7 @@ pub const DOCS: &[(&str, Doc)] = &[
     ("check", check::DOC),
     ("simulate", simulate::DOC),
     ("table", table::DOC),
+    ("closed-loop", closed_loop::DOC),
     ("tune", tune::DOC),
     ("figures", figures::DOC),
 ];
@@ -100,6 +104,7 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
         Command::Check(a) => sink.emit(&check::run(a)?),
         Command::Simulate(a) => sink.emit(&simulate::run(a)?),
         Command::Table(a) => sink.emit(&table::run(a)?),
+        Command::ClosedLoop(a) => sink.emit(&closed_loop::run(a)?),
         Command::Tune(a) => sink.emit(&tune::run(a)?),
         Command::Figures(a) => sink.emit(&figures::run(a)?),
         Command::HelpMarkdown => {

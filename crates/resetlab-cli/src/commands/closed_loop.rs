@@ -1,0 +1,239 @@
+//! `resetlab closed-loop`: the closed-loop frequency analysis of MATH.md over a frequency list —
+//! the HOSISFs S_n of e for r = sin(ωt), the pseudo-sensitivity, the predicted crossings of the
+//! reset input, σ₂, the DF and base-linear sensitivities — and, with `--simulate LAW`, the exact
+//! steady state at each frequency beside them (RMS, max|e|, resets per period, harmonics of e).
+//!
+//! A simulated run that stopped (chattering under the literal law, Zeno, an unstable loop) has no
+//! steady state: its entries in the simulated arrays are `null` and `simulated.stopped` says why.
+//! No other number is ever `null`.
+
+use clap::Args;
+use serde::Serialize;
+
+use resetlab_core::hosisf::{SimulatedOptions, DEFAULT_MAX_RESETS_PER_PERIOD};
+use resetlab_core::sim::{ResetLaw, MAX_HARMONICS};
+use resetlab_core::units::checked_hz_list;
+use resetlab_core::Error;
+
+use super::hosidf::HarmonicOut;
+use super::Doc;
+use crate::args::{parse_list, parse_reset_law, DesignArgs, List};
+use crate::fail::Fail;
+
+#[derive(Args, Debug, Clone)]
+pub struct ClosedLoopArgs {
+    #[command(flatten)]
+    pub design: DesignArgs,
+    /// Frequencies (Hz), a LIST.
+    #[arg(long = "freq-hz", value_name = "LIST", value_parser = parse_list, allow_hyphen_values = true)]
+    pub freq_hz: List,
+    /// Highest harmonic N of the prediction (odd n ≤ N; the simulated harmonics are n = 1 … min(N, 99)).
+    #[arg(
+        long = "max-harmonic",
+        value_name = "N",
+        default_value_t = 15,
+        allow_hyphen_values = true
+    )]
+    pub max_harmonic: usize,
+    /// Also simulate the exact steady state at each frequency under this reset law: exact | dwell:SECONDS | sampled:HZ | two-reset.
+    #[arg(long, value_name = "LAW", value_parser = parse_reset_law)]
+    pub simulate: Option<ResetLaw>,
+    /// With --simulate: a run stops as chattering beyond this many resets per simulated period (on average).
+    #[arg(long = "max-resets-per-period", value_name = "N", default_value_t = DEFAULT_MAX_RESETS_PER_PERIOD, allow_hyphen_values = true)]
+    pub max_resets_per_period: usize,
+}
+
+/// One simulated harmonic over the frequency list; `null` where the run stopped.
+#[derive(Serialize)]
+pub struct SimulatedHarmonic {
+    pub n: usize,
+    pub re: Vec<Option<f64>>,
+    pub im: Vec<Option<f64>>,
+}
+
+#[derive(Serialize)]
+pub struct SimulatedOut {
+    pub reset_law: String,
+    pub rms: Vec<Option<f64>>,
+    pub max_abs: Vec<Option<f64>>,
+    pub resets_per_period: Vec<Option<f64>>,
+    pub periodic: Vec<Option<bool>>,
+    pub harmonics: Vec<SimulatedHarmonic>,
+    pub stopped: Vec<Option<String>>,
+    pub t_end_s: Vec<f64>,
+}
+
+#[derive(Serialize)]
+pub struct ClosedLoopOutput {
+    pub freq_hz: Vec<f64>,
+    pub hosisf: Vec<HarmonicOut>,
+    pub df_sensitivity_abs: Vec<f64>,
+    pub pseudo_sensitivity: Vec<f64>,
+    pub predicted_rms: Vec<f64>,
+    pub predicted_crossings_per_period: Vec<usize>,
+    pub sigma2_percent: Vec<f64>,
+    pub base_linear_sensitivity_abs: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub simulated: Option<SimulatedOut>,
+}
+
+/// Errors that come from the harmonic order or the reset cap are those flags'.
+fn attribute(e: Error) -> Fail {
+    match &e {
+        Error::Parameter { name, .. } if name.contains("harmonic") => {
+            Fail::flag("--max-harmonic", e)
+        }
+        Error::Parameter { name, .. } if name.contains("reset cap") => {
+            Fail::flag("--max-resets-per-period", e)
+        }
+        Error::Budget { unit, .. } if unit.contains("simulated") => Fail::flag("--simulate", e),
+        Error::Budget { .. } => Fail::flag("--freq-hz", e),
+        _ => e.into(),
+    }
+}
+
+pub fn run(a: ClosedLoopArgs) -> Result<ClosedLoopOutput, Fail> {
+    let design = a.design.load()?;
+    let w = checked_hz_list("frequency", &a.freq_hz).map_err(|e| Fail::flag("--freq-hz", e))?;
+    let built = design.build()?;
+    let pred = built
+        .closed_loop_hosisf(&w, a.max_harmonic)
+        .map_err(attribute)?;
+    let simulated = match a.simulate {
+        None => None,
+        Some(law) => {
+            let mut opts = SimulatedOptions::new(law, a.max_harmonic.min(MAX_HARMONICS));
+            opts.max_resets_per_period = a.max_resets_per_period;
+            let sim = built.closed_loop_simulated(&w, &opts).map_err(attribute)?;
+            let stopped = sim.points.iter().filter(|p| p.stopped.is_some()).count();
+            if stopped > 0 {
+                eprintln!(
+                    "resetlab: {stopped} of {} simulated frequencies have no steady state (see simulated.stopped)",
+                    sim.points.len()
+                );
+            }
+            let of = |f: &dyn Fn(&resetlab_core::sim::SteadyState) -> f64| -> Vec<Option<f64>> {
+                sim.points
+                    .iter()
+                    .map(|p| p.steady.as_ref().map(f))
+                    .collect()
+            };
+            let harmonics = (1..=sim.harmonics)
+                .map(|n| {
+                    let e: Vec<_> = sim.points.iter().map(|p| p.harmonic(n)).collect();
+                    SimulatedHarmonic {
+                        n,
+                        re: e.iter().map(|z| z.map(|z| z.re)).collect(),
+                        im: e.iter().map(|z| z.map(|z| z.im)).collect(),
+                    }
+                })
+                .collect();
+            Some(SimulatedOut {
+                reset_law: law.label(),
+                rms: of(&|s| s.rms),
+                max_abs: of(&|s| s.max_abs),
+                resets_per_period: of(&|s| s.resets_per_period),
+                periodic: sim
+                    .points
+                    .iter()
+                    .map(|p| p.steady.as_ref().map(|s| s.periodic))
+                    .collect(),
+                harmonics,
+                stopped: sim.points.iter().map(|p| p.stopped.clone()).collect(),
+                t_end_s: sim.points.iter().map(|p| p.t_end_s).collect(),
+            })
+        }
+    };
+    Ok(ClosedLoopOutput {
+        freq_hz: a.freq_hz,
+        hosisf: pred
+            .hosisf
+            .into_iter()
+            .map(|h| HarmonicOut {
+                n: h.n,
+                values: h.values,
+            })
+            .collect(),
+        df_sensitivity_abs: pred.df_sensitivity_abs,
+        pseudo_sensitivity: pred.pseudo_sensitivity,
+        predicted_rms: pred.predicted_rms,
+        predicted_crossings_per_period: pred.predicted_crossings_per_period,
+        sigma2_percent: pred.sigma2_percent,
+        base_linear_sensitivity_abs: pred.base_linear_sensitivity_abs,
+        simulated,
+    })
+}
+
+pub const DOC: Doc = Doc {
+    example: "closed-loop --preset set1-sosre --freq-hz 1,2,100 --max-harmonic 5 --simulate exact",
+    keys: &[
+        ("freq_hz", "the frequencies asked for (Hz)"),
+        (
+            "hosisf",
+            "the predicted harmonics of e, one entry per odd order n ≤ N",
+        ),
+        ("hosisf[].n", "the order n"),
+        (
+            "hosisf[].re",
+            "Re S_n at each frequency: r = sin(ωt) gives e ≈ Σ |S_n| sin(nωt + ∠S_n)",
+        ),
+        ("hosisf[].im", "Im S_n at each frequency"),
+        (
+            "df_sensitivity_abs",
+            "|S_1|, the describing-function sensitivity 1/(1 + L H_1)",
+        ),
+        (
+            "pseudo_sensitivity",
+            "|S_∞| = max_t |e(t)| of the predicted e, per unit amplitude",
+        ),
+        (
+            "predicted_rms",
+            "RMS of the predicted e, √(Σ|S_n|²/2), per unit amplitude",
+        ),
+        (
+            "predicted_crossings_per_period",
+            "zero crossings of the predicted reset input per period: 2 = self-consistent; more = the prediction is not to be trusted there",
+        ),
+        (
+            "sigma2_percent",
+            "σ₂ = (√(Σ|S_n|²) − |S_1|)/|S_1| in %: how much of e is harmonics",
+        ),
+        (
+            "base_linear_sensitivity_abs",
+            "|1/(1 + L_bl)|, the loop without resets",
+        ),
+        (
+            "simulated",
+            "with --simulate only: the exact steady state at each frequency; every array is aligned with freq_hz, and an entry is null where that run stopped (see stopped)",
+        ),
+        ("simulated.reset_law", "the law simulated, in the CLI form"),
+        (
+            "simulated.rms",
+            "RMS of e over whole periods of the steady state (null: stopped)",
+        ),
+        ("simulated.max_abs", "max |e| (null: stopped)"),
+        ("simulated.resets_per_period", "resets per period (null: stopped)"),
+        (
+            "simulated.periodic",
+            "the state repeats from period to period to 1e-6 of its size (null: stopped)",
+        ),
+        (
+            "simulated.harmonics",
+            "harmonics E_n of the simulated e, n = 1 … min(N, 99), even orders included",
+        ),
+        ("simulated.harmonics[].n", "the order n"),
+        (
+            "simulated.harmonics[].re",
+            "Re E_n: e ≈ Σ |E_n| sin(nωt + ∠E_n), as hosisf (null: stopped)",
+        ),
+        ("simulated.harmonics[].im", "Im E_n (null: stopped)"),
+        (
+            "simulated.stopped",
+            "null, or why that frequency has no steady state (chattering beyond --max-resets-per-period, Zeno, unstable loop, no two-reset orbit)",
+        ),
+        (
+            "simulated.t_end_s",
+            "length of each run (s); the steady state is its second half",
+        ),
+    ],
+};

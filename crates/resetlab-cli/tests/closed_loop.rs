@@ -1,0 +1,295 @@
+//! `resetlab closed-loop` (CLI.md): the prediction and, with `--simulate`, the exact steady state,
+//! checked against truths from outside the command: the PID loop's sensitivity written out from
+//! its blocks, the SOSRE's ω_lb where the resets do nothing, the order of the prediction's error,
+//! and the paper's printed RMS.
+
+use std::f64::consts::PI;
+use std::process::Command;
+
+use serde_json::Value;
+
+fn run(args: &[&str]) -> (i32, Value, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_resetlab"))
+        .args(args)
+        .output()
+        .expect("run resetlab");
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let json = serde_json::from_str(&stdout).unwrap_or(Value::Null);
+    (out.status.code().unwrap_or(-1), json, stderr)
+}
+
+fn nums(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+#[derive(Clone, Copy, Debug)]
+struct C(f64, f64);
+
+impl C {
+    fn abs(self) -> f64 {
+        self.0.hypot(self.1)
+    }
+    fn sub(self, o: C) -> C {
+        C(self.0 - o.0, self.1 - o.1)
+    }
+}
+
+/// Harmonic `n` at index `k` of a `[{"n", "re", "im"}]` list (None where the entry is null).
+fn harmonic(list: &Value, n: u64, k: usize) -> Option<C> {
+    let h = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|h| h["n"].as_u64() == Some(n))?;
+    Some(C(h["re"][k].as_f64()?, h["im"][k].as_f64()?))
+}
+
+/// Complex arithmetic for the PID loop's sensitivity, written out block by block.
+fn pid_sensitivity(design: &Value, kp: f64, f_hz: f64) -> (f64, f64) {
+    use std::ops::{Add, Div, Mul};
+    #[derive(Clone, Copy)]
+    struct Z(f64, f64);
+    impl Add for Z {
+        type Output = Z;
+        fn add(self, o: Z) -> Z {
+            Z(self.0 + o.0, self.1 + o.1)
+        }
+    }
+    impl Mul for Z {
+        type Output = Z;
+        fn mul(self, o: Z) -> Z {
+            Z(self.0 * o.0 - self.1 * o.1, self.0 * o.1 + self.1 * o.0)
+        }
+    }
+    impl Div for Z {
+        type Output = Z;
+        fn div(self, o: Z) -> Z {
+            let d = o.0 * o.0 + o.1 * o.1;
+            Z(
+                (self.0 * o.0 + self.1 * o.1) / d,
+                (self.1 * o.0 - self.0 * o.1) / d,
+            )
+        }
+    }
+    let r = |x: f64| Z(x, 0.0);
+    let c = &design["controller"];
+    let hz = |k: &str| 2.0 * PI * c[k].as_f64().unwrap();
+    let (wi, wd, wt, wf) = (hz("w_i_hz"), hz("w_d_hz"), hz("w_t_hz"), hz("w_f_hz"));
+    let s = Z(0.0, 2.0 * PI * f_hz);
+    let poly = |coef: &[f64]| coef.iter().fold(r(0.0), |acc, &a| acc * s + r(a));
+    let plant = poly(&nums(&design["plant"]["num"])) / poly(&nums(&design["plant"]["den"]));
+    let pid = r(kp) * (r(1.0) + r(wi) / s) * (s / r(wd) + r(1.0)) / (s / r(wt) + r(1.0));
+    let lpf = r(1.0) / ((s / r(wf)) * (s / r(wf)) + r(2.0) * s / r(wf) + r(1.0));
+    let l = pid * lpf * plant;
+    let sens = r(1.0) / (r(1.0) + l);
+    (sens.0, sens.1)
+}
+
+#[test]
+fn pid_loop_prediction_and_simulation_are_the_linear_sensitivity() {
+    let (_, design, _) = run(&["preset", "set1-pid"]);
+    let (_, d, _) = run(&["design", "--preset", "set1-pid"]);
+    let kp = d["kp"].as_f64().unwrap();
+    let f = [0.5, 4.0, 40.0, 150.0, 600.0];
+    let list = f.map(|x| x.to_string()).join(",");
+    let (code, v, err) = run(&[
+        "closed-loop",
+        "--preset",
+        "set1-pid",
+        "--freq-hz",
+        &list,
+        "--simulate",
+        "exact",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let pseudo = nums(&v["pseudo_sensitivity"]);
+    let sim = &v["simulated"];
+    let (rms, max_abs) = (nums(&sim["rms"]), nums(&sim["max_abs"]));
+    for (k, &fk) in f.iter().enumerate() {
+        let (re, im) = pid_sensitivity(&design, kp, fk);
+        let s = re.hypot(im);
+        assert!(
+            (pseudo[k] - s).abs() < 1e-9 * s,
+            "{fk} Hz: {} vs {s}",
+            pseudo[k]
+        );
+        assert!((rms[k] - s / 2f64.sqrt()).abs() < 1e-9 * s, "{fk} Hz rms");
+        assert!((max_abs[k] - s).abs() < 1e-9 * s, "{fk} Hz max");
+        let e1 = harmonic(&sim["harmonics"], 1, k).unwrap();
+        assert!(e1.sub(C(re, im)).abs() < 1e-9 * s, "{fk} Hz E_1");
+        assert!(harmonic(&sim["harmonics"], 3, k).unwrap().abs() < 1e-9 * s);
+        assert!(harmonic(&v["hosisf"], 3, k).unwrap().abs() < 1e-12 * s);
+        assert_eq!(v["predicted_crossings_per_period"][k], 2);
+        assert_eq!(sim["resets_per_period"][k], 0.0);
+        assert!(sim["stopped"][k].is_null());
+    }
+}
+
+/// set1-sosre at its ω_lb = 2 Hz under the literal law settles to exactly two resets per period
+/// and the resets do nothing (the resetting state is zero at them): the prediction is exact there,
+/// so predicted and simulated harmonics agree to the simulation's accuracy (measured 1.4e-10 |S₁|;
+/// asserted 1e-9). With weakened resets (γ 0.95) at 300 Hz, also two resets per period, they differ
+/// by the prediction's second-order error, C ρ²|S₁| with C < 10 (ρ = max |S_n|/|S₁|, n ≥ 3;
+/// measured C ≈ 8.7): see the core's test of that order.
+#[test]
+fn two_reset_steady_states_match_the_prediction() {
+    for (gamma, f, c_max) in [("0.2", "2", 0.0), ("0.95", "300", 10.0)] {
+        let (code, v, err) = run(&[
+            "closed-loop",
+            "--preset",
+            "set1-sosre",
+            "--gamma",
+            gamma,
+            "--freq-hz",
+            f,
+            "--simulate",
+            "exact",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let sim = &v["simulated"];
+        assert_eq!(sim["resets_per_period"][0], 2.0, "γ {gamma}");
+        assert_eq!(sim["periodic"][0], true);
+        assert!(sim["stopped"][0].is_null());
+        assert_eq!(v["predicted_crossings_per_period"][0], 2);
+        let s1 = nums(&v["df_sensitivity_abs"])[0];
+        let rho = (3..=15)
+            .step_by(2)
+            .map(|n| harmonic(&v["hosisf"], n, 0).unwrap().abs())
+            .fold(0.0, f64::max)
+            / s1;
+        let tol = (c_max * rho * rho).max(1e-9) * s1;
+        for n in (1..=15).step_by(2) {
+            let d = harmonic(&sim["harmonics"], n, 0)
+                .unwrap()
+                .sub(harmonic(&v["hosisf"], n, 0).unwrap())
+                .abs();
+            assert!(d <= tol, "γ {gamma}, {f} Hz, n = {n}: {d:e} > {tol:e}");
+        }
+        // Even harmonics: zero in the prediction, and in the half-wave antisymmetric orbit.
+        for n in (2..=14).step_by(2) {
+            assert!(harmonic(&sim["harmonics"], n, 0).unwrap().abs() < 1e-9 * s1);
+        }
+        let (pr, sr) = (nums(&v["predicted_rms"])[0], nums(&sim["rms"])[0]);
+        assert!((pr - sr).abs() <= tol, "rms {pr} vs {sr}");
+    }
+}
+
+/// set1-fosre at 0.5 Hz: the literal law chatters (no numbers, the reason given), the two-reset
+/// orbit gives the paper's printed RMS 9.36e-6 (tab:rms_iae_2) within 1 %, and so does the
+/// prediction (MATH.md).
+#[test]
+fn chattering_has_no_numbers_and_the_two_reset_orbit_is_the_papers() {
+    let args = |law: &'static str| {
+        [
+            "closed-loop",
+            "--preset",
+            "set1-fosre",
+            "--freq-hz",
+            "0.5,100",
+            "--max-harmonic",
+            "15",
+            "--simulate",
+            law,
+        ]
+    };
+    let (code, v, err) = run(&args("exact"));
+    assert_eq!(code, 0, "{err}");
+    let sim = &v["simulated"];
+    let why = sim["stopped"][0].as_str().unwrap();
+    assert!(why.contains("chattering"), "{why}");
+    assert!(err.contains("1 of 2 simulated frequencies"), "{err}");
+    for key in ["rms", "max_abs", "resets_per_period", "periodic"] {
+        assert!(sim[key][0].is_null(), "{key}");
+    }
+    assert!(sim["harmonics"][0]["re"][0].is_null());
+    assert!(sim["rms"][1].as_f64().unwrap() > 0.0 && sim["stopped"][1].is_null());
+    let (code, v, err) = run(&args("two-reset"));
+    assert_eq!(code, 0, "{err}");
+    let rms = v["simulated"]["rms"][0].as_f64().unwrap();
+    assert!((rms / 9.36e-6 - 1.0).abs() < 0.01, "{rms}");
+    assert_eq!(v["simulated"]["resets_per_period"][0], 2.0);
+    assert_eq!(v["simulated"]["reset_law"], "two-reset");
+    let pred = nums(&v["predicted_rms"])[0];
+    assert!((pred / 9.36e-6 - 1.0).abs() < 0.01, "{pred}");
+}
+
+#[test]
+fn the_keys_are_the_contracts() {
+    let (code, v, err) = run(&["closed-loop", "--preset", "set2-fosre", "--freq-hz", "1,10"]);
+    assert_eq!(code, 0, "{err}");
+    for key in [
+        "freq_hz",
+        "hosisf",
+        "df_sensitivity_abs",
+        "pseudo_sensitivity",
+        "predicted_crossings_per_period",
+        "sigma2_percent",
+        "base_linear_sensitivity_abs",
+    ] {
+        assert!(!v[key].is_null(), "{key}");
+    }
+    assert!(v.get("simulated").is_none());
+    let orders: Vec<u64> = v["hosisf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h["n"].as_u64().unwrap())
+        .collect();
+    assert_eq!(orders, [1, 3, 5, 7, 9, 11, 13, 15]);
+    assert_eq!(nums(&v["freq_hz"]), [1.0, 10.0]);
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_flag() {
+    let base = ["closed-loop", "--preset", "set1-sosre"];
+    for (extra, flag) in [
+        (&["--freq-hz", ""][..], "--freq-hz"),
+        (&["--freq-hz", "1,abc"][..], "--freq-hz"),
+        (&["--freq-hz", "1,2e10"][..], "--freq-hz"),
+        (&["--freq-hz", "-1"][..], "--freq-hz"),
+        (
+            &["--freq-hz", "1", "--max-harmonic", "0"][..],
+            "--max-harmonic",
+        ),
+        (
+            &["--freq-hz", "1", "--max-harmonic", "1000"][..],
+            "--max-harmonic",
+        ),
+        (
+            &["--freq-hz", "1", "--max-harmonic", "-3"][..],
+            "--max-harmonic",
+        ),
+        (&["--freq-hz", "1", "--simulate", "often"][..], "--simulate"),
+        (
+            &["--freq-hz", "1", "--simulate", "dwell:-1"][..],
+            "--simulate",
+        ),
+        (
+            &[
+                "--freq-hz",
+                "1",
+                "--simulate",
+                "exact",
+                "--max-resets-per-period",
+                "0",
+            ][..],
+            "--max-resets-per-period",
+        ),
+        (&["--freq-hz", "1", "--gamma", "3"][..], "gamma"),
+    ] {
+        let args: Vec<&str> = base.iter().chain(extra).copied().collect();
+        let (code, v, err) = run(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(v.is_null(), "{args:?} printed JSON");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?}: {err}");
+    }
+    let (code, _, err) = run(&["closed-loop", "--freq-hz", "1"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--preset"), "{err}");
+}
