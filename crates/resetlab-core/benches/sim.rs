@@ -50,6 +50,16 @@ fn main() {
             cpu / resets as f64 * 1e6
         );
     }
+    // Setting a job up (the exponentials, the radix tables, the metrics' rows) before any step.
+    let ts = Instant::now();
+    for _ in 0..reps {
+        let job = SimJob::closed_loop(&design, &opts).expect("job");
+        std::hint::black_box(&job);
+    }
+    println!(
+        "  of which setting the job up: {:.2} ms",
+        ts.elapsed().as_secs_f64() / reps as f64 * 1e3
+    );
     // The same run in time slices: the job reads this clock every few dozen steps.
     let origin = Instant::now();
     let mut clock = || origin.elapsed().as_secs_f64();
