@@ -16,8 +16,10 @@ fn main() {
         .next()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0x5EED_0000);
-    // Panics are counted, not printed 10⁵ times.
-    std::panic::set_hook(Box::new(|_| {}));
+    // Panics are counted, not printed 10⁵ times (a short run, for one seed, prints them).
+    if cases > 10 {
+        std::panic::set_hook(Box::new(|_| {}));
+    }
     let (mut failed, mut panicked) = (0usize, 0usize);
     let mut times = Vec::with_capacity(cases as usize);
     let mut slowest = (0.0f64, 0u64);

@@ -523,7 +523,9 @@ mod tests {
         assert!(hosidf(&e, &[1.0], &[0]).is_err());
         assert!(hosidf(&e, &[1.0], &[]).is_err());
         // 1e-80 Hz is refused with the limit in Hz (it used to leak a NaN).
-        let msg = hosidf(&e, &[2.0 * PI * 1e-80], &[1]).unwrap_err().to_string();
+        let msg = hosidf(&e, &[2.0 * PI * 1e-80], &[1])
+            .unwrap_err()
+            .to_string();
         assert!(msg.contains("between 1e-6 Hz and 1e9 Hz"), "{msg}");
     }
 
@@ -542,7 +544,9 @@ mod tests {
             let r = hosidf(&el, &hz, &[1, 3, 5]).unwrap();
             for h in &r.harmonics {
                 assert!(
-                    h.values.iter().all(|g| g.re.is_finite() && g.im.is_finite()),
+                    h.values
+                        .iter()
+                        .all(|g| g.re.is_finite() && g.im.is_finite()),
                     "{name} n={}: {:?}",
                     h.n,
                     h.values

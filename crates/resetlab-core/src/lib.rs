@@ -16,7 +16,8 @@
 //!   its realisation with the k_p and α rules and the phase margins.
 //! - [`stability`]: Lemma 1 and the H_β condition; [`closed_loop`]: the loop as one state space.
 //! - [`sim`]: the exact hybrid time simulation under the reset laws; [`paper`]: the paper's tables.
-//! - [`tune`]: the paper's tuning guideline (Sec. 5).
+//! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
+//!   analysis (HOSISFs, pseudo-sensitivity), beyond the paper.
 //!
 //! # Examples
 //!
@@ -145,6 +146,32 @@
 //!
 //! let sore = preset("sore")?.build()?;
 //! assert_eq!(sore.h_beta()?.verdict, Verdict::NotChecked);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! Closed-loop analysis (the HOSISFs of van Eijk, Kostić and HosseinNia, beyond the paper). At the
+//! SOSRE's ω_lb the reset does nothing in steady state, so the predicted error is the base-linear
+//! one, |1/(1 + L_bl)|, with no higher harmonics and two crossings per period — and the exact
+//! simulation under the literal law agrees:
+//!
+//! ```
+//! use resetlab_core::presets::preset;
+//! use resetlab_core::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions};
+//! use resetlab_core::units::hz_to_rad_s;
+//! # fn main() -> resetlab_core::Result<()> {
+//! let b = preset("set1-sosre")?.build()?;
+//! let w = hz_to_rad_s(2.0);
+//! let p = b.closed_loop_hosisf(&[w], 15)?;
+//! let s_bl = (1.0 / (1.0 + b.l1(w, true)?)).norm();
+//! assert!((p.df_sensitivity_abs[0] / s_bl - 1.0).abs() < 1e-9);
+//! assert!((p.pseudo_sensitivity[0] / s_bl - 1.0).abs() < 1e-9);
+//! assert!(p.sigma2_percent[0] < 1e-6);
+//! assert_eq!(p.predicted_crossings_per_period[0], 2);
+//! let opts = SimOptions::new(Reference::sine(1.0, w)?, 3.0, ResetLaw::Exact);
+//! let ss = simulate_closed_loop(&b, &opts)?.steady_state.expect("a steady state");
+//! assert_eq!(ss.resets_per_period, 2.0);
+//! assert!((ss.rms / p.predicted_rms[0] - 1.0).abs() < 1e-6);
 //! # Ok(())
 //! # }
 //! ```

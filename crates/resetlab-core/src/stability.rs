@@ -157,7 +157,11 @@ impl BuiltDesign {
         let stable = cl.reference_to_output().is_hurwitz()?;
         let Some(el) = &self.element else {
             return Ok(HBetaReport::new(
-                if stable { Verdict::Holds } else { Verdict::Fails },
+                if stable {
+                    Verdict::Holds
+                } else {
+                    Verdict::Fails
+                },
                 None,
                 None,
                 "linear controller: no reset, stability is that of the linear loop",

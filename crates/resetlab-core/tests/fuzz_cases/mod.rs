@@ -117,7 +117,10 @@ pub fn mutated_json(rng: &mut Rng, d: &Design) -> Result<(), Failure> {
     collect_numbers(&v, &mut String::new(), &mut numbers);
     let text = if numbers.is_empty() || rng.below(4) == 0 {
         let s = v.to_string();
-        let cut = rng.below(s.len().max(1));
+        let mut cut = rng.below(s.len().max(1));
+        while !s.is_char_boundary(cut) {
+            cut -= 1;
+        }
         s[..cut].to_string()
     } else {
         let path = &numbers[rng.below(numbers.len())];
