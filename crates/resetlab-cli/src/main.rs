@@ -3,6 +3,7 @@
 //! one-line message naming the offending flag or value, a failure of the program itself with 1.
 
 mod args;
+mod closed_loop_figure;
 mod commands;
 mod docs;
 mod fail;

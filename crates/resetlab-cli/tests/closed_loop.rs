@@ -293,3 +293,75 @@ fn bad_input_exits_2_naming_the_flag() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--preset"), "{err}");
 }
+
+/// The closed-loop figure of each table loop: the curves, the bands, the simulated points, and two
+/// facts from outside the prediction: far above crossover L → 0, so every sensitivity tends to
+/// 0 dB; and there, where the loop resets exactly twice per period with weak harmonics, the
+/// simulated max|e| is the predicted |S_∞| (measured within 0.15 dB from 150 Hz up; asserted 1 dB).
+#[test]
+fn figures_draw_the_closed_loop_of_the_four_table_loops() {
+    let dir = std::env::temp_dir().join(format!("resetlab-cl-figs-{}", std::process::id()));
+    let (code, v, err) = run(&["figures", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    for name in ["set1_sosre", "set1_fosre", "set2_sosre", "set2_fosre"] {
+        let stem = format!("fig_closed_loop_{name}");
+        assert!(v["figures"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f.as_str() == Some(&format!("{stem}.svg"))));
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("<polyline") && svg.contains("<circle") && svg.contains("<rect"));
+        let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
+        assert!(!csv.contains("NaN") && !csv.contains("inf"), "{stem}");
+        let rows: Vec<(String, f64, f64)> = csv
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let (name, rest) = l.rsplit_once("\",").unwrap();
+                let (x, y) = rest.split_once(',').unwrap();
+                (
+                    name.trim_start_matches('"').to_string(),
+                    x.parse().unwrap(),
+                    y.parse().unwrap(),
+                )
+            })
+            .collect();
+        let series = |s: &str| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter(|r| r.0 == s)
+                .map(|r| (r.1, r.2))
+                .collect()
+        };
+        for s in [
+            "|S_1| (DF sensitivity) (dB)",
+            "|S_∞| (pseudo-sensitivity) (dB)",
+            "base-linear |1/(1+L_bl)| (dB)",
+        ] {
+            let pts = series(s);
+            assert_eq!(pts.len(), 400, "{stem} {s}");
+            let (f, y) = pts[pts.len() - 1];
+            assert!(f == 1000.0 && y.abs() < 1.0, "{stem} {s}: {y} dB at {f} Hz");
+        }
+        assert!(!series("predicted crossings per period").is_empty());
+        assert_eq!(
+            series("band > 2 crossings (from Hz, to Hz)").len(),
+            1,
+            "{stem}"
+        );
+        let pseudo = series("|S_∞| (pseudo-sensitivity) (dB)");
+        let sim = series("simulated max|e| (exact) (dB)");
+        let high: Vec<_> = sim.iter().filter(|p| p.0 >= 150.0).collect();
+        assert!(high.len() >= 3, "{stem}");
+        for &&(f, y) in &high {
+            let near = pseudo
+                .iter()
+                .min_by(|a, b| (a.0 / f).ln().abs().total_cmp(&(b.0 / f).ln().abs()))
+                .unwrap();
+            // The prediction grid is 400 points over 4 decades: the nearest is within 1.2 %.
+            assert!((near.1 - y).abs() < 1.0, "{stem} {f} Hz: {y} vs {}", near.1);
+        }
+        assert_eq!(series("paper table RMS·√2 (dB)").len(), 4);
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

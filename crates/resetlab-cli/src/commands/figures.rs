@@ -36,6 +36,10 @@ pub fn run(a: FiguresArgs) -> Result<FiguresOutput, Fail> {
         f.write(dir).map_err(|e| at_out(&e))?;
         files.push(format!("{}.svg", f.file));
     }
+    for f in crate::closed_loop_figure::closed_loop_figures(a.reset_law).map_err(Fail::Input)? {
+        f.write(dir).map_err(|e| at_out(&e))?;
+        files.push(format!("{}.svg", f.file));
+    }
     Ok(FiguresOutput {
         out: a.out,
         figures: files,
