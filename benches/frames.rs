@@ -94,7 +94,7 @@ fn sliced_jobs() {
             |a| a.jobs.sim.running(),
         ),
         (
-            "paper table set 1 (exact law), one row per frame",
+            "paper table set 1 (exact law), whole rows per frame",
             "set1-sosre",
             Tab::Results,
             |a, ctx| a.jobs.run_table(1, a.state.shared.sim.law, ctx),
