@@ -104,11 +104,13 @@ fn pid_loop_prediction_and_simulation_are_the_linear_sensitivity() {
         "--freq-hz",
         &list,
         "--simulate",
-        "exact",
+        "two-reset",
     ]);
     assert_eq!(code, 0, "{err}");
     let pseudo = nums(&v["pseudo_sensitivity"]);
     let sim = &v["simulated"];
+    // No reset element: every law is the linear loop, simulated and reported as `exact`.
+    assert_eq!(sim["reset_law"], "exact");
     let (rms, max_abs) = (nums(&sim["rms"]), nums(&sim["max_abs"]));
     for (k, &fk) in f.iter().enumerate() {
         let (re, im) = pid_sensitivity(&design, kp, fk);

@@ -129,7 +129,7 @@ pub fn run(a: ClosedLoopArgs) -> Result<ClosedLoopOutput, Fail> {
                 })
                 .collect();
             Some(SimulatedOut {
-                reset_law: law.label(),
+                reset_law: sim.law.label(),
                 rms: of(&|s| s.rms),
                 max_abs: of(&|s| s.max_abs),
                 resets_per_period: of(&|s| s.resets_per_period),
@@ -206,7 +206,10 @@ pub const DOC: Doc = Doc {
             "simulated",
             "with --simulate only: the exact steady state at each frequency; every array is aligned with freq_hz, and an entry is null where that run stopped (see stopped)",
         ),
-        ("simulated.reset_law", "the law simulated, in the CLI form"),
+        (
+            "simulated.reset_law",
+            "the law simulated, in the CLI form (exact for a design without a reset element)",
+        ),
         (
             "simulated.rms",
             "RMS of e over whole periods of the steady state (null: stopped)",

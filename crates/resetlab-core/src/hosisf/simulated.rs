@@ -46,7 +46,7 @@ pub const DEFAULT_MAX_RESETS_PER_PERIOD: usize = 50;
 /// How to simulate each frequency.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulatedOptions {
-    /// The reset law (a PID design has no element: the law does nothing).
+    /// The reset law (a PID design has no element: it is simulated as `exact`).
     pub law: ResetLaw,
     /// Harmonics of e to report: n = 1 … `harmonics` (at most [`MAX_HARMONICS`]; even ones
     /// included: they vanish only when the steady state is half-wave antisymmetric).
@@ -103,6 +103,7 @@ pub struct SimulatedPoint {
 pub struct SimulatedResponse {
     /// ω (rad/s).
     pub freq: Vec<f64>,
+    /// The law simulated (`exact` for a design without a reset element).
     pub law: ResetLaw,
     /// The harmonics reported per point (n = 1 … `harmonics`).
     pub harmonics: usize,
@@ -122,8 +123,13 @@ pub struct SimulatedSweep<'a> {
 }
 
 impl<'a> SimulatedSweep<'a> {
-    pub fn new(design: &'a BuiltDesign, opts: SimulatedOptions) -> Result<Self> {
+    /// A design without a reset element (a PID) is a linear loop: every law is the same, and it
+    /// is simulated (and reported) as `exact`.
+    pub fn new(design: &'a BuiltDesign, mut opts: SimulatedOptions) -> Result<Self> {
         opts.validate()?;
+        if design.element.is_none() {
+            opts.law = ResetLaw::Exact;
+        }
         let cl = design.closed_loop()?;
         let poles = crate::lti::eigenvalues(&cl.a)?;
         let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
@@ -351,11 +357,15 @@ mod tests {
     fn pid_loop_steady_state_is_the_linear_sensitivity() {
         let f = [0.3, 3.0, 30.0, 150.0, 700.0];
         let w: Vec<f64> = f.iter().map(|&x| hz_to_rad_s(x)).collect();
-        for name in ["set1-pid", "set2-pid"] {
+        for (name, law) in [
+            ("set1-pid", ResetLaw::Exact),
+            ("set2-pid", ResetLaw::TwoReset),
+        ] {
             let b = built(name, None);
             let r = b
-                .closed_loop_simulated(&w, &SimulatedOptions::new(ResetLaw::Exact, 15))
+                .closed_loop_simulated(&w, &SimulatedOptions::new(law, 15))
                 .unwrap();
+            assert_eq!(r.law, ResetLaw::Exact);
             for (p, &w) in r.points.iter().zip(&w) {
                 let s = linear_sensitivity(&b, w);
                 let st = steady(p);
