@@ -27,7 +27,7 @@ pub enum Error {
     #[error("{name} must lie between {FREQ_MIN_HZ:e} Hz and {FREQ_MAX_HZ:e} Hz, got {} Hz", .value / std::f64::consts::TAU)]
     Frequency { name: &'static str, value: f64 },
     /// A computation would exceed one of the work budgets that keep every answer within seconds.
-    #[error("{what} would need {value:.3e} {unit}, more than the limit of {limit:.0e}; {hint}")]
+    #[error("{what} would need {value:.3e} {unit}, more than the limit of {limit:.2e}; {hint}")]
     Budget {
         what: &'static str,
         value: f64,

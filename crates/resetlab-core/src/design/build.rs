@@ -24,6 +24,20 @@ fn rad_s(name: &'static str, f_hz: f64) -> Result<f64> {
     frequency(name, hz_to_rad_s(f_hz))
 }
 
+/// α ∈ [1e-3, 1e3]: ω_r = α ω_rα sets the lead's zeros, whose realisation carries (ω_f/ω_r)²;
+/// α = 1e-77 made it overflow to NaN (found by the fuzz).
+fn alpha_in_range(alpha: f64) -> Result<f64> {
+    if (1e-3..=1e3).contains(&alpha) {
+        Ok(alpha)
+    } else {
+        Err(Error::Parameter {
+            name: "α (ω_r = α ω_rα)",
+            requirement: "must lie in [0.001, 1000]",
+            value: alpha,
+        })
+    }
+}
+
 /// k_p, given or from the rule, must keep every loop gain and state inside f64.
 fn kp_in_range(kp: f64) -> Result<f64> {
     if kp.is_finite() && kp.abs() <= KP_MAX {
@@ -139,8 +153,8 @@ impl Design {
             (Some(spec), Some(el)) => {
                 let kind = LeadKind::for_element(el)?;
                 let alpha = match spec.alpha {
-                    Some(a) => positive("α", a)?,
-                    None => alpha_rule(r1(Some(el))?.norm(), &kind, w_c)?,
+                    Some(a) => alpha_in_range(positive("α", a)?)?,
+                    None => alpha_in_range(alpha_rule(r1(Some(el))?.norm(), &kind, w_c)?)?,
                 };
                 Some(Lead { kind, alpha })
             }

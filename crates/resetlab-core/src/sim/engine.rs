@@ -19,9 +19,12 @@ use crate::element::ResetElement;
 use crate::error::{Error, Result};
 use crate::lti::resolvent_apply;
 
-/// Most flow steps one run may take (each is one matrix-vector product and a crossing test):
-/// with the reset and sample caps this bounds every run to seconds.
+/// Most flow steps one run may take (each is one matrix-vector product and a crossing test),
+/// for a loop of up to [`STEP_BUDGET_ORDER`] states; a larger loop gets proportionally fewer
+/// (a product costs n²). With the reset and sample caps this bounds every run to seconds.
 pub const MAX_STEPS: f64 = 1e7;
+/// The loop order the step budget is stated for (the paper's FOSRE loops have 18 states).
+pub const STEP_BUDGET_ORDER: f64 = 20.0;
 /// A state that grows beyond this multiple of its initial size means an unstable loop.
 pub const GROWTH_LIMIT: f64 = 1e9;
 /// Grazing subdivision depth (steps of Δ/256 at the finest).
@@ -487,13 +490,15 @@ impl FlowRun {
                 "the integration step {step:e} s is not a positive number"
             )));
         }
-        if n_steps > MAX_STEPS {
+        let order = h.m.nrows() as f64;
+        let limit = MAX_STEPS * (STEP_BUDGET_ORDER / order.max(STEP_BUDGET_ORDER)).powi(2);
+        if n_steps > limit {
             return Err(Error::Budget {
                 what: "the run",
                 value: n_steps,
                 unit: "steps",
-                limit: MAX_STEPS,
-                hint: "shorten t_end, raise the reference frequency or lower the sampling rate",
+                limit,
+                hint: "shorten t_end, raise the reference frequency, lower the sampling rate or the CRONE order",
             });
         }
         let mut kit = Kit::new(h, step);

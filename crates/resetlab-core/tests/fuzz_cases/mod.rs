@@ -277,6 +277,9 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
     }
     let (opts, _) = random_sim(rng);
     let open = rng.below(4) == 0;
+    if std::env::var_os("RESETLAB_FUZZ_TRACE").is_some() {
+        eprintln!("design {d:?}\nopts {opts:?}\nopen {open}");
+    }
     let res = match (&b.element, open) {
         (Some(el), true) => simulate_open_loop(el, &opts),
         _ => simulate_closed_loop(&b, &opts),
