@@ -192,6 +192,23 @@ fn crone_corners_and_check_keys() {
     assert!(c["lemma1"]["holds"].is_boolean());
     assert!(c["h_beta"]["holds"].is_boolean());
     assert_eq!(c["base_linear_stable"], Value::Bool(true));
+    // H_β is three-valued: two resetting states (SORE) are not checked, and say why; `holds`
+    // is true only for the verdict "holds".
+    let (_, sore, _) = run(&["check", "--preset", "sore"]);
+    assert_eq!(sore["h_beta"]["verdict"], "not_checked");
+    assert_eq!(sore["h_beta"]["holds"], Value::Bool(false));
+    assert!(sore["h_beta"]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("resetting state"));
+    let (_, pid, _) = run(&["check", "--preset", "set1-pid"]);
+    assert_eq!(pid["h_beta"]["verdict"], "holds");
+    assert_eq!(pid["h_beta"]["holds"], Value::Bool(true));
+    for v in [&c, &sore, &pid] {
+        let verdict = v["h_beta"]["verdict"].as_str().unwrap();
+        assert!(["holds", "fails", "not_checked"].contains(&verdict));
+        assert_eq!(v["h_beta"]["holds"], Value::Bool(verdict == "holds"));
+    }
 }
 
 #[test]

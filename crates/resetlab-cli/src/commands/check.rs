@@ -3,7 +3,7 @@
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::stability::{lemma1, HBetaReport};
+use resetlab_core::stability::{lemma1, HBetaReport, Verdict};
 use resetlab_core::units::rad_s_to_hz;
 
 use super::Doc;
@@ -32,11 +32,14 @@ pub struct Lemma1Out {
     pub note: Option<&'static str>,
 }
 
-/// H_β (CLI.md): the β interval has an unbounded end as `null`; a certificate at the
-/// high-frequency limit is `certificate_freq_hz: null` with `certificate_at_high_frequency_limit`.
+/// H_β (CLI.md): three-valued (`holds` only for the verdict "holds"; "not_checked" says why in
+/// `reason`); the β interval has an unbounded end as `null`; a certificate at the high-frequency
+/// limit is `certificate_freq_hz: null` with `certificate_at_high_frequency_limit`.
 #[derive(Serialize)]
 pub struct HBetaOut {
     pub holds: bool,
+    pub verdict: Verdict,
+    pub reason: String,
     pub beta_interval: Option<[Option<f64>; 2]>,
     pub certificate_freq_hz: Option<f64>,
     #[serde(skip_serializing_if = "std::ops::Not::not")]
@@ -50,6 +53,8 @@ impl From<HBetaReport> for HBetaOut {
         let at_limit = r.certificate_freq.is_some_and(|w| w.is_infinite());
         HBetaOut {
             holds: r.holds,
+            verdict: r.verdict,
+            reason: r.note.clone(),
             beta_interval: r.beta_interval.map(|(a, b)| [bound(a), bound(b)]),
             certificate_freq_hz: r
                 .certificate_freq
@@ -116,9 +121,14 @@ pub const DOC: Doc = Doc {
         ("lemma1.delta_range_s", "the δ grid searched, [lo, hi] (s)"),
         ("lemma1.note", "only without a reset element"),
         ("h_beta", "the H_β condition for the closed loop"),
+        ("h_beta.holds", "true only for the verdict `holds`"),
         (
-            "h_beta.holds",
-            "true only when H_β is strictly positive real for some β",
+            "h_beta.verdict",
+            "`holds`, `fails` (with its certificate) or `not_checked` (e.g. two resetting states)",
+        ),
+        (
+            "h_beta.reason",
+            "why: the interval, the violated condition, or why not checked",
         ),
         (
             "h_beta.beta_interval",
@@ -134,7 +144,7 @@ pub const DOC: Doc = Doc {
         ),
         (
             "h_beta.note",
-            "why: the interval, the violated condition, or why not checked",
+            "the same as `reason` (kept for older scripts)",
         ),
         ("base_linear_stable", "the loop with A_ρ = I is Hurwitz"),
     ],
