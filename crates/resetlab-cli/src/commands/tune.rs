@@ -73,9 +73,15 @@ pub const DOC: Doc = Doc {
         ("design.*", "(see `preset`)"),
         ("report", "every step taken and the final metrics"),
         ("report.request", "what was asked"),
-        ("report.request.w_lb_hz", "ω_lb (Hz), given or located by --l3-peak"),
+        (
+            "report.request.w_lb_hz",
+            "ω_lb (Hz), given or located by --l3-peak",
+        ),
         ("report.request.w_c_hz", "crossover ω_c (Hz)"),
-        ("report.request.pm_deg", "the phase margin asked for (degrees)"),
+        (
+            "report.request.pm_deg",
+            "the phase margin asked for (degrees)",
+        ),
         ("report.trace", "one entry per step of the guideline"),
         (
             "report.trace[].*",
