@@ -7,7 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum Error {
     /// A parameter is outside its admissible range (or not finite).
-    #[error("{name} {requirement}, got {value}")]
+    #[error("{name} {requirement}, got {}", Num(*.value))]
     Parameter {
         name: &'static str,
         requirement: &'static str,
@@ -24,7 +24,7 @@ pub enum Error {
     Infeasible(String),
     /// A frequency outside the range the core accepts (`value` in rad/s; the message is in Hz,
     /// the unit users give).
-    #[error("{name} must lie between {FREQ_MIN_HZ:e} Hz and {FREQ_MAX_HZ:e} Hz, got {} Hz", .value / std::f64::consts::TAU)]
+    #[error("{name} must lie between {FREQ_MIN_HZ:e} Hz and {FREQ_MAX_HZ:e} Hz, got {} Hz", Num(.value / std::f64::consts::TAU))]
     Frequency { name: &'static str, value: f64 },
     /// A computation would exceed one of the work budgets that keep every answer within seconds.
     #[error("{what} would need {value:.3e} {unit}, more than the limit of {limit:.2e}; {hint}")]
@@ -44,6 +44,21 @@ pub enum Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// A number as a user reads it in a message: plain in 1e-4 … 1e6, else in exponent form
+/// (`1e-80`, not eighty zeros).
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e6).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
 
 /// Lowest frequency the core accepts (Hz). Below it e^{(π/ω)A} of a realistic element (poles up to
 /// 10⁵ rad/s) needs more than 10¹¹ seconds of flow and every periodic quantity loses its meaning.
