@@ -1,7 +1,9 @@
 //! The closed-loop figure of `resetlab figures` (beyond the paper): for each of the four table
 //! loops, the predicted |S₁| (describing-function sensitivity), |S_∞| (pseudo-sensitivity) and
 //! |S₃|, the base-linear sensitivity, the bands where the prediction is not self-consistent
-//! (more than two predicted crossings of the reset input per period), and the exact simulated
+//! (more than two predicted crossings of the reset input per period) with the usual 15 harmonics
+//! and with 999 (|S_∞| too: the fast transients after the resets live in high harmonics, and
+//! 15 hide them below the loop's bandwidth — see docs/closed-loop.md), and the exact simulated
 //! steady state at 20 frequencies (max|e| and RMS·√2, which equal |S| for a sinusoidal e) under
 //! the literal law and under the figures' law, with the paper's table RMS·√2. SVG plus CSV
 //! (long format: series, frequency, value; every value finite). The numbers come from the core.
@@ -22,12 +24,18 @@ use resetlab_core::units::{db, hz_list_to_rad_s, log_space};
 pub const LOOPS: [&str; 4] = ["set1-sosre", "set1-fosre", "set2-sosre", "set2-fosre"];
 /// Prediction grid (Hz) and points.
 const PRED_HZ: (f64, f64, usize) = (0.1, 1000.0, 400);
+/// The usual highest harmonic, and the one that resolves the post-reset transients.
+const ORDERS: [usize; 2] = [15, 999];
+/// Grid points for N = 999 (the maximum and the crossings cost O(N^2.5) per frequency: 40 points
+/// per decade keep the figure to seconds).
+const FULL_POINTS: usize = 160;
 /// Simulated frequencies (Hz) and points.
 const SIM_HZ: (f64, f64, usize) = (0.2, 500.0, 20);
 
 /// A curve, a set of markers or the bands of one figure.
 enum Layer {
     Line(String, RGBColor, Vec<(f64, f64)>),
+    Dashed(String, RGBColor, Vec<(f64, f64)>),
     Points(String, Marker, RGBColor, Vec<(f64, f64)>),
 }
 
@@ -44,10 +52,10 @@ pub struct ClosedLoopFigure {
     pub file: String,
     title: String,
     layers: Vec<Layer>,
-    /// Frequency intervals (Hz) where the prediction has more than two crossings per period.
-    bands: Vec<(f64, f64)>,
-    /// (frequency, predicted crossings per period) on the prediction grid.
-    crossings: Vec<(f64, usize)>,
+    /// Per highest harmonic N of [`ORDERS`]: the frequency intervals (Hz) where the prediction
+    /// has more than two crossings per period, and (frequency, crossings) on the grid.
+    bands: Vec<(usize, Vec<(f64, f64)>)>,
+    crossings: Vec<(usize, Vec<(f64, usize)>)>,
 }
 
 const BLUE: RGBColor = RGBColor(31, 119, 180);
@@ -57,6 +65,10 @@ const GREY: RGBColor = RGBColor(120, 120, 120);
 const PURPLE: RGBColor = RGBColor(148, 103, 189);
 const ORANGE: RGBColor = RGBColor(255, 127, 14);
 const BROWN: RGBColor = RGBColor(140, 86, 75);
+const DARK_RED: RGBColor = RGBColor(120, 20, 20);
+/// Band shades for N = 15 and N = 999: opaque and light, drawn first, so every viewer shows them
+/// the same.
+const SHADES: [RGBColor; 2] = [RGBColor(246, 200, 200), RGBColor(253, 236, 214)];
 
 /// A marker at `p` (data or legend coordinates).
 fn marker<DB: DrawingBackend, C: Clone + 'static>(
@@ -136,7 +148,7 @@ fn simulated_layers(
     ];
     if !stopped.is_empty() {
         out.push(Layer::Points(
-            format!("stopped, no steady state ({law}; drawn at |S_∞|)"),
+            format!("stopped, no steady state ({law}; drawn at |S_∞|, N = 15)"),
             Marker::Cross,
             color,
             stopped,
@@ -156,7 +168,12 @@ fn figure_of(name: &str, law: ResetLaw) -> Result<ClosedLoopFigure, String> {
     let e = |x: resetlab_core::Error| x.to_string();
     let b = preset(name).map_err(e)?.build().map_err(e)?;
     let f = log_space(PRED_HZ.0, PRED_HZ.1, PRED_HZ.2);
-    let p: HosisfResponse = b.closed_loop_hosisf(&hz_list_to_rad_s(&f), 15).map_err(e)?;
+    let w = hz_list_to_rad_s(&f);
+    let p: HosisfResponse = b.closed_loop_hosisf(&w, ORDERS[0]).map_err(e)?;
+    let f_full = log_space(PRED_HZ.0, PRED_HZ.1, FULL_POINTS);
+    let full: HosisfResponse = b
+        .closed_loop_hosisf(&hz_list_to_rad_s(&f_full), ORDERS[1])
+        .map_err(e)?;
     let s3 = p.harmonic(3).ok_or("no third harmonic")?;
     let mut layers = vec![
         Layer::Line(
@@ -165,9 +182,14 @@ fn figure_of(name: &str, law: ResetLaw) -> Result<ClosedLoopFigure, String> {
             db_points(&f, p.df_sensitivity_abs.iter().map(|&v| Some(v))),
         ),
         Layer::Line(
-            "|S_∞| (pseudo-sensitivity)".into(),
+            "|S_∞| (pseudo-sensitivity, N = 15)".into(),
             RED,
             db_points(&f, p.pseudo_sensitivity.iter().map(|&v| Some(v))),
+        ),
+        Layer::Dashed(
+            "|S_∞| (N = 999)".into(),
+            DARK_RED,
+            db_points(&f_full, full.pseudo_sensitivity.iter().map(|&v| Some(v))),
         ),
         Layer::Line(
             "|S_3|".into(),
@@ -217,23 +239,22 @@ fn figure_of(name: &str, law: ResetLaw) -> Result<ClosedLoopFigure, String> {
                 .collect(),
         ));
     }
-    let bad: Vec<bool> = p
-        .predicted_crossings_per_period
-        .iter()
-        .map(|&c| c > 2)
-        .collect();
+    let mut band_sets = Vec::new();
+    let mut crossing_sets = Vec::new();
+    for (n, (f, r)) in ORDERS.iter().zip([(&f, &p), (&f_full, &full)]) {
+        let c = &r.predicted_crossings_per_period;
+        let bad: Vec<bool> = c.iter().map(|&c| c > 2).collect();
+        band_sets.push((*n, bands(f, &bad)));
+        crossing_sets.push((*n, f.iter().copied().zip(c.iter().copied()).collect()));
+    }
     Ok(ClosedLoopFigure {
         file: format!("fig_closed_loop_{}", name.replace('-', "_")),
         title: format!(
-            "Closed loop, {name}: prediction (lines), simulation (points); shaded: > 2 predicted crossings/period"
+            "Closed loop, {name}: prediction (lines), simulation (points), shaded: > 2 predicted crossings/period"
         ),
         layers,
-        bands: bands(&f, &bad),
-        crossings: f
-            .iter()
-            .copied()
-            .zip(p.predicted_crossings_per_period.iter().copied())
-            .collect(),
+        bands: band_sets,
+        crossings: crossing_sets,
     })
 }
 
@@ -246,7 +267,9 @@ pub fn closed_loop_figures(law: ResetLaw) -> Result<Vec<ClosedLoopFigure>, Strin
 impl ClosedLoopFigure {
     fn series(&self) -> impl Iterator<Item = (&str, &[(f64, f64)])> {
         self.layers.iter().map(|l| match l {
-            Layer::Line(n, _, p) | Layer::Points(n, _, _, p) => (n.as_str(), p.as_slice()),
+            Layer::Line(n, _, p) | Layer::Dashed(n, _, p) | Layer::Points(n, _, _, p) => {
+                (n.as_str(), p.as_slice())
+            }
         })
     }
 
@@ -258,15 +281,17 @@ impl ClosedLoopFigure {
                 let _ = writeln!(csv, "{},{x:e},{y:e}", quote(&format!("{name} (dB)")));
             }
         }
-        for (x, c) in &self.crossings {
-            let _ = writeln!(csv, "{},{x:e},{c}", quote("predicted crossings per period"));
+        for (n, pts) in &self.crossings {
+            let name = quote(&format!("predicted crossings per period (N = {n})"));
+            for (x, c) in pts {
+                let _ = writeln!(csv, "{name},{x:e},{c}");
+            }
         }
-        for (a, b) in &self.bands {
-            let _ = writeln!(
-                csv,
-                "{},{a:e},{b:e}",
-                quote("band > 2 crossings (from Hz, to Hz)")
-            );
+        for (n, bands) in &self.bands {
+            let name = quote(&format!("band > 2 crossings, N = {n} (from Hz, to Hz)"));
+            for (a, b) in bands {
+                let _ = writeln!(csv, "{name},{a:e},{b:e}");
+            }
         }
         let csv_path = dir.join(format!("{}.csv", self.file));
         std::fs::write(&csv_path, csv).map_err(|e| format!("{}: {e}", csv_path.display()))?;
@@ -305,15 +330,18 @@ impl ClosedLoopFigure {
             .light_line_style(RGBColor(240, 240, 240))
             .bold_line_style(RGBColor(200, 200, 200))
             .draw()?;
-        // Opaque and light, drawn first: every viewer shows it the same.
-        let shade = RGBColor(250, 222, 222);
-        ch.draw_series(
-            self.bands
-                .iter()
-                .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], shade.filled())),
-        )?
-        .label("> 2 predicted crossings/period: prediction not self-consistent")
-        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
+        // The wider set (N = 999) first, the N = 15 bands over it.
+        for ((n, bands), shade) in self.bands.iter().zip(SHADES).rev() {
+            ch.draw_series(
+                bands
+                    .iter()
+                    .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], shade.filled())),
+            )?
+            .label(format!(
+                "> 2 predicted crossings/period, N = {n}: not self-consistent"
+            ))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
+        }
         let clip = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
             pts.iter().map(|&(x, y)| (x, y.max(y0))).collect()
         };
@@ -325,6 +353,14 @@ impl ClosedLoopFigure {
                         .label(name.as_str())
                         .legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                        });
+                }
+                Layer::Dashed(name, c, pts) => {
+                    let c = *c;
+                    ch.draw_series(DashedLineSeries::new(clip(pts), 6, 4, c.stroke_width(2)))?
+                        .label(name.as_str())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1))
                         });
                 }
                 Layer::Points(name, m, c, pts) => {

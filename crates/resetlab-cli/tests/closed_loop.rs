@@ -335,23 +335,37 @@ fn figures_draw_the_closed_loop_of_the_four_table_loops() {
                 .map(|r| (r.1, r.2))
                 .collect()
         };
-        for s in [
-            "|S_1| (DF sensitivity) (dB)",
-            "|S_∞| (pseudo-sensitivity) (dB)",
-            "base-linear |1/(1+L_bl)| (dB)",
+        for (s, points) in [
+            ("|S_1| (DF sensitivity) (dB)", 400),
+            ("|S_∞| (pseudo-sensitivity, N = 15) (dB)", 400),
+            ("|S_∞| (N = 999) (dB)", 160),
+            ("base-linear |1/(1+L_bl)| (dB)", 400),
         ] {
             let pts = series(s);
-            assert_eq!(pts.len(), 400, "{stem} {s}");
+            assert_eq!(pts.len(), points, "{stem} {s}");
             let (f, y) = pts[pts.len() - 1];
             assert!(f == 1000.0 && y.abs() < 1.0, "{stem} {s}: {y} dB at {f} Hz");
         }
-        assert!(!series("predicted crossings per period").is_empty());
+        assert_eq!(series("predicted crossings per period (N = 15)").len(), 400);
         assert_eq!(
-            series("band > 2 crossings (from Hz, to Hz)").len(),
-            1,
-            "{stem}"
+            series("predicted crossings per period (N = 999)").len(),
+            160
         );
-        let pseudo = series("|S_∞| (pseudo-sensitivity) (dB)");
+        // With 15 harmonics the paper's loops are not self-consistent in one band, from 1–10 Hz
+        // up to about 65 Hz; with 999 (the post-reset transients resolved) from the bottom of
+        // the grid, but for isolated points (a SOSRE's ω_lb, near the FOSRE's).
+        let band = series("band > 2 crossings, N = 15 (from Hz, to Hz)");
+        assert_eq!(band.len(), 1, "{stem}");
+        assert!(
+            band[0].0 > 1.0 && (60.0..70.0).contains(&band[0].1),
+            "{stem}: {band:?}"
+        );
+        let wide = series("band > 2 crossings, N = 999 (from Hz, to Hz)");
+        assert!(
+            wide[0].0 < 0.2 && (60.0..70.0).contains(&wide[wide.len() - 1].1) && wide.len() <= 3,
+            "{stem}: {wide:?}"
+        );
+        let pseudo = series("|S_∞| (pseudo-sensitivity, N = 15) (dB)");
         let sim = series("simulated max|e| (exact) (dB)");
         let high: Vec<_> = sim.iter().filter(|p| p.0 >= 150.0).collect();
         assert!(high.len() >= 3, "{stem}");
