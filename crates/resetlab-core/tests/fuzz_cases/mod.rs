@@ -237,6 +237,19 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
             Err(e) => message(&e)?,
         }
     }
+    if let Some(el) = &b.element {
+        for method in [PsiMethod::Exact, PsiMethod::Crone] {
+            match psi_response(el, &freqs, method) {
+                Ok(p) => finite("psi", p.psi.iter().chain(&p.w_lb).copied())?,
+                Err(e) => message(&e)?,
+            }
+        }
+    }
+    // The sweeps of margins, H_β and Lemma 1 (and a simulation) cost 10–1000× the rest: every
+    // case builds, sweeps and mutates; one in four also runs them, so 10⁵ cases stay minutes.
+    if rng.below(4) != 0 {
+        return Ok(());
+    }
     match b.margins() {
         Ok(m) => finite(
             "margins",
@@ -267,12 +280,6 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
                 }
             }
             Err(e) => message(&e)?,
-        }
-        for method in [PsiMethod::Exact, PsiMethod::Crone] {
-            match psi_response(el, &freqs, method) {
-                Ok(p) => finite("psi", p.psi.iter().chain(&p.w_lb).copied())?,
-                Err(e) => message(&e)?,
-            }
         }
     }
     let (opts, _) = random_sim(rng);
