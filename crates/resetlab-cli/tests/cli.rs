@@ -304,6 +304,11 @@ fn simulate_and_table_follow_the_contract() {
         ] {
             assert!(!r[key].is_null(), "{key}");
         }
+        // Under the default two-reset law every reset row carries the orbit's report.
+        if r["controller"] != "PID" {
+            assert_eq!(r["two_reset"]["valid"], r["valid"], "{r}");
+            assert!(r["two_reset"]["roots"].as_u64().unwrap() >= 1, "{r}");
+        }
     }
 }
 

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::presets::preset;
-use crate::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions};
+use crate::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions, TwoResetReport};
 
 /// The reference frequencies of the tables (Hz).
 pub const TABLE_FREQS_HZ: [f64; 4] = [0.5, 0.8, 2.0, 4.0];
@@ -93,6 +93,10 @@ pub struct TableRow {
     /// For `two-reset`: e has no extra crossing between the resets.
     pub valid: Option<bool>,
     pub periodic: bool,
+    /// For `two-reset`: the roots found, the one chosen and by which rule (the orbit `simulate`
+    /// reports for the same law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub two_reset: Option<TwoResetReport>,
 }
 
 /// Rows of each reproduced table: three controllers × [`TABLE_FREQS_HZ`], controller-major.
@@ -183,9 +187,14 @@ fn row(
     let mut opts = SimOptions::new(Reference::sine(1.0, w)?, periods / f, row_law);
     opts.samples = (periods as usize) * 2000;
     let r = simulate_closed_loop(&built, &opts)?;
-    let ss = r
-        .steady_state
-        .ok_or_else(|| Error::Infeasible("no steady state".into()))?;
+    let ss = r.steady_state.ok_or_else(|| {
+        Error::Infeasible(format!(
+            "{controller} at {f} Hz has no steady state: {}",
+            r.stopped
+                .as_deref()
+                .unwrap_or("the run ended before a whole period")
+        ))
+    })?;
     Ok(TableRow {
         controller: controller.to_string(),
         preset: name.to_string(),
@@ -199,6 +208,7 @@ fn row(
         reset_law: row_law.label(),
         valid: r.two_reset_valid,
         periodic: ss.periodic,
+        two_reset: r.two_reset,
     })
 }
 

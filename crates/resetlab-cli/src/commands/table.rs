@@ -97,6 +97,14 @@ pub const DOC: Doc = Doc {
             "two-reset: the orbit has no extra crossing; else null",
         ),
         ("rows[].periodic", "the steady state is periodic"),
+        (
+            "rows[].two_reset",
+            "two-reset rows only: how the orbit was chosen, as `simulate` reports it",
+        ),
+        (
+            "rows[].two_reset.*",
+            "roots, roots_s, chosen_t1_s, valid, rule (see `simulate`)",
+        ),
         ("rows[].rms_deviation", "rms / paper_rms − 1"),
         ("rows[].iae_deviation", "iae / paper_iae − 1"),
         ("note", "how the IAE windows were chosen"),
