@@ -149,7 +149,7 @@ mod tests {
             // into one state space. The lead's realisation carries a feedthrough (ω_f/ω_r)² of
             // 10⁴–10⁶ that its dynamics cancel towards DC, which costs digits below 1 Hz.
             for f in [1e-3, 0.01, 1.0, 150.0, 1e4, 1e5] {
-                let w = std::f64::consts::TAU * f;
+                let w = crate::units::hz_to_rad_s(f);
                 let s = Complex64::new(0.0, w);
                 let blocks = tail_from_blocks(&b, &d.plant, s);
                 let used = b.tail_freq_response(w) / b.kp;

@@ -4,7 +4,7 @@ use super::*;
 use crate::element::ResetElement;
 use crate::presets::preset;
 
-const HZ: f64 = 2.0 * PI;
+const HZ: f64 = crate::units::RAD_PER_HZ;
 
 fn closed(name: &str, f_hz: f64, t_end: f64, law: ResetLaw) -> SimResult {
     let b = preset(name).unwrap().build().unwrap();
