@@ -29,6 +29,10 @@ pub struct ResetLabApp {
     screenshot: Screenshot,
     /// A file dialog's or a drop's result, filled in off the frame.
     opened: OpenSlot,
+    /// The open lesson's check, recomputed only when its inputs change.
+    lesson_checks: crate::lessons::CheckCache,
+    /// Frames drawn (the first applies the remembered zoom).
+    frames: u64,
 }
 
 impl ResetLabApp {
@@ -49,6 +53,13 @@ impl ResetLabApp {
     /// Restore a shared state from a URL fragment; a bad one gives a message and the default preset.
     pub fn apply_fragment(&mut self, fragment: &str) {
         if fragment.trim_start_matches('#').is_empty() {
+            return;
+        }
+        if let Some(lesson) = crate::lessons::from_fragment(fragment) {
+            match lesson {
+                Ok(i) => self.open_lesson(i),
+                Err(msg) => self.notice = Some(msg),
+            }
             return;
         }
         match crate::loading::link(fragment, &mut self.analysis) {
@@ -127,12 +138,13 @@ impl ResetLabApp {
             self.start_simulation(&ctx);
         }
         let mut actions = Vec::new();
+        self.teaching(ui, &mut actions);
         egui::Panel::left("controls")
             .min_size(300.0)
             .show(ui, |ui| {
                 let (state, notice) = (&self.state, self.notice.as_deref());
                 egui::ScrollArea::vertical()
-                    .show(ui, |ui| actions = self.controls.show(ui, state, notice));
+                    .show(ui, |ui| actions.extend(self.controls.show(ui, state, notice)));
             });
         let view = match self.analysis.freq() {
             Some(Ok(a)) => Some(Ok(View::new(
@@ -281,5 +293,61 @@ impl eframe::App for ResetLabApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.state);
+    }
+}
+
+/// Teaching mode: the presentation bar, the lessons menu and the open lesson's card.
+impl ResetLabApp {
+    /// Open lesson `index` (its design and view); out of range does nothing.
+    pub fn open_lesson(&mut self, index: usize) {
+        if crate::lessons::open(&mut self.state, index) {
+            self.invalidate();
+            self.analysis.view_changed();
+            self.analysis.sim_changed();
+        }
+    }
+
+    /// The strip above the panels: fonts, zoom, theme, line width, lessons.
+    fn teaching(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let ctx = ui.ctx().clone();
+        crate::lessons::install_fonts(&ctx);
+        let first = self.frames == 0;
+        self.frames += 1;
+        if let Some(p) = crate::lessons::sync(&ctx, &self.state.presentation, first) {
+            self.state.presentation = p;
+        }
+        let width = crate::lessons::line_width(&self.state.presentation);
+        ctx.data_mut(|d| d.insert_temp(egui::Id::unique("plot-line-width"), width));
+        let mut asked = None;
+        egui::Panel::top("teaching").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                asked = crate::lessons::menu(ui);
+                ui.separator();
+                if let Some(p) = crate::lessons::presentation_bar(ui, &self.state.presentation) {
+                    self.state.presentation = p;
+                }
+            });
+            if let Some(i) = self.state.lesson {
+                let fresh = !self.analysis.time_stale() && !self.jobs.sim.running();
+                let time = match self.analysis.time() {
+                    Some(Ok(t)) if fresh => Some(&t.closed),
+                    _ => None,
+                };
+                let card = crate::lessons::card(
+                    ui,
+                    &self.state,
+                    i,
+                    time,
+                    &mut self.lesson_checks,
+                    actions,
+                );
+                asked = asked.or(card);
+            }
+        });
+        match asked {
+            Some(crate::lessons::LessonAction::Open(i)) => self.open_lesson(i),
+            Some(crate::lessons::LessonAction::Close) => self.state.lesson = None,
+            None => {}
+        }
     }
 }

@@ -8,6 +8,7 @@ pub mod app;
 mod controls;
 pub mod export;
 mod files;
+pub mod lessons;
 pub mod jobs;
 mod loading;
 mod panels;

@@ -20,6 +20,8 @@ pub enum Tab {
     Time,
     Results,
     Tune,
+    /// The reset element alone, driven by a sine.
+    Element,
 }
 
 /// The simulation settings of the time-domain views.
@@ -103,6 +105,25 @@ impl Default for SharedState {
     }
 }
 
+/// How the app looks for a room (remembered): UI zoom, light theme, plot line width.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Presentation {
+    pub zoom: f32,
+    pub light: bool,
+    pub thick_lines: bool,
+}
+
+impl Default for Presentation {
+    fn default() -> Self {
+        Self {
+            zoom: 1.0,
+            light: false,
+            thick_lines: false,
+        }
+    }
+}
+
 /// What the app remembers between runs (eframe's storage): the shared state, the pinned
 /// designs, the tuning inputs, the explain switch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,6 +133,10 @@ pub struct AppState {
     pub pinned: Vec<(String, Design)>,
     pub tune_inputs: TuneInputs,
     pub show_explain: bool,
+    /// The open lesson (index into the lesson list), if any.
+    pub lesson: Option<usize>,
+    /// Presentation: UI zoom factor, light theme, thick plot lines.
+    pub presentation: Presentation,
 }
 
 impl AppState {
@@ -129,6 +154,8 @@ impl Default for AppState {
             pinned: Vec::new(),
             tune_inputs: TuneInputs::default(),
             show_explain: true,
+            lesson: None,
+            presentation: Default::default(),
         }
     }
 }

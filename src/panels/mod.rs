@@ -2,6 +2,7 @@
 //! file here, a [`Tab`] and one line in [`PANELS`].
 
 mod bode;
+pub mod element;
 mod normalised;
 mod psi;
 mod results;
@@ -93,13 +94,14 @@ pub trait Panel: Sync {
 }
 
 /// The views in tab order.
-pub const PANELS: [&dyn Panel; 6] = [
+pub const PANELS: [&dyn Panel; 7] = [
     &psi::PsiPanel,
     &bode::BodePanel,
     &normalised::NormalisedPanel,
     &time::TimePanel,
     &results::ResultsPanel,
     &tune::TunePanel,
+    &element::ElementPanel,
 ];
 
 /// The view of a tab.
