@@ -185,6 +185,7 @@ fn simulation(ui: &mut egui::Ui, shared: &SharedState, actions: &mut Vec<Action>
                 ui.selectable_value(&mut sim.law, law, law.label());
             }
         });
+    crate::lessons::law_slider(ui, &mut sim.law);
     if sim != shared.sim {
         actions.push(Action::EditSim(sim));
     }

@@ -186,3 +186,38 @@ fn the_element_view_shows_the_clegg_jumps_at_the_cores_reset_instants() {
         );
     }
 }
+
+#[test]
+fn the_dwell_time_slider_regularises_the_chattering_continuously() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.state.shared.tab = Tab::Time;
+    app.state.shared.sim.freq_hz = 2.0;
+    app.state.shared.sim.law = resetlab_core::sim::ResetLaw::Dwell { tau_s: 1e-3 };
+    let mut h = harness(app);
+    let per_period = |h: &Harness<'_, ResetLabApp>| {
+        let t = h.state().analysis.time().expect("simulated");
+        let run = &t.as_ref().expect("ok").closed;
+        run.steady_state
+            .as_ref()
+            .expect("steady state")
+            .resets_per_period
+    };
+    // MATH.md: the paper's loops chatter (tens to ~1000 resets per period) under a short τ …
+    assert!(per_period(&h) > 10.0, "{}", per_period(&h));
+    // … and a dwell time of a tenth of the period leaves the two resets of the ideal orbit.
+    set(&mut h, "dwell time τ (s)", 0.05);
+    assert_eq!(
+        h.state().state.shared.sim.law,
+        resetlab_core::sim::ResetLaw::Dwell { tau_s: 0.05 }
+    );
+    assert_eq!(per_period(&h), 2.0);
+    // The sampled law's rate is a slider too.
+    h.state_mut().state.shared.sim.law = resetlab_core::sim::ResetLaw::Sampled { f_s_hz: 1e4 };
+    h.run();
+    set(&mut h, "sampling rate f_s (Hz)", 2000.0);
+    assert_eq!(
+        h.state().state.shared.sim.law,
+        resetlab_core::sim::ResetLaw::Sampled { f_s_hz: 2000.0 }
+    );
+}

@@ -4,10 +4,12 @@
 //! Lessons open by link: `#lesson=N` (natively `RESETLAB_STATE='lesson=N'`), N counted from 1.
 
 mod checks;
+mod law;
 mod list;
 mod presentation;
 
 pub use checks::Verdict;
+pub use law::law_slider;
 pub use list::LESSONS;
 pub use presentation::{install_fonts, line_width, presentation_bar, sync};
 
