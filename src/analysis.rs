@@ -370,6 +370,19 @@ impl Analysis {
         self.time_stale || (self.time.is_none() && !running)
     }
 
+    /// The closed-loop prediction (HOSISFs, pseudo-sensitivity, crossings) of the current design's
+    /// one build over `w` (rad/s), harmonics up to `max_harmonic`.
+    pub fn closed_loop(
+        &mut self,
+        design: &Design,
+        w: &[f64],
+        max_harmonic: usize,
+    ) -> Result<resetlab_core::hosisf::HosisfResponse, String> {
+        (self.built(design)?)
+            .closed_loop_hosisf(w, max_harmonic)
+            .map_err(|e| e.to_string())
+    }
+
     /// A simulation of the current state was started: it is no longer stale.
     pub fn time_started(&mut self) {
         self.time_stale = false;

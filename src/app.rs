@@ -133,6 +133,8 @@ impl ResetLabApp {
         // The checks cost more than all the plots: Results only, never while dragging.
         let checks = tab == Tab::Results && !dragging;
         self.analysis.update(&self.state, checks);
+        let exec = self.jobs.exec;
+        (self.jobs.live).frame(&self.state, &mut self.analysis, exec, dragging, &ctx);
         let wants_time = matches!(tab, Tab::Time | Tab::Results);
         if wants_time && !dragging && self.analysis.needs_time(self.jobs.sim.running()) {
             self.start_simulation(&ctx);
@@ -288,6 +290,9 @@ impl ResetLabApp {
 
 impl eframe::App for ResetLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if cfg!(target_arch = "wasm32") {
+            self.jobs.live.log_frame(_frame.info().cpu_usage);
+        }
         self.show(ui);
     }
 

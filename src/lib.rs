@@ -17,4 +17,5 @@ mod plots;
 pub mod share;
 mod sliders;
 pub mod state;
+pub mod style;
 pub mod tasks;

@@ -22,6 +22,10 @@ pub enum Tab {
     Tune,
     /// The reset element alone, driven by a sine.
     Element,
+    /// Everything at once (the view on start).
+    Dashboard,
+    /// The closed-loop prediction against the simulation.
+    ClosedLoop,
 }
 
 /// The simulation settings of the time-domain views.
@@ -99,7 +103,7 @@ impl Default for SharedState {
             design: preset(DEFAULT_PRESET).expect("the default preset exists"),
             of: HosidfOf::Cglp,
             harmonics: [true, true, true, false],
-            tab: Tab::Psi,
+            tab: Tab::Dashboard,
             sim: SimSettings::default(),
         }
     }

@@ -140,6 +140,8 @@ pub struct Jobs {
     pub peak: Lane<PeakWork>,
     pub table_rows: Option<Result<Vec<TableRow>, String>>,
     pub tune_state: TuneState,
+    /// The dashboard's live run and the closed-loop view's data.
+    pub live: crate::panels::dashboard::Live,
 }
 
 impl Default for Jobs {
@@ -152,6 +154,7 @@ impl Default for Jobs {
             peak: Lane::new("peak"),
             table_rows: None,
             tune_state: TuneState::Idle,
+            live: Default::default(),
         }
     }
 }

@@ -2,6 +2,8 @@
 //! file here, a [`Tab`] and one line in [`PANELS`].
 
 mod bode;
+pub mod closed_loop;
+pub mod dashboard;
 pub mod element;
 mod normalised;
 mod psi;
@@ -38,6 +40,8 @@ pub struct View<'a> {
     pub tune_status: Option<&'a TuneStatus>,
     pub tune_running: bool,
     pub locating_peak: bool,
+    /// The dashboard's live run and the closed-loop prediction.
+    pub live: &'a dashboard::Live,
 }
 
 impl<'a> View<'a> {
@@ -70,6 +74,7 @@ impl<'a> View<'a> {
             tune_status: jobs.tune.progress(),
             tune_running: jobs.tune.running(),
             locating_peak: jobs.peak.running(),
+            live: &jobs.live,
         }
     }
 
@@ -94,7 +99,9 @@ pub trait Panel: Sync {
 }
 
 /// The views in tab order.
-pub const PANELS: [&dyn Panel; 7] = [
+pub const PANELS: &[&dyn Panel] = &[
+    &dashboard::DashboardPanel,
+    &closed_loop::ClosedLoopPanel,
     &psi::PsiPanel,
     &bode::BodePanel,
     &normalised::NormalisedPanel,

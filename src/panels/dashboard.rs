@@ -1,0 +1,538 @@
+//! The dashboard, the view on start: ψ(ω), the HOSIDF magnitudes n = 1, 3, 5, the closed-loop
+//! e(t) with its resets, the element's resetting state against its base-linear twin, and one
+//! panel of the user's choice, on one screen. The time response runs live: every new parameter
+//! set restarts the core's resumable simulation, and its partial result is drawn each frame.
+//!
+//! [`Live`] also keeps what the closed-loop view needs (the prediction of the one build, the
+//! simulated points), so both views share it.
+
+use std::sync::Arc;
+
+use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+use resetlab_core::design::BuiltDesign;
+use resetlab_core::presets::preset;
+use resetlab_core::sim::{
+    open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
+};
+use resetlab_core::units::{db, hz_to_rad_s};
+
+use super::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
+use super::{Panel, View};
+use crate::action::Action;
+use crate::analysis::Analysis;
+use crate::jobs::{Exec, Lane, Step, Work};
+use crate::state::{AppState, SimSettings, Tab};
+use crate::style;
+
+/// Flow steps per piece of the live run (a piece is well under a millisecond natively).
+const STEPS_PER_PIECE: u64 = 250;
+/// The browser's budget per frame for the live run: the rest of the frame is drawing.
+const LIVE_BUDGET_S: f64 = 0.004;
+/// Samples of the live run (the plot thins them to its pixels).
+const LIVE_SAMPLES: usize = 2000;
+/// Frames per logged line of frame times.
+const FRAMES_PER_LOG: usize = 30;
+
+/// What the live run has so far.
+#[derive(Default)]
+pub struct LiveData {
+    /// The element alone in steady state (its state and the base-linear twin's).
+    pub orbit: Option<Arc<OrbitSamples>>,
+    pub t: Vec<f64>,
+    pub e: Vec<f64>,
+    pub resets_s: Vec<f64>,
+    /// The run's length (s): the plot's time axis, however far it got.
+    pub t_end: f64,
+    pub done: bool,
+    pub stopped: Option<String>,
+}
+
+/// The closed loop's e(t) under the chosen law, in pieces; the element's orbit first.
+pub struct LiveWork {
+    built: Arc<BuiltDesign>,
+    sim: SimSettings,
+    orbit: Option<Option<Arc<OrbitSamples>>>,
+    job: Option<SimJob>,
+    t_end: f64,
+}
+
+impl LiveWork {
+    pub fn new(built: Arc<BuiltDesign>, sim: SimSettings) -> Self {
+        Self {
+            built,
+            sim,
+            orbit: None,
+            job: None,
+            t_end: 0.0,
+        }
+    }
+
+    fn snapshot(&self, done: bool, stopped: Option<String>) -> Arc<LiveData> {
+        let mut d = LiveData {
+            orbit: self.orbit.clone().flatten(),
+            t_end: self.t_end,
+            done,
+            stopped,
+            ..LiveData::default()
+        };
+        if let Some(job) = &self.job {
+            let r = job.partial();
+            d.t.clone_from(&r.t);
+            d.e.clone_from(&r.e);
+            d.resets_s.clone_from(&r.resets_s);
+            if d.stopped.is_none() {
+                d.stopped.clone_from(&r.stopped);
+            }
+        }
+        Arc::new(d)
+    }
+
+    fn start(&mut self) -> resetlab_core::Result<SimJob> {
+        let sim = &self.sim;
+        let w = hz_to_rad_s(sim.freq_hz);
+        let periods = sim.periods.clamp(1.0, 50.0);
+        let law = match self.built.element {
+            Some(_) => sim.law,
+            None => ResetLaw::Exact,
+        };
+        let mut opts = SimOptions::new(
+            Reference::sine(sim.amplitude, w)?,
+            periods / sim.freq_hz,
+            law,
+        );
+        opts.samples = LIVE_SAMPLES;
+        opts.max_resets = 50_000;
+        self.t_end = opts.t_end;
+        SimJob::closed_loop(&self.built, &opts)
+    }
+}
+
+impl Work for LiveWork {
+    type Progress = Arc<LiveData>;
+    type Output = Arc<LiveData>;
+    fn step(&mut self) -> Step<Arc<LiveData>, Arc<LiveData>> {
+        if self.orbit.is_none() {
+            let w = hz_to_rad_s(self.sim.freq_hz);
+            let orbit = self.built.element.as_ref().and_then(|el| {
+                let o = open_loop_orbit(el, w).ok()?;
+                orbit_samples(el, &o, 400).ok().map(Arc::new)
+            });
+            // The orbit is cheap (one shooting solve): the first piece of the run follows at once.
+            self.orbit = Some(orbit);
+        }
+        if self.job.is_none() {
+            match self.start() {
+                Ok(job) => self.job = Some(job),
+                Err(e) => return Step::Done(self.snapshot(true, Some(e.to_string()))),
+            }
+        }
+        let advanced = match self.job.as_mut() {
+            Some(job) => job
+                .advance(Budget::Steps(STEPS_PER_PIECE))
+                .map(|_| job.is_done()),
+            None => Ok(true),
+        };
+        match advanced {
+            Ok(false) => Step::Running(self.snapshot(false, None)),
+            Ok(true) => Step::Done(self.snapshot(true, None)),
+            Err(e) => Step::Done(self.snapshot(true, Some(e.to_string()))),
+        }
+    }
+}
+
+/// The live run, the closed-loop prediction and the simulated points, kept across frames.
+pub struct Live {
+    /// The build the prediction and the live run belong to.
+    built: Option<Arc<BuiltDesign>>,
+    prediction: Option<Result<Prediction, String>>,
+    pid_db: Option<Option<Vec<f64>>>,
+    w_c_hz: Option<f64>,
+    pub points: Lane<SimPointsWork>,
+    points_for: Option<(Arc<BuiltDesign>, ResetLaw)>,
+    points_done: Option<Result<Vec<SimPoint>, String>>,
+    pub live: Lane<LiveWork>,
+    live_for: Option<(Arc<BuiltDesign>, SimSettings)>,
+    live_last: Option<Arc<LiveData>>,
+    /// How many live runs were started (each newer one cancels the older).
+    pub live_starts: usize,
+    frame_ms: Vec<f32>,
+}
+
+impl Default for Live {
+    fn default() -> Self {
+        Self {
+            built: None,
+            prediction: None,
+            pid_db: None,
+            w_c_hz: None,
+            points: Lane::new("closed-loop-points"),
+            points_for: None,
+            points_done: None,
+            live: Lane::new("live"),
+            live_for: None,
+            live_last: None,
+            live_starts: 0,
+            frame_ms: Vec::with_capacity(FRAMES_PER_LOG),
+        }
+    }
+}
+
+fn same(a: &Option<Arc<BuiltDesign>>, b: &Arc<BuiltDesign>) -> bool {
+    a.as_ref().is_some_and(|a| Arc::ptr_eq(a, b))
+}
+
+impl Live {
+    /// Bring what the current tab shows up to date, start or restart jobs, collect their results.
+    pub fn frame(
+        &mut self,
+        state: &AppState,
+        analysis: &mut Analysis,
+        exec: Exec,
+        dragging: bool,
+        ctx: &egui::Context,
+    ) {
+        let tab = state.shared.tab;
+        let wants_prediction =
+            tab == Tab::ClosedLoop || (tab == Tab::Dashboard && extra_is_closed_loop(ctx));
+        let built = analysis.built(&state.shared.design);
+        match &built {
+            Ok(b) if !same(&self.built, b) => {
+                self.built = Some(b.clone());
+                self.w_c_hz = Some(b.w_c / std::f64::consts::TAU);
+                self.prediction = None;
+            }
+            Ok(_) => {}
+            Err(e) => {
+                self.built = None;
+                self.prediction = Some(Err(e.clone()));
+            }
+        }
+        if wants_prediction {
+            if let (None, Some(b)) = (&self.prediction, &self.built) {
+                let w = closed_loop::grid_rad_s();
+                self.prediction = Some(
+                    analysis
+                        .closed_loop(&state.shared.design, &w, closed_loop::MAX_HARMONIC)
+                        .map(|r| closed_loop::curves(&r, b.w_c)),
+                );
+            }
+            if self.pid_db.is_none() {
+                self.pid_db = Some(pid_sensitivity_db());
+            }
+        }
+        if let Some(b) = &self.built {
+            let law = state.shared.sim.law;
+            let fresh = self
+                .points_for
+                .as_ref()
+                .is_some_and(|(pb, pl)| Arc::ptr_eq(pb, b) && *pl == law);
+            if tab == Tab::ClosedLoop && !dragging && !fresh {
+                self.points_for = Some((b.clone(), law));
+                self.points_done = None;
+                self.points
+                    .start(SimPointsWork::new(b.clone(), law), exec, ctx);
+            }
+            let fresh = self
+                .live_for
+                .as_ref()
+                .is_some_and(|(lb, ls)| Arc::ptr_eq(lb, b) && *ls == state.shared.sim);
+            if tab == Tab::Dashboard && !fresh {
+                self.live_for = Some((b.clone(), state.shared.sim.clone()));
+                self.live_starts += 1;
+                let exec = match exec {
+                    Exec::Sliced { budget_s } => Exec::Sliced {
+                        budget_s: budget_s.min(LIVE_BUDGET_S),
+                    },
+                    other => other,
+                };
+                self.live.start(
+                    LiveWork::new(b.clone(), state.shared.sim.clone()),
+                    exec,
+                    ctx,
+                );
+            }
+        }
+        if let Some(done) = self.points.poll(ctx) {
+            self.points_done = Some(done);
+        }
+        if let Some(done) = self.live.poll(ctx) {
+            self.live_last = Some(done);
+        } else if let Some(p) = self.live.progress() {
+            self.live_last = Some(p.clone());
+        }
+    }
+
+    /// The closed-loop prediction of the current build, once computed.
+    pub fn prediction(&self) -> Option<&Result<Prediction, String>> {
+        self.prediction.as_ref()
+    }
+
+    /// |1/(1 + L)| of the paper's PID loop (set 1) on the prediction's grid, in dB.
+    pub fn pid_db(&self) -> Option<&Vec<f64>> {
+        self.pid_db.as_ref().and_then(Option::as_ref)
+    }
+
+    /// The crossover frequency of the current build (Hz).
+    pub fn w_c_hz(&self) -> Option<f64> {
+        self.w_c_hz
+    }
+
+    /// The simulated points so far (all of them once done).
+    pub fn sim_points(&self) -> &[SimPoint] {
+        match (self.points.progress(), &self.points_done) {
+            (Some(p), _) if self.points.running() => p,
+            (_, Some(Ok(p))) => p,
+            _ => &[],
+        }
+    }
+
+    pub fn sim_points_running(&self) -> bool {
+        self.points.running()
+    }
+
+    pub fn sim_points_error(&self) -> Option<&str> {
+        match &self.points_done {
+            Some(Err(e)) => Some(e),
+            _ => None,
+        }
+    }
+
+    /// The live run's latest data (partial while it runs).
+    pub fn live_data(&self) -> Option<&LiveData> {
+        self.live_last.as_deref()
+    }
+
+    /// Whether the run of the current parameters delivered data yet (or finished).
+    pub fn live_delivered(&self) -> bool {
+        self.live.progress().is_some() || !self.live.running()
+    }
+
+    /// Whether the live run of the current parameters is still going.
+    pub fn live_running(&self) -> bool {
+        self.live.running()
+    }
+
+    /// Keep the CPU time of the last frame (eframe's measure: logic, tessellation and paint);
+    /// every [`FRAMES_PER_LOG`] frames one console line `resetlab: frame-ms a b c …` for the
+    /// browser test (one line, not one per frame: logging costs too).
+    pub fn log_frame(&mut self, cpu_s: Option<f32>) {
+        let Some(s) = cpu_s else { return };
+        self.frame_ms.push(s * 1e3);
+        if self.frame_ms.len() >= FRAMES_PER_LOG {
+            let line: Vec<String> = self.frame_ms.iter().map(|v| format!("{v:.2}")).collect();
+            log::info!("resetlab: frame-ms {}", line.join(" "));
+            self.frame_ms.clear();
+        }
+    }
+}
+
+/// The PID loop's sensitivity (dB) on the prediction grid, `None` if it does not build.
+fn pid_sensitivity_db() -> Option<Vec<f64>> {
+    let built = preset("set1-pid").ok()?.build().ok()?;
+    let r = built
+        .closed_loop_hosisf(&closed_loop::grid_rad_s(), 1)
+        .ok()?;
+    Some(r.df_sensitivity_abs.iter().map(|&v| db(v)).collect())
+}
+
+/// Which panel the dashboard's last row shows (kept in egui's memory: a view's own choice).
+fn extra_id() -> egui::Id {
+    egui::Id::unique("dashboard-extra-closed-loop")
+}
+
+fn extra_is_closed_loop(ctx: &egui::Context) -> bool {
+    ctx.data(|d| d.get_temp::<bool>(extra_id()))
+        .unwrap_or(false)
+}
+
+pub struct DashboardPanel;
+
+impl Panel for DashboardPanel {
+    fn tab(&self) -> Tab {
+        Tab::Dashboard
+    }
+
+    fn title(&self) -> &'static str {
+        "Dashboard"
+    }
+
+    fn explain(&self) -> &'static str {
+        "Everything at once: psi(w) with w_lb, the HOSIDF magnitudes n = 1, 3, 5, the closed-loop e(t) with its resets (red dots), the element's resetting state against its base-linear twin, and a panel of your choice.\nThe time response is simulated live: drag a slider and it restarts with the new parameters, drawn as it runs.\nTry: drag lambda and watch psi, |H_3| and e(t) move together."
+    }
+
+    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {
+        let gap = ui.spacing().item_spacing;
+        let w = ((ui.available_width() - gap.x) / 2.0).max(150.0);
+        let rows_h = (ui.available_height() - 3.0 * gap.y - 28.0).max(300.0);
+        let h = rows_h / 3.0;
+        let columns = w as usize;
+        ui.horizontal(|ui| {
+            psi_plot(ui, view, w, h);
+            harmonics_plot(ui, view, w, h);
+        });
+        ui.horizontal(|ui| {
+            error_plot(ui, view, w, h, columns);
+            state_plot(ui, view, w, h, columns);
+        });
+        let mut cl = extra_is_closed_loop(ui.ctx());
+        ui.horizontal(|ui| {
+            ui.label("Last row:");
+            ui.radio_value(&mut cl, false, "normalised harmonics");
+            ui.radio_value(&mut cl, true, "closed loop");
+        });
+        ui.ctx().data_mut(|d| d.insert_temp(extra_id(), cl));
+        let h = ui.available_height().max(120.0);
+        if cl {
+            closed_loop::plot(ui, view, "dash-closed-loop", h, true);
+        } else {
+            normalised_plot(ui, view, h);
+        }
+    }
+
+    fn csv(&self, view: &View<'_>) -> String {
+        match view.live.live_data() {
+            Some(d) => {
+                let mut out = String::from("t (s),e\n");
+                for (t, e) in d.t.iter().zip(&d.e) {
+                    out.push_str(&format!("{t},{e}\n"));
+                }
+                out
+            }
+            None => String::new(),
+        }
+    }
+}
+
+fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
+    let a = view.freq;
+    let curves = vec![(
+        "ψ".to_string(),
+        style::log_points(&a.f_hz, &a.psi_exact_deg),
+    )];
+    Plot::new("dash-psi")
+        .width(w)
+        .height(h)
+        .x_axis_formatter(crate::plots::hz_axis)
+        .label_formatter(style::freq_readout(&curves, "°"))
+        .y_axis_label("ψ (deg)")
+        .show(ui, |p| {
+            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+            for (name, pts) in &curves {
+                p.line(
+                    Line::new(name.clone(), PlotPoints::from(pts.clone()))
+                        .color(style::PSEUDO_COLOR),
+                );
+            }
+        });
+}
+
+fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
+    let a = view.freq;
+    let curves: Vec<(String, Vec<[f64; 2]>, usize)> = a
+        .harmonics
+        .iter()
+        .filter(|(n, _, _)| [1, 3, 5].contains(n))
+        .map(|(n, mag, _)| (format!("|G_{n}|"), style::log_points(&a.f_hz, mag), *n))
+        .collect();
+    let readout: Vec<(String, Vec<[f64; 2]>)> = curves
+        .iter()
+        .map(|(n, p, _)| (n.clone(), p.clone()))
+        .collect();
+    Plot::new("dash-hosidf")
+        .width(w)
+        .height(h)
+        .legend(Legend::default())
+        .x_axis_formatter(crate::plots::hz_axis)
+        .label_formatter(style::freq_readout(&readout, "dB"))
+        .y_axis_label(format!("HOSIDF of {:?} (dB)", a.of_used))
+        .show(ui, |p| {
+            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+            for (name, pts, n) in curves {
+                p.line(Line::new(name, PlotPoints::from(pts)).color(style::harmonic_color(n)));
+            }
+        });
+}
+
+fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
+    let Some(d) = view.live.live_data() else {
+        ui.allocate_ui(egui::vec2(w, h), |ui| ui.spinner());
+        return;
+    };
+    let pts = style::thin(&d.t, &d.e, columns);
+    let resets: Vec<[f64; 2]> = d.resets_s.iter().take(2000).map(|&t| [t, 0.0]).collect();
+    let title = match (&d.stopped, d.done) {
+        (Some(s), _) => format!("e(t): {} resets, {s}", d.resets_s.len()),
+        (None, true) => format!("e(t): {} resets", d.resets_s.len()),
+        (None, false) => format!("e(t) so far: {} resets", d.resets_s.len()),
+    };
+    Plot::new("dash-e")
+        .width(w)
+        .height(h)
+        .include_x(0.0)
+        .include_x(d.t_end)
+        .label_formatter(crate::plots::time_label(""))
+        .y_axis_label(title)
+        .show(ui, |p| {
+            p.line(Line::new("e", PlotPoints::from(pts)).color(style::harmonic_color(1)));
+            p.points(
+                Points::new("resets", resets)
+                    .radius(2.0)
+                    .color(style::RESET_COLOR),
+            );
+        });
+}
+
+fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
+    let orbit = view.live.live_data().and_then(|d| d.orbit.as_deref());
+    Plot::new("dash-x")
+        .width(w)
+        .height(h)
+        .legend(Legend::default())
+        .label_formatter(crate::plots::time_label(""))
+        .y_axis_label("x_reset, element alone")
+        .show(ui, |p| {
+            if let Some(o) = orbit {
+                p.line(
+                    Line::new(
+                        "reset",
+                        PlotPoints::from(style::thin(&o.t, &o.x_reset, columns)),
+                    )
+                    .color(style::harmonic_color(1)),
+                );
+                p.line(
+                    Line::new(
+                        "base-linear twin",
+                        PlotPoints::from(style::thin(&o.t, &o.x_reset_linear, columns)),
+                    )
+                    .color(style::LINEAR_COLOR)
+                    .style(egui_plot::LineStyle::dashed_loose()),
+                );
+            }
+        });
+}
+
+fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
+    let a = view.freq;
+    let curves: Vec<(String, Vec<[f64; 2]>, usize)> = a
+        .normalised_db
+        .iter()
+        .map(|(n, v)| (format!("|G_{n}|/|G_1|"), style::log_points(&a.f_hz, v), *n))
+        .collect();
+    let readout: Vec<(String, Vec<[f64; 2]>)> = curves
+        .iter()
+        .map(|(n, p, _)| (n.clone(), p.clone()))
+        .collect();
+    Plot::new("dash-normalised")
+        .height(h)
+        .legend(Legend::default())
+        .x_axis_formatter(crate::plots::hz_axis)
+        .label_formatter(style::freq_readout(&readout, "dB"))
+        .y_axis_label("|G_n|/|G_1| (dB)")
+        .show(ui, |p| {
+            p.hline(egui_plot::HLine::new("-40 dB", -40.0));
+            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+            for (name, pts, n) in curves {
+                p.line(Line::new(name, PlotPoints::from(pts)).color(style::harmonic_color(n)));
+            }
+        });
+}
