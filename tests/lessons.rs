@@ -221,3 +221,25 @@ fn the_dwell_time_slider_regularises_the_chattering_continuously() {
         resetlab_core::sim::ResetLaw::Sampled { f_s_hz: 2000.0 }
     );
 }
+
+#[test]
+fn zoom_by_keyboard_is_remembered_and_the_light_theme_applies() {
+    let mut h = harness(ResetLabApp::default());
+    assert_eq!(h.state().state.presentation.zoom, 1.0);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Plus);
+    h.run();
+    let z = h.state().state.presentation.zoom;
+    assert!(z > 1.05, "Ctrl + did not zoom: {z}");
+    // Remembered: the persisted state carries it, and a new app applies it on its first frame.
+    let saved = serde_json::to_string(&h.state().state).unwrap();
+    let restored: resetlab::state::AppState = serde_json::from_str(&saved).unwrap();
+    assert_eq!(restored.presentation.zoom, z);
+    let mut app = ResetLabApp::default();
+    app.state = restored;
+    let h2 = harness(app);
+    assert!((h2.ctx.zoom_factor() - z).abs() < 1e-6);
+    h.get_by_label("Light theme").click();
+    h.run();
+    assert!(h.state().state.presentation.light);
+    assert_eq!(h.ctx.theme(), egui::Theme::Light);
+}
