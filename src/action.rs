@@ -14,6 +14,8 @@ pub enum Action {
     EditSim(SimSettings),
     SetTab(Tab),
     SetOf(HosidfOf),
+    /// The normalised view's part of the loop.
+    SetNormOf(HosidfOf),
     SetHarmonics([bool; 4]),
     SetShowExplain(bool),
     SetTuneInputs(TuneInputs),

@@ -8,6 +8,8 @@
 use std::sync::Arc;
 
 use resetlab_core::design::{BuiltDesign, Design, HosidfOf, Margins};
+use resetlab_core::element::ResetElement;
+use resetlab_core::hosidf::{hosidf, HosidfResponse};
 use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
@@ -29,11 +31,101 @@ pub struct FreqAnalysis {
     pub psi_crone_deg: Vec<f64>,
     pub w_lb_hz: Vec<f64>,
     pub w_lb_crone_hz: Vec<f64>,
-    /// (n, magnitude dB, phase deg)
+    /// The Bode view's curves, of the part `of_used`: (n, magnitude dB, phase deg); empty when
+    /// `harmonics_error` says why.
     pub harmonics: Vec<(usize, Vec<f64>, Vec<f64>)>,
-    /// (n, |L_n|/|L_1| in dB)
+    pub harmonics_error: Option<String>,
+    /// The normalised view's curves, of the part `normalised_of`: (n, |X_n|/|X_1| in dB), n > 1;
+    /// empty when `normalised_error` says why.
     pub normalised_db: Vec<(usize, Vec<f64>)>,
+    pub normalised_error: Option<String>,
     pub of_used: HosidfOf,
+    pub normalised_of: HosidfOf,
+    /// Why the whole design does not build (the α or k_p rule, the loop's blocks): the views of
+    /// the element alone (ψ, the element's HOSIDF) still draw, the others show this.
+    pub build_error: Option<String>,
+    /// The element is realised with a CRONE cascade (a FOSRE): its HOSIDF is of that realisation.
+    pub crone_realised: bool,
+    /// The design has a reset element (a PID has none).
+    pub has_element: bool,
+}
+
+impl FreqAnalysis {
+    /// What the Bode view's curves are: title, axis, legend and CSV names from one place.
+    pub fn bode_labels(&self) -> Labels {
+        Labels::hosidf(self.of_used, self.crone_realised, self.has_element)
+    }
+
+    /// What the normalised view's curves are.
+    pub fn normalised_labels(&self) -> Labels {
+        Labels::hosidf(self.normalised_of, self.crone_realised, self.has_element)
+    }
+
+    /// Every plotted value finite (a curve is never NaN: the UI fuzz checks this).
+    pub fn all_finite(&self) -> bool {
+        let fin = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        fin(&self.f_hz)
+            && fin(&self.psi_exact_deg)
+            && fin(&self.psi_crone_deg)
+            && fin(&self.w_lb_hz)
+            && fin(&self.w_lb_crone_hz)
+            && self.harmonics.iter().all(|(_, m, p)| fin(m) && fin(p))
+            && self.normalised_db.iter().all(|(_, v)| fin(v))
+    }
+}
+
+/// The part of the loop a HOSIDF is of: its name and the symbol its harmonics are written with.
+pub fn part_name(of: HosidfOf) -> (&'static str, &'static str) {
+    match of {
+        HosidfOf::Element => ("reset element", "G"),
+        HosidfOf::Cglp => ("CgLp (element · lead D)", "C"),
+        HosidfOf::OpenLoop => ("open loop", "L"),
+    }
+}
+
+/// The names of one frequency view's quantity (the single source of its title, axis label,
+/// legend and CSV header, so that they cannot drift apart).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Labels {
+    /// What is plotted, the part and the basis, e.g. "HOSIDF |L_n| of the open loop (exact
+    /// HOSIDF of the CRONE-realised element; n = 1 is the DF)".
+    pub title: String,
+    /// The symbol of the n-th curve without its index, e.g. "L".
+    pub symbol: &'static str,
+    pub part: &'static str,
+    pub basis: &'static str,
+}
+
+impl Labels {
+    fn hosidf(of: HosidfOf, crone: bool, has_element: bool) -> Self {
+        let (part, symbol) = part_name(of);
+        let basis = match (has_element, crone) {
+            (false, _) => "linear loop: exact frequency response",
+            (true, true) => "exact HOSIDF of the CRONE-realised element; n = 1 is the DF",
+            (true, false) => "exact HOSIDF; n = 1 is the DF",
+        };
+        Labels {
+            title: format!("{symbol}_n(jω) of the {part} ({basis})"),
+            symbol,
+            part,
+            basis,
+        }
+    }
+
+    /// The n-th curve's name.
+    pub fn series(&self, n: usize) -> String {
+        format!("{}_{n}", self.symbol)
+    }
+
+    /// The normalised quantity of the n-th curve, e.g. "|L_3|/|L_1|".
+    pub fn ratio(&self, n: usize) -> String {
+        format!("|{s}_{n}|/|{s}_1|", s = self.symbol)
+    }
+
+    /// The normalised view's axis, e.g. "|L_n|/|L_1| (dB)".
+    pub fn ratio_axis(&self) -> String {
+        format!("|{s}_n|/|{s}_1| (dB)", s = self.symbol)
+    }
 }
 
 /// What the Results tab shows beyond the plots' data.
@@ -51,12 +143,133 @@ pub struct TimeAnalysis {
     pub closed: SimResult,
     pub step: SimResult,
     pub step_metrics: StepMetrics,
+    /// The step response's window and why that long.
+    pub step_window: StepWindow,
 }
 
-/// ψ and the HOSIDF of a built design (what the plots need).
-pub fn analyse(built: &BuiltDesign, of: HosidfOf) -> Result<FreqAnalysis, String> {
+/// The app's simulation settings domain: the side panel's slider ranges. A link or a saved state
+/// outside it is refused, so a slider never shows a value other than the one simulated.
+pub const SIM_FREQ_HZ: std::ops::RangeInclusive<f64> = 0.05..=200.0;
+pub const SIM_AMPLITUDE: std::ops::RangeInclusive<f64> = 0.01..=10.0;
+pub const SIM_PERIODS: std::ops::RangeInclusive<f64> = 1.0..=50.0;
+
+/// The closed-loop run of the time views, exactly as it is simulated.
+pub fn closed_options(sim: &SimSettings, has_element: bool) -> resetlab_core::Result<SimOptions> {
+    // A PID has no reset: its run is the linear loop whatever the law.
+    let law = if has_element {
+        sim.law
+    } else {
+        ResetLaw::Exact
+    };
+    let reference = Reference::sine(sim.amplitude, hz_to_rad_s(sim.freq_hz))?;
+    let mut opts = SimOptions::new(reference, sim.periods / sim.freq_hz, law.validated()?);
+    opts.samples = 3000;
+    opts.max_resets = 50_000;
+    opts.validate()?;
+    Ok(opts)
+}
+
+/// Whether settings may be used as they are: within the sliders' ranges and valid for the core.
+pub fn check_settings(sim: &SimSettings) -> Result<(), String> {
+    for (name, v, range) in [
+        ("reference frequency (Hz)", sim.freq_hz, SIM_FREQ_HZ),
+        ("amplitude", sim.amplitude, SIM_AMPLITUDE),
+        ("periods simulated", sim.periods, SIM_PERIODS),
+    ] {
+        if !range.contains(&v) {
+            return Err(format!(
+                "{name} must lie in {} … {}, got {v:e}",
+                range.start(),
+                range.end()
+            ));
+        }
+    }
+    closed_options(sim, true)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
+/// How long the step response runs, under which law, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepWindow {
+    pub t_end_s: f64,
+    pub law: ResetLaw,
+    /// How the window was chosen (and a law substituted), for the view's caption.
+    pub why: String,
+}
+
+/// The step window bounds (s): a window follows the design but stays drawable and cheap.
+pub const STEP_WINDOW_S: (f64, f64) = (2e-3, 2.0);
+
+/// Five 2 % settling times (4/|σ| of the slowest base-linear closed-loop pole), bounded by
+/// [`STEP_WINDOW_S`]; under the chosen law, except two-reset, which needs a sine.
+pub fn step_window(built: &BuiltDesign, law: ResetLaw) -> StepWindow {
+    let (lo, hi) = STEP_WINDOW_S;
+    let slowest = built
+        .base_linear_closed_loop()
+        .and_then(|c| c.poles())
+        .ok()
+        .and_then(|p| p.iter().map(|p| p.re).reduce(f64::max));
+    let (t_end_s, mut why) = match slowest {
+        Some(s) if s < 0.0 && s.is_finite() => {
+            let ts = 4.0 / -s;
+            let t = (5.0 * ts).clamp(lo, hi);
+            let bound = if t == hi || t == lo { ", bounded" } else { "" };
+            (
+                t,
+                format!("5 settling times of the base-linear loop (4/|σ| = {ts:.3e} s{bound})"),
+            )
+        }
+        _ => (
+            0.05,
+            "0.05 s: the base-linear loop has no stable slowest pole to size the window".into(),
+        ),
+    };
+    let law = match (built.element.as_ref(), law) {
+        (None, _) => ResetLaw::Exact,
+        (Some(_), ResetLaw::TwoReset) => {
+            why.push_str("; the exact law: two-reset needs a sine reference");
+            ResetLaw::Exact
+        }
+        (Some(_), l) => l,
+    };
+    StepWindow { t_end_s, law, why }
+}
+
+/// Where a design's frequency curves come from: its whole build, or only its element when the
+/// whole build failed (ψ and the element's HOSIDF need neither the α nor the k_p rule).
+pub enum Source<'a> {
+    Built(&'a BuiltDesign),
+    ElementOnly(&'a ResetElement, &'a str),
+}
+
+/// The harmonics of one part, (n, values) per harmonic, or why there are none.
+fn part_hosidf(source: &Source<'_>, of: HosidfOf, w: &[f64]) -> Result<HosidfResponse, String> {
+    match source {
+        Source::Built(b) => b.hosidf(of, w, &HARMONICS).map_err(|e| e.to_string()),
+        Source::ElementOnly(el, _) if of == HosidfOf::Element => {
+            hosidf(el, w, &HARMONICS).map_err(|e| e.to_string())
+        }
+        Source::ElementOnly(_, err) => Err(format!(
+            "the {} needs the whole design, which does not build: {err}",
+            part_name(of).0
+        )),
+    }
+}
+
+/// ψ and the HOSIDF curves of a design (what the plots need). `of` is the Bode view's part,
+/// `norm_of` the normalised view's.
+pub fn analyse(
+    source: Source<'_>,
+    of: HosidfOf,
+    norm_of: HosidfOf,
+) -> Result<FreqAnalysis, String> {
     let f_hz = log_space(0.1, 1000.0, 400);
     let w = hz_list_to_rad_s(&f_hz);
+    let element = match &source {
+        Source::Built(b) => b.element.as_ref(),
+        Source::ElementOnly(el, _) => Some(*el),
+    };
     let mut a = FreqAnalysis {
         f_hz,
         psi_exact_deg: Vec::new(),
@@ -64,11 +277,23 @@ pub fn analyse(built: &BuiltDesign, of: HosidfOf) -> Result<FreqAnalysis, String
         w_lb_hz: Vec::new(),
         w_lb_crone_hz: Vec::new(),
         harmonics: Vec::new(),
+        harmonics_error: None,
         normalised_db: Vec::new(),
+        normalised_error: None,
         of_used: of,
+        normalised_of: norm_of,
+        build_error: match &source {
+            Source::ElementOnly(_, e) => Some(e.to_string()),
+            Source::Built(_) => None,
+        },
+        crone_realised: element.is_some_and(|el| el.crone.is_some()),
+        has_element: element.is_some(),
     };
-    let Some(el) = &built.element else {
+    let Some(el) = element else {
         // A PID: its open loop is linear, the first harmonic is all there is.
+        let Source::Built(built) = source else {
+            return Err("no element and no build".into());
+        };
         let l = built.linear_open_loop(&w).map_err(|e| e.to_string())?;
         a.harmonics = vec![(
             1,
@@ -76,6 +301,10 @@ pub fn analyse(built: &BuiltDesign, of: HosidfOf) -> Result<FreqAnalysis, String
             l.iter().map(|g| g.arg().to_degrees()).collect(),
         )];
         a.of_used = HosidfOf::OpenLoop;
+        a.normalised_of = HosidfOf::OpenLoop;
+        a.normalised_error = Some(
+            "a linear loop (no reset element) has no higher harmonics: |L_n| = 0 for n > 1".into(),
+        );
         return Ok(a);
     };
     if el.reset_state.is_some() {
@@ -86,30 +315,49 @@ pub fn analyse(built: &BuiltDesign, of: HosidfOf) -> Result<FreqAnalysis, String
         a.w_lb_hz = rad_s_list_to_hz(&ex.w_lb);
         a.w_lb_crone_hz = rad_s_list_to_hz(&cr.w_lb);
     }
-    if built.lead.is_none() && of == HosidfOf::Cglp {
-        a.of_used = HosidfOf::Element;
+    // A lag without a CgLp lead (Clegg, GCI): its "CgLp" is the element itself, and the labels
+    // say so (they follow the part computed, not the part asked for).
+    let no_lead = match &source {
+        Source::Built(b) => b.lead.is_none(),
+        Source::ElementOnly(..) => false,
+    };
+    for part in [&mut a.of_used, &mut a.normalised_of] {
+        if no_lead && *part == HosidfOf::Cglp {
+            *part = HosidfOf::Element;
+        }
     }
-    let h = built
-        .hosidf(a.of_used, &w, &HARMONICS)
-        .map_err(|e| e.to_string())?;
-    a.harmonics = h
-        .harmonics
-        .iter()
-        .map(|hn| {
-            (
-                hn.n,
-                hn.values.iter().map(|g| db(g.norm())).collect(),
-                hn.values.iter().map(|g| g.arg().to_degrees()).collect(),
-            )
-        })
-        .collect();
-    a.normalised_db = h
-        .normalised()
-        .map_err(|e| e.to_string())?
-        .into_iter()
-        .filter(|(n, _)| *n > 1)
-        .map(|(n, v)| (n, v.into_iter().map(db).collect()))
-        .collect();
+    let bode = part_hosidf(&source, a.of_used, &w);
+    let norm = if a.normalised_of == a.of_used {
+        bode.clone()
+    } else {
+        part_hosidf(&source, a.normalised_of, &w)
+    };
+    match bode {
+        Ok(h) => {
+            a.harmonics = h
+                .harmonics
+                .iter()
+                .map(|hn| {
+                    (
+                        hn.n,
+                        hn.values.iter().map(|g| db(g.norm())).collect(),
+                        hn.values.iter().map(|g| g.arg().to_degrees()).collect(),
+                    )
+                })
+                .collect();
+        }
+        Err(e) => a.harmonics_error = Some(e),
+    }
+    match norm.and_then(|h| h.normalised().map_err(|e| e.to_string())) {
+        Ok(n) => {
+            a.normalised_db = n
+                .into_iter()
+                .filter(|(n, _)| *n > 1)
+                .map(|(n, v)| (n, v.into_iter().map(db).collect()))
+                .collect();
+        }
+        Err(e) => a.normalised_error = Some(e),
+    }
     Ok(a)
 }
 
@@ -139,6 +387,7 @@ pub struct TimeRun {
     closed_job: Option<SimJob>,
     closed: Option<SimResult>,
     step_job: Option<SimJob>,
+    step_window: Option<StepWindow>,
 }
 
 impl TimeRun {
@@ -150,6 +399,7 @@ impl TimeRun {
             closed_job: None,
             closed: None,
             step_job: None,
+            step_window: None,
         }
     }
 
@@ -183,22 +433,16 @@ impl TimeRun {
         if self.closed.is_none() {
             let sim = &self.sim;
             self.closed = advance(&mut self.closed_job, || {
-                let periods = sim.periods.clamp(1.0, 50.0);
-                // A PID has no reset: its run is the linear loop whatever the law.
-                let law = match built.element {
-                    Some(_) => sim.law,
-                    None => ResetLaw::Exact,
-                };
-                let reference = Reference::sine(sim.amplitude, w)?;
-                let mut opts = SimOptions::new(reference, periods / sim.freq_hz, law);
-                opts.samples = 3000;
-                opts.max_resets = 50_000;
-                SimJob::closed_loop(&built, &opts)
+                SimJob::closed_loop(&built, &closed_options(sim, built.element.is_some())?)
             })?;
             return Ok(None);
         }
+        let window = self
+            .step_window
+            .get_or_insert_with(|| step_window(&built, self.sim.law))
+            .clone();
         let step = advance(&mut self.step_job, || {
-            let mut opts = SimOptions::new(Reference::step(1.0)?, 0.05, ResetLaw::Exact);
+            let mut opts = SimOptions::new(Reference::step(1.0)?, window.t_end_s, window.law);
             opts.samples = 2000;
             opts.max_resets = 50_000;
             SimJob::closed_loop(&built, &opts)
@@ -215,6 +459,7 @@ impl TimeRun {
             closed,
             step_metrics: step.step_metrics(),
             step,
+            step_window: window,
         }))
     }
 }
@@ -247,6 +492,27 @@ pub fn simulate(built: Arc<BuiltDesign>, sim: &SimSettings) -> Result<TimeAnalys
     }
 }
 
+/// A core message in the app's fonts (they lack the modifier letter ᴿ of G₁ᴿ).
+pub fn displayable(msg: &str) -> String {
+    msg.replace('ᴿ', "^R")
+}
+
+/// The curves of `design` from its build, or from its element alone when the build failed.
+fn analyse_design(
+    design: &Design,
+    built: Result<Arc<BuiltDesign>, String>,
+    shared: &crate::state::SharedState,
+) -> Result<FreqAnalysis, String> {
+    let (of, norm_of) = (shared.of, shared.norm_of);
+    match built {
+        Ok(b) => analyse(Source::Built(&b), of, norm_of),
+        Err(e) => match design.build_element_only() {
+            Ok(el) => analyse(Source::ElementOnly(&el, &e), of, norm_of),
+            Err(_) => Err(e),
+        },
+    }
+}
+
 /// The cached analyses of the current design and the pinned ones.
 #[derive(Default)]
 pub struct Analysis {
@@ -263,7 +529,7 @@ impl Analysis {
     /// Build a design (counted: an edit must cost one build, whatever the views show).
     pub fn build(&mut self, design: &Design) -> Result<BuiltDesign, String> {
         self.builds += 1;
-        design.build().map_err(|e| e.to_string())
+        design.build().map_err(|e| displayable(&e.to_string()))
     }
 
     /// How many designs were built so far.
@@ -316,10 +582,8 @@ impl Analysis {
     pub fn update(&mut self, state: &AppState, checks: bool) {
         let shared = &state.shared;
         if self.freq.is_none() {
-            let freq = self
-                .built(&shared.design)
-                .and_then(|b| analyse(&b, shared.of));
-            self.freq = Some(freq);
+            let built = self.built(&shared.design);
+            self.freq = Some(analyse_design(&shared.design, built, shared));
         }
         if checks && self.checks.is_none() {
             if let Ok(b) = self.built(&shared.design) {
@@ -328,7 +592,10 @@ impl Analysis {
         }
         if self.pinned.is_none() {
             let pins = (state.pinned.iter())
-                .map(|(_, d)| self.build(d).and_then(|b| analyse(&b, shared.of)).ok())
+                .map(|(_, d)| {
+                    let built = self.build(d).map(Arc::new);
+                    analyse_design(d, built, shared).ok()
+                })
                 .collect();
             self.pinned = Some(pins);
         }

@@ -44,6 +44,11 @@ impl ResetLabApp {
             ..Self::default()
         };
         app.jobs.exec = crate::platform::default_exec();
+        // A remembered state from an older or damaged run: settings outside the app's domain
+        // fall back to the defaults (a slider never shows a value other than the one used).
+        if crate::analysis::check_settings(&app.state.shared.sim).is_err() {
+            app.state.shared.sim = crate::state::SimSettings::default();
+        }
         if let Some(fragment) = crate::platform::start_fragment() {
             app.apply_fragment(&fragment);
         }
@@ -145,8 +150,9 @@ impl ResetLabApp {
             .min_size(300.0)
             .show(ui, |ui| {
                 let (state, notice) = (&self.state, self.notice.as_deref());
-                egui::ScrollArea::vertical()
-                    .show(ui, |ui| actions.extend(self.controls.show(ui, state, notice)));
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    actions.extend(self.controls.show(ui, state, notice))
+                });
             });
         let view = match self.analysis.freq() {
             Some(Ok(a)) => Some(Ok(View::new(
@@ -224,6 +230,10 @@ impl ResetLabApp {
             Action::SetTab(tab) => self.state.shared.tab = tab,
             Action::SetOf(of) => {
                 self.state.shared.of = of;
+                self.analysis.view_changed();
+            }
+            Action::SetNormOf(of) => {
+                self.state.shared.norm_of = of;
                 self.analysis.view_changed();
             }
             Action::SetHarmonics(h) => self.state.shared.harmonics = h,

@@ -169,15 +169,17 @@ fn simulation(ui: &mut egui::Ui, shared: &SharedState, actions: &mut Vec<Action>
     ui.label("Simulation");
     let mut sim = shared.sim.clone();
     ui.add(
-        egui::Slider::new(&mut sim.freq_hz, 0.05..=200.0)
+        egui::Slider::new(&mut sim.freq_hz, crate::analysis::SIM_FREQ_HZ)
             .logarithmic(true)
             .text("reference frequency (Hz)"),
     )
     .on_hover_text("Frequency of the sine reference r(t) = A sin(2πft)");
-    ui.add(egui::Slider::new(&mut sim.amplitude, 0.01..=10.0).text("amplitude"))
+    ui.add(egui::Slider::new(&mut sim.amplitude, crate::analysis::SIM_AMPLITUDE).text("amplitude"))
         .on_hover_text("Amplitude A of the sine reference");
-    ui.add(egui::Slider::new(&mut sim.periods, 1.0..=50.0).text("periods simulated"))
-        .on_hover_text("Simulated time in reference periods; metrics use the second half");
+    ui.add(
+        egui::Slider::new(&mut sim.periods, crate::analysis::SIM_PERIODS).text("periods simulated"),
+    )
+    .on_hover_text("Simulated time in reference periods; metrics use the second half");
     egui::ComboBox::from_label("reset law")
         .selected_text(sim.law.label())
         .show_ui(ui, |ui| {

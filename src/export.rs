@@ -30,7 +30,11 @@ pub fn freq_csv(f_hz: &[f64], head: &str, series: &[(String, &[f64])]) -> String
 /// A closed-loop run as CSV: t, r, e, u, y.
 pub fn time_csv(c: &SimResult) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "t (s),r,e,u (plant input),y");
+    let _ = writeln!(
+        out,
+        "t (s),r (reference),e (tracking error; closed loop; exact hybrid simulation; law {}),u (plant input),y (plant output)",
+        c.law
+    );
     for i in 0..c.t.len() {
         let _ = writeln!(
             out,

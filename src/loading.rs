@@ -36,6 +36,9 @@ impl Incoming {
 /// A link's fragment (`v1=…`, with or without '#'), decoded and built.
 pub fn link(fragment: &str, analysis: &mut Analysis) -> Result<Incoming, String> {
     let s = crate::share::decode(fragment)?;
+    crate::analysis::check_settings(&s.sim).map_err(|e| {
+        format!("the link's simulation settings are out of range ({e}); showing the default preset")
+    })?;
     let built = analysis.build(&s.design).map_err(|e| {
         format!("the link's design does not build ({e}); showing the default preset")
     })?;

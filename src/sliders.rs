@@ -76,6 +76,18 @@ pub fn element_type_combo(ui: &mut egui::Ui, d: &mut Design) -> bool {
     true
 }
 
+/// `range` widened to hold `v`: a design from a file or a link may lie outside the usual range,
+/// and the slider must show the value used, not a clamped one.
+pub fn holding(v: f64, range: std::ops::RangeInclusive<f64>) -> std::ops::RangeInclusive<f64> {
+    let (lo, hi) = (*range.start(), *range.end());
+    // A log slider (positive range) can only widen to a positive value.
+    if v.is_finite() && (lo <= 0.0 || v > 0.0) {
+        lo.min(v)..=hi.max(v)
+    } else {
+        range
+    }
+}
+
 /// A log slider in Hz with a tooltip.
 fn freq_slider(
     ui: &mut egui::Ui,
@@ -84,19 +96,20 @@ fn freq_slider(
     label: &str,
     tip: &str,
 ) -> bool {
+    let range = holding(*v, range);
     ui.add(egui::Slider::new(v, range).logarithmic(true).text(label))
         .on_hover_text(tip)
         .changed()
 }
 
 fn gamma_slider(ui: &mut egui::Ui, gamma: &mut f64) -> bool {
-    ui.add(egui::Slider::new(gamma, -1.0..=1.0).text("γ"))
+    ui.add(egui::Slider::new(gamma, holding(*gamma, -1.0..=1.0)).text("γ"))
         .on_hover_text("γ: reset coefficient of the resetting state; γ -> -1 gives more phase lead and larger jumps (harmonics)")
         .changed()
 }
 
 fn beta_slider(ui: &mut egui::Ui, beta: &mut f64) -> bool {
-    ui.add(egui::Slider::new(beta, 0.0..=2.0).text("β"))
+    ui.add(egui::Slider::new(beta, holding(*beta, 0.0..=2.0)).text("β"))
         .on_hover_text("β: damping of the base-linear element; lowering it brings ψ(ω_c) towards -90° (tuning step 5)")
         .changed()
 }
@@ -138,7 +151,7 @@ pub fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
             crone_n,
         } => {
             changed |= ui
-                .add(egui::Slider::new(lambda, -0.99..=0.0).text("λ"))
+                .add(egui::Slider::new(lambda, holding(*lambda, -0.99..=0.0)).text("λ"))
                 .on_hover_text("λ -> -1: more phase lead, larger harmonics at low frequencies; λ = 0 removes ω_lb")
                 .changed();
             changed |= freq_slider(ui, w_l_hz, 0.001..=100.0, "ω_l (Hz)",
@@ -158,8 +171,9 @@ pub fn element_sliders(ui: &mut egui::Ui, el: &mut ElementSpec) -> bool {
                 changed = true;
             }
             let mut n = crone_n.unwrap_or(resetlab_core::crone::Crone::default_order(*w_l_hz, wh));
+            let n_max = n.max(12);
             if ui
-                .add(egui::Slider::new(&mut n, 1..=12).text("CRONE N"))
+                .add(egui::Slider::new(&mut n, 1..=n_max).text("CRONE N"))
                 .on_hover_text("Number of CRONE zero/pole pairs (default: decades + 1)")
                 .changed()
             {
@@ -186,9 +200,10 @@ pub fn loop_sliders(ui: &mut egui::Ui, d: &mut Design) -> bool {
                 .changed();
         });
         if !rule {
+            let alpha_range = holding(alpha, 0.1..=10.0);
             changed |= ui
                 .add(
-                    egui::Slider::new(&mut alpha, 0.1..=10.0)
+                    egui::Slider::new(&mut alpha, alpha_range)
                         .logarithmic(true)
                         .text("α"),
                 )

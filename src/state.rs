@@ -89,7 +89,12 @@ impl Default for TuneInputs {
 pub struct SharedState {
     pub preset_name: String,
     pub design: Design,
+    /// The Bode view's part of the loop.
     pub of: HosidfOf,
+    /// The normalised view's part (the open loop by default, as the paper's figure; links made
+    /// before it existed read as that).
+    #[serde(default = "open_loop")]
+    pub norm_of: HosidfOf,
     pub harmonics: [bool; 4],
     pub tab: Tab,
     pub sim: SimSettings,
@@ -102,11 +107,16 @@ impl Default for SharedState {
             // A constant name from the preset table (tested: every preset builds).
             design: preset(DEFAULT_PRESET).expect("the default preset exists"),
             of: HosidfOf::Cglp,
+            norm_of: HosidfOf::OpenLoop,
             harmonics: [true, true, true, false],
             tab: Tab::Dashboard,
             sim: SimSettings::default(),
         }
     }
+}
+
+fn open_loop() -> HosidfOf {
+    HosidfOf::OpenLoop
 }
 
 /// How the app looks for a room (remembered): UI zoom, light theme, plot line width.

@@ -48,6 +48,23 @@ impl Panel for BodePanel {
                 actions.push(Action::SetHarmonics(shown));
             }
         });
+        let a = view.freq;
+        let labels = a.bode_labels();
+        ui.label(format!("HOSIDF: {}", labels.title));
+        if a.of_used != shared.of && a.has_element {
+            ui.label(format!(
+                "(this design has no {}: the {} is shown)",
+                crate::analysis::part_name(shared.of).0,
+                labels.part
+            ));
+        }
+        if let Some(e) = &a.harmonics_error {
+            super::error(ui, e);
+            ui.label(
+                "ψ and the element's HOSIDF do not need the whole design: choose \"element\" above, or change what the message names.",
+            );
+            return;
+        }
         let h = (ui.available_height() / 2.0 - 10.0).max(100.0);
         let link = ui.scope_id().with("bode-x");
         let show = |n: usize| {
@@ -67,11 +84,12 @@ impl Panel for BodePanel {
                 vec![("current", DESIGN_COLORS[0], view.freq)];
             all.extend(view.pins());
             for (name, color, fa) in all {
+                let l = fa.bode_labels();
                 for (k, (n, mag, ph)) in fa.harmonics.iter().enumerate() {
                     if show(*n) {
                         let y = if magnitude { mag } else { ph };
                         p.line(
-                            log_line(format!("{name} n={n}"), &fa.f_hz, y)
+                            log_line(format!("{name} {}", l.series(*n)), &fa.f_hz, y)
                                 .color(color)
                                 .style(styles[k % styles.len()]),
                         );
@@ -86,7 +104,7 @@ impl Panel for BodePanel {
             .link_cursor(link, [true, false])
             .x_axis_formatter(hz_axis)
             .label_formatter(hz_label("dB"))
-            .y_axis_label("magnitude (dB)")
+            .y_axis_label(format!("|{}_n| (dB)", labels.symbol))
             .show(ui, |p| curves(p, true));
         Plot::new("bode-phase")
             .height(h)
@@ -94,17 +112,18 @@ impl Panel for BodePanel {
             .link_cursor(link, [true, false])
             .x_axis_formatter(hz_axis)
             .label_formatter(hz_label("°"))
-            .y_axis_label("phase (deg)")
+            .y_axis_label(format!("∠{}_n (deg)", labels.symbol))
             .show(ui, |p| curves(p, false));
     }
 
     fn csv(&self, view: &View<'_>) -> String {
         let a = view.freq;
+        let l = a.bode_labels();
         let mut series: Vec<(String, &[f64])> = Vec::new();
         for (n, m, p) in &a.harmonics {
-            series.push((format!("n={n} magnitude (dB)"), m));
-            series.push((format!("n={n} phase (deg)"), p));
+            series.push((format!("|{}| (dB)", l.series(*n)), m));
+            series.push((format!("arg {} (deg)", l.series(*n)), p));
         }
-        crate::export::freq_csv(&a.f_hz, "value", &series)
+        crate::export::freq_csv(&a.f_hz, &format!("value: {}", l.title), &series)
     }
 }

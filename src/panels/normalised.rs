@@ -1,6 +1,7 @@
 //! |L_n|/|L_1|: how large the harmonics the describing function neglects are.
 
 use egui_plot::{HLine, Legend, Plot};
+use resetlab_core::design::HosidfOf;
 
 use super::{Panel, View};
 use crate::action::Action;
@@ -19,25 +20,60 @@ impl Panel for NormalisedPanel {
     }
 
     fn explain(&self) -> &'static str {
-        "|Ln|/|L1| of the open loop (fig:open_loop_norm). Below -40 dB the harmonics are negligible (the paper's rule of thumb).\nThe dip is at w_lb; the peaks near w_n/3, w_n/5 come from the plant resonance.\nTry: tune w_lb onto the 3rd-harmonic peak (set 2 of the paper)."
+        "|Xn|/|X1| of the chosen part: the open loop by default, as fig:open_loop_norm. Below -40 dB the harmonics are negligible (the paper's rule of thumb).\nThe dip is at w_lb; the peaks near w_n/3, w_n/5 come from the plant resonance.\nTry: tune w_lb onto the 3rd-harmonic peak (set 2 of the paper)."
     }
 
-    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {
+    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
         let a = view.freq;
-        ui.label("|L_n|/|L_1|: below the -40 dB line the harmonics are negligible (the paper's rule of thumb).");
+        let labels = a.normalised_labels();
+        ui.horizontal(|ui| {
+            ui.label("normalised harmonics of");
+            let mut of = view.shared.norm_of;
+            for (choice, label) in [
+                (HosidfOf::OpenLoop, "open loop"),
+                (HosidfOf::Cglp, "CgLp"),
+                (HosidfOf::Element, "element"),
+            ] {
+                ui.radio_value(&mut of, choice, label);
+            }
+            if of != view.shared.norm_of {
+                actions.push(Action::SetNormOf(of));
+            }
+        });
+        ui.label(format!(
+            "{} of the {} ({}): below the -40 dB line the harmonics are negligible (the paper's rule of thumb).",
+            labels.ratio_axis().trim_end_matches(" (dB)"),
+            labels.part,
+            labels.basis
+        ));
+        if let Some(e) = &a.normalised_error {
+            if !a.has_element {
+                // Not a failure: a linear loop simply has no higher harmonics.
+                ui.label(e);
+                return;
+            }
+            super::error(ui, e);
+            {
+                ui.label("The element's harmonics do not need the whole design: choose \"element\" above, or change what the message names.");
+            }
+            return;
+        }
         Plot::new("normalised")
             .legend(Legend::default())
             .x_axis_formatter(hz_axis)
             .label_formatter(hz_label("dB"))
-            .y_axis_label("|G_n|/|G_1| (dB)")
+            .y_axis_label(labels.ratio_axis())
             .show(ui, |p| {
                 p.hline(HLine::new("-40 dB", -40.0));
                 for (n, v) in &a.normalised_db {
-                    p.line(log_line(format!("n = {n}"), &a.f_hz, v));
+                    p.line(log_line(labels.ratio(*n), &a.f_hz, v));
                 }
                 for (name, color, pa) in view.pins() {
+                    let pl = pa.normalised_labels();
                     for (n, v) in &pa.normalised_db {
-                        p.line(log_line(format!("{name} n = {n}"), &pa.f_hz, v).color(color));
+                        p.line(
+                            log_line(format!("{name} {}", pl.ratio(*n)), &pa.f_hz, v).color(color),
+                        );
                     }
                 }
             });
@@ -45,11 +81,13 @@ impl Panel for NormalisedPanel {
 
     fn csv(&self, view: &View<'_>) -> String {
         let a = view.freq;
+        let l = a.normalised_labels();
         let series: Vec<(String, &[f64])> = a
             .normalised_db
             .iter()
-            .map(|(n, v)| (format!("n={n}"), v.as_slice()))
+            .map(|(n, v)| (format!("{} (dB)", l.ratio(*n)), v.as_slice()))
             .collect();
-        crate::export::freq_csv(&a.f_hz, "|Ln|/|L1| (dB)", &series)
+        let head = format!("{} of the {} ({})", l.ratio_axis(), l.part, l.basis);
+        crate::export::freq_csv(&a.f_hz, &head, &series)
     }
 }

@@ -9,6 +9,12 @@ use crate::state::Tab;
 
 pub struct PsiPanel;
 
+/// The view's quantity (title, axis, legend and CSV names from here only).
+const QUANTITY: &str = "ψ(ω) = arg X2/E of the base-linear reset element";
+const AXIS: &str = "ψ (deg)";
+const EXACT: &str = "ψ exact (the fractional operator itself)";
+const CRONE: &str = "ψ CRONE (the realised cascade)";
+
 impl Panel for PsiPanel {
     fn tab(&self) -> Tab {
         Tab::Psi
@@ -24,7 +30,13 @@ impl Panel for PsiPanel {
 
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {
         let a = view.freq;
-        ui.label("ψ(ω) = arg X2/E of the base-linear element: the reset does nothing where ψ = 0 (ω_lb); the closer ψ is to 0, the smaller the harmonics.");
+        ui.label(format!("{QUANTITY}: the reset does nothing where ψ = 0 (ω_lb); the closer ψ is to 0, the smaller the harmonics."));
+        if let Some(e) = &a.build_error {
+            ui.colored_label(
+                egui::Color32::from_rgb(200, 120, 0),
+                format!("ψ needs only the element; the rest of the design does not build: {e}"),
+            );
+        }
         if a.psi_exact_deg.is_empty() {
             ui.label("This design has no single resetting state: ψ is undefined.");
             return;
@@ -33,15 +45,15 @@ impl Panel for PsiPanel {
             .legend(Legend::default())
             .x_axis_formatter(hz_axis)
             .label_formatter(hz_label("°"))
-            .y_axis_label("ψ (deg)")
+            .y_axis_label(AXIS)
             .show(ui, |p| {
                 p.hline(HLine::new("ψ = 0", 0.0));
                 for f in &a.w_lb_hz {
                     p.vline(VLine::new(format!("ω_lb = {f:.3} Hz"), f.log10()));
                 }
-                p.line(log_line("ψ exact", &a.f_hz, &a.psi_exact_deg).color(DESIGN_COLORS[0]));
+                p.line(log_line(EXACT, &a.f_hz, &a.psi_exact_deg).color(DESIGN_COLORS[0]));
                 p.line(
-                    log_line("ψ CRONE", &a.f_hz, &a.psi_crone_deg)
+                    log_line(CRONE, &a.f_hz, &a.psi_crone_deg)
                         .color(DESIGN_COLORS[0])
                         .style(egui_plot::LineStyle::dashed_dense()),
                 );
@@ -57,10 +69,10 @@ impl Panel for PsiPanel {
         let a = view.freq;
         crate::export::freq_csv(
             &a.f_hz,
-            "psi (deg)",
+            &format!("{AXIS}: {QUANTITY}"),
             &[
-                ("psi exact".into(), &a.psi_exact_deg),
-                ("psi CRONE".into(), &a.psi_crone_deg),
+                (EXACT.into(), &a.psi_exact_deg),
+                (CRONE.into(), &a.psi_crone_deg),
             ],
         )
     }

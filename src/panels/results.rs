@@ -1,6 +1,7 @@
 //! Results: ω_lb, k_p, α, margins, stability checks, steady-state metrics, and the paper's table.
 
 use resetlab_core::paper::{TableRow, TABLE_ROWS};
+use resetlab_core::stability::Verdict;
 use resetlab_core::units::rad_s_to_hz;
 
 use super::{Panel, View};
@@ -57,7 +58,13 @@ fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
             "ω_lb (CRONE ψ)",
             format!("{} Hz", lbs(&a.w_lb_crone_hz)),
         );
+        if let Some(e) = &a.build_error {
+            ui.label("design");
+            ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
+            ui.end_row();
+        }
         let Some(c) = view.checks else {
+            time_rows(ui, view);
             return;
         };
         match &c.margins {
@@ -101,30 +108,97 @@ fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
                 (None, Some(w)) => format!("certificate at {:.2} Hz", rad_s_to_hz(w)),
                 _ => h.note.clone(),
             };
-            let verdict = if h.holds { "holds" } else { "fails" };
-            row(ui, "H_β", format!("{verdict}: {detail}"));
+            let detail = match h.verdict {
+                // Not checked: the note says why (e.g. two resetting states), no number.
+                Verdict::NotChecked => h.note.clone(),
+                _ => detail,
+            };
+            row(ui, "H_β", format!("{}: {detail}", h.verdict.label()));
         }
-        if view.simulating {
-            ui.label("time responses");
-            ui.horizontal(|ui| {
-                ui.spinner();
-                ui.label("simulating; the rows below are the previous run");
-            });
-            ui.end_row();
-        }
-        if let Some(Ok(t)) = view.time {
-            if let Some(ss) = &t.closed.steady_state {
-                let law = &t.closed.law;
-                row(
-                    ui,
-                    "resets per period",
-                    format!("{:.1} ({law})", ss.resets_per_period),
-                );
-                row(ui, "steady-state RMS of e", format!("{:.4e}", ss.rms));
-                row(ui, "IAE per period", format!("{:.4e}", ss.iae_per_period));
-            }
-        }
+        time_rows(ui, view);
     });
+}
+
+/// The closed-loop run's verdicts beside its numbers: stopped (why, and no metrics), periodic or
+/// not, the two-reset orbit's roots, choice and validity.
+fn time_rows(ui: &mut egui::Ui, view: &View<'_>) {
+    if view.simulating {
+        ui.label("time responses");
+        ui.horizontal(|ui| {
+            ui.spinner();
+            ui.label("simulating; the rows below are the previous run");
+        });
+        ui.end_row();
+    }
+    let t = match view.time {
+        Some(Ok(t)) => t,
+        Some(Err(e)) => {
+            ui.label("time responses");
+            ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
+            ui.end_row();
+            return;
+        }
+        None => return,
+    };
+    let c = &t.closed;
+    let law = &c.law;
+    if let Some(why) = &c.stopped {
+        ui.label("closed-loop run");
+        ui.colored_label(
+            egui::Color32::RED,
+            format!("stopped ({law}): {why}; no steady-state metrics"),
+        );
+        ui.end_row();
+    }
+    if let Some(p) = c.unstable_pole {
+        row(
+            ui,
+            "base-linear loop pole",
+            format!(
+                "{:.4e} {:+.4e}j rad/s (right half plane: unstable)",
+                p.re, p.im
+            ),
+        );
+    }
+    if let Some(ss) = &c.steady_state {
+        let periodic = if ss.periodic {
+            "periodic"
+        } else {
+            "NOT periodic: the state does not repeat, the numbers are of the last periods"
+        };
+        row(
+            ui,
+            "steady state",
+            format!("{periodic} ({} periods used)", ss.periods_used),
+        );
+        row(
+            ui,
+            "resets per period",
+            format!("{:.1} ({law})", ss.resets_per_period),
+        );
+        row(ui, "steady-state RMS of e", format!("{:.4e}", ss.rms));
+        row(ui, "IAE per period", format!("{:.4e}", ss.iae_per_period));
+        row(ui, "max |e|", format!("{:.4e}", ss.max_abs));
+    }
+    if let Some(tr) = &c.two_reset {
+        let verdict = if tr.valid {
+            "valid"
+        } else {
+            "INVALID: e crosses zero between the two resets"
+        };
+        let roots: Vec<String> = tr.roots_s.iter().map(|r| format!("{r:.4e}")).collect();
+        row(
+            ui,
+            "two-reset orbit",
+            format!(
+                "{verdict}; {} root(s) of e(t₁) = 0 [{} s], chosen t₁ = {:.4e} s ({})",
+                tr.roots,
+                roots.join(", "),
+                tr.chosen_t1_s,
+                tr.rule
+            ),
+        );
+    }
 }
 
 fn paper_table(ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {

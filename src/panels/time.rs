@@ -41,44 +41,68 @@ impl Panel for TimePanel {
             });
         }
         let sim = &view.shared.sim;
-        let h = (ui.available_height() / 3.0 - 20.0).max(90.0);
+        let h = (ui.available_height() / 3.0 - 30.0).max(90.0);
         let c = &t.closed;
         ui.label(format!(
-            "Closed loop, r = {} sin(2π·{} t), law {}: {} resets{}",
+            "Closed loop (exact hybrid simulation), r = {} sin(2π·{} t), law {}: {} resets",
             sim.amplitude,
             sim.freq_hz,
             c.law,
             c.resets_s.len(),
-            c.stopped
-                .as_ref()
-                .map(|s| format!(" - {s}"))
-                .unwrap_or_default()
         ));
-        Plot::new("closed-e")
-            .height(h)
-            .legend(Legend::default())
-            .label_formatter(time_label(""))
-            .y_axis_label("e")
-            .show(ui, |p| {
-                p.line(time_line("e (tracking error)", &c.t, &c.e));
-                let marks: Vec<[f64; 2]> =
-                    c.resets_s.iter().take(2000).map(|&t| [t, 0.0]).collect();
-                p.points(
-                    Points::new("resets", marks)
-                        .radius(2.0)
-                        .color(egui::Color32::RED),
-                );
-            });
-        Plot::new("closed-u")
-            .height(h)
-            .legend(Legend::default())
-            .label_formatter(time_label(""))
-            .y_axis_label("u")
-            .show(ui, |p| p.line(time_line("u (plant input)", &c.t, &c.u)));
+        if let Some(why) = &c.stopped {
+            let unstable = why.starts_with("unstable") || c.unstable_pole.is_some();
+            let pole = c
+                .unstable_pole
+                .map(|p| format!(" (base-linear pole {:.3e} {:+.3e}j rad/s)", p.re, p.im))
+                .unwrap_or_default();
+            let what = if unstable {
+                "Unstable loop"
+            } else {
+                "Run stopped"
+            };
+            ui.colored_label(
+                egui::Color32::RED,
+                format!("{what}: {why}{pole}. No steady-state metrics; the plot shows the run up to the stop."),
+            );
+        }
+        if c.t.is_empty() {
+            ui.label("Nothing was simulated (see the message above).");
+        } else {
+            let (drawn, marks) = reset_marks(&c.resets_s);
+            if drawn < c.resets_s.len() {
+                ui.label(format!(
+                    "{drawn} of {} resets drawn (red dots)",
+                    c.resets_s.len()
+                ));
+            }
+            Plot::new("closed-e")
+                .height(h)
+                .legend(Legend::default())
+                .label_formatter(time_label(""))
+                .y_axis_label("e")
+                .show(ui, |p| {
+                    p.line(time_line("e (tracking error)", &c.t, &c.e));
+                    p.points(
+                        Points::new(format!("resets ({drawn} of {})", c.resets_s.len()), marks)
+                            .radius(2.0)
+                            .color(egui::Color32::RED),
+                    );
+                });
+            Plot::new("closed-u")
+                .height(h)
+                .legend(Legend::default())
+                .label_formatter(time_label(""))
+                .y_axis_label("u")
+                .show(ui, |p| p.line(time_line("u (plant input)", &c.t, &c.u)));
+        }
         ui.horizontal(|ui| {
             let m = &t.step_metrics;
             ui.label(format!(
-                "Step: overshoot {:.1} %, rise {} , settling (2 %) {}, peak |u| {:.3}",
+                "Step response ({}, {}; reset law: {}): overshoot {:.1} %, rise {} , settling (2 %) {}, peak |u| {:.3}",
+                fmt_s(t.step_window.t_end_s),
+                t.step_window.why,
+                t.step.law,
                 m.overshoot_percent,
                 m.rise_time_s
                     .map(|v| format!("{:.3} ms", v * 1e3))
@@ -89,6 +113,9 @@ impl Panel for TimePanel {
                 m.peak_control_input
             ));
         });
+        if let Some(why) = &t.step.stopped {
+            ui.colored_label(egui::Color32::RED, format!("Step response stopped: {why}"));
+        }
         let half = (ui.available_width() / 2.0 - 8.0).max(100.0);
         ui.horizontal(|ui| {
             Plot::new("step")
@@ -96,6 +123,7 @@ impl Panel for TimePanel {
                 .height(h)
                 .legend(Legend::default())
                 .label_formatter(time_label(""))
+                .y_axis_label("y")
                 .show(ui, |p| {
                     p.line(time_line("y (step response)", &t.step.t, &t.step.y));
                     p.hline(HLine::new("r = 1", 1.0));
@@ -105,20 +133,64 @@ impl Panel for TimePanel {
                 .height(h)
                 .legend(Legend::default())
                 .label_formatter(time_label(""))
+                .y_axis_label("element, one period")
                 .show(ui, |p| {
                     if let Some(o) = &t.orbit {
+                        p.line(time_line("e (element input)", &o.t, &o.e));
+                        p.line(time_line("u_R (element output)", &o.t, &o.u));
+                        p.line(time_line("x2 (resetting state)", &o.t, &o.x_reset));
                         p.line(time_line(
-                            "x2 (element alone, steady state)",
+                            "x2 base-linear (no reset)",
                             &o.t,
-                            &o.x_reset,
+                            &o.x_reset_linear,
                         ));
-                        p.line(time_line("x2 base-linear", &o.t, &o.x_reset_linear));
+                        let (_, marks) = reset_marks(&o.resets_s);
+                        let at: Vec<[f64; 2]> = marks
+                            .iter()
+                            .map(|m| [m[0], value_at(&o.t, &o.x_reset, m[0])])
+                            .collect();
+                        p.points(
+                            Points::new(format!("resets of x2 ({})", at.len()), at)
+                                .radius(3.0)
+                                .color(egui::Color32::RED),
+                        );
                     }
                 });
         });
+        if t.orbit.is_some() {
+            ui.label("Right: the element alone driven by e = sin(2πft) at the reference frequency, in its periodic steady state: its input, output and x2 with its resets, beside x2 without resets.");
+        }
     }
 
     fn csv(&self, view: &View<'_>) -> String {
         super::time_csv(view)
+    }
+}
+
+/// At most this many reset marks per plot (beyond, the plot says how many are drawn).
+pub const MAX_RESET_MARKS: usize = 2000;
+
+/// The reset marks drawn (on e = 0) and how many.
+pub fn reset_marks(resets_s: &[f64]) -> (usize, Vec<[f64; 2]>) {
+    let marks: Vec<[f64; 2]> = (resets_s.iter())
+        .take(MAX_RESET_MARKS)
+        .map(|&t| [t, 0.0])
+        .collect();
+    (marks.len(), marks)
+}
+
+/// `y` at `t0` (the sample at or after it; the reset value is the one after the jump).
+fn value_at(t: &[f64], y: &[f64], t0: f64) -> f64 {
+    let i = t
+        .partition_point(|&ti| ti < t0)
+        .min(y.len().saturating_sub(1));
+    y.get(i).copied().unwrap_or(0.0)
+}
+
+fn fmt_s(t: f64) -> String {
+    if t < 0.1 {
+        format!("{:.1} ms", t * 1e3)
+    } else {
+        format!("{t:.3} s")
     }
 }
