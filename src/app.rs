@@ -178,6 +178,13 @@ impl ResetLabApp {
         if let Some(n) = self.screenshot.finish(&ctx, self.plot_rect, tab) {
             self.notice = Some(n);
         }
+        let (late, saving) = crate::platform::late_notice();
+        if let Some(n) = late {
+            self.notice = Some(n);
+        }
+        if saving {
+            ctx.request_repaint_after(std::time::Duration::from_millis(200));
+        }
         self.markers.log(self.notice.as_deref());
     }
 

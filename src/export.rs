@@ -56,11 +56,29 @@ pub fn save_design(design: &Design) -> String {
     save_bytes("resetlab-design.json", json.as_bytes(), "text/plain")
 }
 
+/// What "Copy link" puts on the clipboard: the page's (or the configured web build's) URL with
+/// the state, or natively without one the `RESETLAB_STATE='v1=…'` line that restores it.
+pub fn link_text(state: &SharedState) -> String {
+    let fragment = crate::share::encode(state);
+    match crate::platform::page_base_url() {
+        Some(base) => format!("{base}#{fragment}"),
+        None => format!("RESETLAB_STATE='{fragment}'"),
+    }
+}
+
 /// Put a link that restores `state` on the clipboard; the notice for the user.
 pub fn copy_link(ctx: &egui::Context, state: &SharedState) -> String {
-    let fragment = crate::share::encode(state);
-    ctx.copy_text(format!("{}#{fragment}", crate::platform::page_base_url()));
-    "link copied to the clipboard".into()
+    let text = link_text(state);
+    let notice = if text.starts_with("RESETLAB_STATE=") {
+        format!(
+            "copied the RESETLAB_STATE=... line (start the app with it; set {} to the web build's URL to copy a link)",
+            crate::platform::WEB_URL_VAR
+        )
+    } else {
+        "link copied to the clipboard".into()
+    };
+    ctx.copy_text(text);
+    notice
 }
 
 /// RGBA PNG of an egui image.

@@ -105,18 +105,25 @@ pub fn now_s() -> f64 {
     }
 }
 
-/// The page URL without its fragment (web), or a placeholder base natively.
-pub fn page_base_url() -> String {
+/// Where the web build is served, for links made natively: `RESETLAB_WEB_URL` (e.g.
+/// `https://example.org/resetlab/`). Natively without it there is no page to link to.
+pub const WEB_URL_VAR: &str = "RESETLAB_WEB_URL";
+
+/// The page URL without its fragment (web); natively the web build's URL from
+/// [`WEB_URL_VAR`], if set.
+pub fn page_base_url() -> Option<String> {
     #[cfg(target_arch = "wasm32")]
     {
         web_sys::window()
             .and_then(|w| w.location().href().ok())
             .map(|h| h.split('#').next().unwrap_or_default().to_string())
-            .unwrap_or_default()
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
-        "resetlab://".to_string()
+        std::env::var(WEB_URL_VAR)
+            .ok()
+            .map(|u| u.trim().split('#').next().unwrap_or_default().to_string())
+            .filter(|u| u.starts_with("http://") || u.starts_with("https://"))
     }
 }
 
@@ -132,8 +139,9 @@ pub fn start_fragment() -> Option<String> {
     }
 }
 
-/// Save bytes: a file in the working directory natively, a download in the browser. Returns the
-/// notice for the user.
+/// Save bytes: natively through a save dialog (or into [`SAVE_DIR_VAR`]), a download in the
+/// browser. Returns the notice for the user (natively the dialog's outcome comes later, through
+/// [`late_notice`]).
 pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> String {
     #[cfg(target_arch = "wasm32")]
     {
@@ -164,10 +172,62 @@ pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> String {
     #[cfg(not(target_arch = "wasm32"))]
     {
         let _ = mime;
-        match std::fs::write(name, bytes) {
-            Ok(()) => format!("saved {name}"),
-            Err(e) => format!("Error: could not save {name}: {e}"),
+        // Scripts and tests: straight into a directory, no dialog.
+        if let Ok(dir) = std::env::var(SAVE_DIR_VAR) {
+            let path = std::path::Path::new(&dir).join(name);
+            return match std::fs::write(&path, bytes) {
+                Ok(()) => format!("saved {}", path.display()),
+                Err(e) => format!("Error: could not save {}: {e}", path.display()),
+            };
         }
+        let asked = format!("choose where to save {name}...");
+        let (name, bytes) = (name.to_string(), bytes.to_vec());
+        PENDING_SAVES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        spawn_future(async move {
+            let chosen = rfd::AsyncFileDialog::new()
+                .set_title("Save")
+                .set_file_name(&name)
+                .save_file()
+                .await;
+            let notice = match chosen {
+                Some(f) => match std::fs::write(f.path(), &bytes) {
+                    Ok(()) => format!("saved {}", f.path().display()),
+                    Err(e) => format!("Error: could not save {}: {e}", f.path().display()),
+                },
+                None => format!(
+                    "{name} not saved (cancelled, or no file dialog on this system: set \
+                     {SAVE_DIR_VAR} to a directory to save without one)"
+                ),
+            };
+            if let Ok(mut slot) = LATE_NOTICE.lock() {
+                *slot = Some(notice);
+            }
+            PENDING_SAVES.fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
+        });
+        asked
+    }
+}
+
+/// Natively: save into this directory without a dialog (scripts, tests).
+pub const SAVE_DIR_VAR: &str = "RESETLAB_SAVE_DIR";
+
+#[cfg(not(target_arch = "wasm32"))]
+static PENDING_SAVES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+#[cfg(not(target_arch = "wasm32"))]
+static LATE_NOTICE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// What a save dialog finished with since the last frame, and whether one is still open (the
+/// app then looks again soon).
+pub fn late_notice() -> (Option<String>, bool) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let notice = LATE_NOTICE.lock().ok().and_then(|mut s| s.take());
+        let pending = PENDING_SAVES.load(std::sync::atomic::Ordering::Relaxed) > 0;
+        (notice, pending)
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        (None, false)
     }
 }
 

@@ -789,3 +789,44 @@ fn the_element_state_plot_has_its_resets_input_and_output() {
     assert_eq!(o.e.len(), o.u.len());
     assert!(has(&h, "its input, output and x2 with its resets"));
 }
+
+#[test]
+fn copy_link_natively_gives_a_line_that_restores_the_state() {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set2-sosre");
+    app.state.shared.sim.freq_hz = 0.7;
+    if std::env::var(resetlab::platform::WEB_URL_VAR).is_ok() {
+        return; // configured by the caller: the link form is theirs
+    }
+    let text = resetlab::export::link_text(&app.state.shared);
+    let line = text.strip_prefix("RESETLAB_STATE='").expect(&text);
+    let fragment = line.strip_suffix('\'').expect(line);
+    let mut other = ResetLabApp::default();
+    other.apply_fragment(fragment);
+    assert_eq!(other.state.shared, app.state.shared);
+    assert!(!text.contains("resetlab://"));
+}
+
+#[test]
+fn save_buttons_write_where_asked() {
+    let dir = std::env::temp_dir().join(format!("resetlab-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // The dialog-free path for scripts (the dialog itself needs a desktop).
+    std::env::set_var(resetlab::platform::SAVE_DIR_VAR, &dir);
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-fosre");
+    app.state.shared.tab = Tab::Normalised;
+    let mut h = harness(app);
+    h.get_by_label("Save design JSON").click();
+    h.run();
+    let saved: resetlab_core::design::Design =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("resetlab-design.json")).unwrap())
+            .unwrap();
+    assert_eq!(saved, h.state().state.shared.design);
+    h.get_by_label("Export CSV").click();
+    h.run();
+    let csv = std::fs::read_to_string(dir.join("resetlab-normalised.csv")).unwrap();
+    assert_eq!(csv, h.state_mut().current_csv());
+    std::env::remove_var(resetlab::platform::SAVE_DIR_VAR);
+    std::fs::remove_dir_all(&dir).ok();
+}
