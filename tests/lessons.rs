@@ -243,3 +243,32 @@ fn zoom_by_keyboard_is_remembered_and_the_light_theme_applies() {
     assert!(h.state().state.presentation.light);
     assert_eq!(h.ctx.theme(), egui::Theme::Light);
 }
+
+#[test]
+fn the_cursor_flashes_at_the_simulated_reset_instants() {
+    // Clegg at 1 Hz (lesson 1): e = sin(2πt) crosses zero at t = k/2 s, so the resets are there.
+    let mut h = harness(lesson_app(1));
+    let check = |h: &mut Harness<'_, ResetLabApp>, t: f64, expect: Option<f64>| {
+        set(h, "cursor t (s)", t);
+        match expect {
+            Some(tr) => assert!(
+                h.query_by_label_contains(&format!("reset at t = {tr:.6} s"))
+                    .is_some(),
+                "no flash of the reset at {tr} s with the cursor at {t} s"
+            ),
+            None => assert!(
+                h.query_by_label_contains("reset at t =").is_none(),
+                "a flash with the cursor at {t} s"
+            ),
+        }
+    };
+    check(&mut h, 1.505, Some(1.5));
+    check(&mut h, 2.0 + 1e-4, Some(2.0));
+    check(&mut h, 1.75, None);
+    check(&mut h, 1.499, None);
+    // Playing moves the cursor forward (its glyphs are in the embedded font).
+    h.get_by_label("▶ Play").click();
+    h.step();
+    h.step();
+    assert!(h.query_by_label("■ Pause").is_some());
+}
