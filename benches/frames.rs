@@ -67,6 +67,45 @@ fn main() {
     );
     long_run_in_background();
     sliced_jobs();
+    for closed_loop in [false, true] {
+        let (med, max, starts) = drag_dashboard(closed_loop);
+        println!(
+            "frame while dragging ω_rα, fig-fosre, dashboard ({}), live e(t) in the browser's slices: median {med:.2} ms, max {max:.2} ms ({starts} live runs started)",
+            if closed_loop { "last row: closed-loop prediction, 300 frequencies × 15 harmonics per frame" } else { "last row: normalised harmonics" }
+        );
+    }
+}
+
+/// The dashboard during a drag, as the browser runs it: the live run in time slices restarted
+/// by every frame's new ω_rα, the ψ/HOSIDF sweeps and (optionally) the closed-loop prediction.
+fn drag_dashboard(closed_loop: bool) -> (f64, f64, usize) {
+    let mut app = ResetLabApp::default();
+    app.load_preset("fig-fosre");
+    app.state.shared.tab = Tab::Dashboard;
+    app.jobs.exec = resetlab::platform::default_exec_web();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.ctx
+        .data_mut(|d| d.insert_temp(egui::Id::unique("dashboard-extra-closed-loop"), closed_loop));
+    h.run_steps(5);
+    let starts0 = h.state().jobs.live.live_starts;
+    let mut times = Vec::new();
+    for k in 0..60 {
+        let f = 2.0 + 0.03 * k as f64;
+        {
+            let app = h.state_mut();
+            if let Some(ElementSpec::Fosre { w_ra_hz, .. }) = &mut app.state.shared.design.element {
+                *w_ra_hz = f;
+            }
+            app.invalidate();
+        }
+        let t0 = Instant::now();
+        h.step();
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    let (med, max) = median_max(times);
+    (med, max, h.state().jobs.live.live_starts - starts0)
 }
 
 /// Median and maximum of frame times (ms).

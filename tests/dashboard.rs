@@ -236,3 +236,35 @@ fn closed_loop_view_shows_the_papers_table_and_the_unreliable_band() {
     assert!(m > 2);
     assert!(h.query_by_label_contains("simulating").is_some());
 }
+
+#[test]
+fn slider_positions_for_the_browser_test() {
+    // The browser test drags the sliders by position (egui draws no DOM): the default app at the
+    // browser test's 1280×800 gives them, written where RESETLAB_SLIDERS_JSON says.
+    let app = ResetLabApp::default();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    let mut json = Vec::new();
+    for (key, label) in [("lambda", "λ"), ("w_ra", "ω_rα (Hz)")] {
+        let r = h
+            .get_by_role_and_label(egui::accesskit::Role::Slider, label)
+            .rect();
+        // In the side panel, on screen, a usable width.
+        assert!(
+            r.left() >= 0.0 && r.right() < 640.0 && r.width() > 50.0,
+            "{label}: {r:?}"
+        );
+        assert!(r.top() >= 0.0 && r.bottom() <= 800.0, "{label}: {r:?}");
+        json.push(format!(
+            "\"{key}\":{{\"x\":{},\"y\":{},\"w\":{}}}",
+            r.left(),
+            r.center().y,
+            r.width()
+        ));
+    }
+    if let Ok(path) = std::env::var("RESETLAB_SLIDERS_JSON") {
+        std::fs::write(&path, format!("{{{}}}\n", json.join(","))).expect("writes the positions");
+    }
+}

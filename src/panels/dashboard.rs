@@ -320,7 +320,11 @@ impl Live {
         self.frame_ms.push(s * 1e3);
         if self.frame_ms.len() >= FRAMES_PER_LOG {
             let line: Vec<String> = self.frame_ms.iter().map(|v| format!("{v:.2}")).collect();
-            log::info!("resetlab: frame-ms {}", line.join(" "));
+            log::info!(
+                "resetlab: frame-ms {} | live-starts {}",
+                line.join(" "),
+                self.live_starts
+            );
             self.frame_ms.clear();
         }
     }

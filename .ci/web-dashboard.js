@@ -1,0 +1,159 @@
+// Browser measurement of the dashboard (playwright-core driving Debian's Chromium): hover over
+// an empty part of the page for 3 s (the baseline), then drag the λ and the ω_rα slider for 3 s
+// each with the mouse held. The app logs the CPU time of its frames (eframe's measure: update,
+// tessellation, paint) as "resetlab: frame-ms a b c … | live-starts N"; the page records its
+// requestAnimationFrame intervals (what the user sees). Prints per phase:
+//   frame-ms p50=X p95=Y max=Z
+//   raf-ms p50=X p95=Y max=Z
+// and fails if a drag restarted no live simulation (the drag missed its slider).
+//
+// usage: node .ci/web-dashboard.js DIST_DIR SLIDERS.json [OUTDIR]
+// SLIDERS.json: the sliders' positions at 1280×800, written by
+//   RESETLAB_SLIDERS_JSON=FILE cargo test -p resetlab --test dashboard slider_positions
+const fs = require('fs');
+const http = require('http');
+const path = require('path');
+const { chromium } = require(path.join(__dirname, '..', '.tools', 'node_modules', 'playwright-core'));
+
+const [dist, slidersPath, outDir = 'target/web-test'] = process.argv.slice(2);
+if (!dist || !slidersPath) {
+  console.error('usage: node .ci/web-dashboard.js DIST_DIR SLIDERS.json [OUTDIR]');
+  process.exit(2);
+}
+const sliders = JSON.parse(fs.readFileSync(slidersPath, 'utf8'));
+fs.mkdirSync(outDir, { recursive: true });
+
+function fail(msg) {
+  console.error(`web dashboard test FAILED: ${msg}`);
+  process.exit(1);
+}
+
+const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm', '.css': 'text/css' };
+
+// dist/ on 127.0.0.1 only, on a free port.
+function serve() {
+  const server = http.createServer((req, res) => {
+    const rel = decodeURIComponent(req.url.split('?')[0].split('#')[0]);
+    let file = path.join(dist, rel === '/' ? 'index.html' : rel);
+    if (!file.startsWith(path.resolve(dist)) && !file.startsWith(dist)) {
+      res.writeHead(403);
+      res.end();
+      return;
+    }
+    fs.readFile(file, (err, data) => {
+      if (err) {
+        res.writeHead(404);
+        res.end();
+        return;
+      }
+      res.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });
+      res.end(data);
+    });
+  });
+  return new Promise((resolve) => server.listen(0, '127.0.0.1', () => resolve(server)));
+}
+
+function stats(v) {
+  if (v.length === 0) return 'p50=- p95=- max=-';
+  const s = [...v].sort((a, b) => a - b);
+  const q = (p) => s[Math.min(s.length - 1, Math.floor(p * (s.length - 1) + 0.5))];
+  return `p50=${q(0.5).toFixed(1)} p95=${q(0.95).toFixed(1)} max=${s[s.length - 1].toFixed(1)}`;
+}
+
+(async () => {
+  const server = await serve();
+  const url = `http://127.0.0.1:${server.address().port}/`;
+  const browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  });
+  const page = await (await browser.newContext({ viewport: { width: 1280, height: 800 } })).newPage();
+  const logs = [];
+  page.on('console', (m) => logs.push(m.text()));
+  page.on('pageerror', (e) => logs.push(`pageerror: ${e}`));
+  await page.goto(url);
+  const t0 = Date.now();
+  while (!logs.some((l) => l.includes('resetlab: first frame'))) {
+    if (Date.now() - t0 > 60000 || logs.some((l) => /panicked|pageerror/.test(l))) {
+      fs.writeFileSync(path.join(outDir, 'dashboard-console.log'), logs.join('\n'));
+      fail('the app did not start');
+    }
+    await page.waitForTimeout(100);
+  }
+  // Let the start-up work (the first live run) settle.
+  await page.waitForTimeout(3000);
+
+  // requestAnimationFrame intervals, recorded by the page itself.
+  await page.evaluate(() => {
+    window.__raf = [];
+    let last = performance.now();
+    const tick = (t) => {
+      window.__raf.push(t - last);
+      last = t;
+      requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  });
+
+  // Frame times and live restarts logged during a phase.
+  function frameLog(from) {
+    const ms = [];
+    let starts = [];
+    for (const l of logs.slice(from)) {
+      const m = l.match(/resetlab: frame-ms ([0-9. ]+)\| live-starts (\d+)/);
+      if (m) {
+        ms.push(...m[1].trim().split(/\s+/).map(Number));
+        starts.push(Number(m[2]));
+      }
+    }
+    return { ms, starts };
+  }
+
+  async function phase(name, body) {
+    await page.evaluate(() => { window.__raf = []; });
+    const from = logs.length;
+    await body();
+    // The last batch of frame times is logged every 30 frames: wait for one more line.
+    await page.waitForTimeout(600);
+    const raf = (await page.evaluate(() => window.__raf)).slice(1);
+    const { ms, starts } = frameLog(from);
+    console.log(`${name}: frame-ms ${stats(ms)}`);
+    console.log(`${name}: raf-ms ${stats(raf)}`);
+    return { ms, raf, starts };
+  }
+
+  // Move the mouse for `seconds`, one move per animation frame or so; `held` with the button down.
+  async function sweep(x0, y, amplitude, seconds, held) {
+    await page.mouse.move(x0, y);
+    if (held) await page.mouse.down();
+    const start = Date.now();
+    let k = 0;
+    while (Date.now() - start < seconds * 1000) {
+      const x = x0 + amplitude * Math.sin(k * 0.15);
+      await page.mouse.move(x, y);
+      await page.waitForTimeout(16);
+      k += 1;
+    }
+    if (held) await page.mouse.up();
+  }
+
+  // Baseline: hovering over the side panel's empty bottom (no widget under the mouse).
+  await phase('hover', () => sweep(150, 785, 60, 3, false));
+  let ok = true;
+  for (const key of ['lambda', 'w_ra']) {
+    const s = sliders[key];
+    const x0 = s.x + 0.5 * s.w;
+    const r = await phase(`drag ${key}`, () => sweep(x0, s.y, 0.4 * s.w, 3, true));
+    const restarts = r.starts.length > 1 ? r.starts[r.starts.length - 1] - r.starts[0] : 0;
+    console.log(`drag ${key}: ${restarts} live restarts`);
+    if (restarts < 5) ok = false;
+  }
+  await page.screenshot({ path: path.join(outDir, 'dashboard.png') });
+  fs.writeFileSync(path.join(outDir, 'dashboard-console.log'), logs.join('\n'));
+  await browser.close();
+  server.close();
+  if (logs.some((l) => /panicked|pageerror/.test(l))) fail('panic in the console');
+  if (!ok) fail('a drag restarted no live simulation (did it miss the slider?)');
+  console.log('web dashboard test passed');
+})().catch((e) => fail(e.stack || String(e)));
