@@ -114,13 +114,15 @@ function stats(v) {
     await page.evaluate(() => { window.__raf = []; });
     const from = logs.length;
     await body();
-    // The last batch of frame times is logged every 30 frames: wait for one more line.
+    // The last batch of frame times is logged every 10 frames: wait for one more line.
     await page.waitForTimeout(600);
     const raf = (await page.evaluate(() => window.__raf)).slice(1);
     const { ms, starts } = frameLog(from);
+    const earlier = frameLog(0).starts.slice(0, frameLog(0).starts.length - starts.length);
+    const before = earlier.length ? earlier[earlier.length - 1] : 0;
     console.log(`${name}: frame-ms ${stats(ms)}`);
     console.log(`${name}: raf-ms ${stats(raf)}`);
-    return { ms, raf, starts };
+    return { ms, raf, starts, before };
   }
 
   // Move the mouse for `seconds`, one move per animation frame or so; `held` with the button down.
@@ -145,7 +147,7 @@ function stats(v) {
     const s = sliders[key];
     const x0 = s.x + 0.5 * s.w;
     const r = await phase(`drag ${key}`, () => sweep(x0, s.y, 0.4 * s.w, 3, true));
-    const restarts = r.starts.length > 1 ? r.starts[r.starts.length - 1] - r.starts[0] : 0;
+    const restarts = r.starts.length > 0 ? r.starts[r.starts.length - 1] - r.before : 0;
     console.log(`drag ${key}: ${restarts} live restarts`);
     if (restarts < 5) ok = false;
   }

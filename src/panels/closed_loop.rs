@@ -267,8 +267,9 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
                 plot_name, index, ..
             } = pos
             {
+                // The points drawn are those with a steady state: the index counts only them.
                 if plot_name.starts_with("simulated") {
-                    if let Some(s) = sims.get(*index) {
+                    if let Some(s) = sims.iter().filter(|s| s.max_db.is_some()).nth(*index) {
                         text.push_str(&sim_text(s));
                     }
                 }

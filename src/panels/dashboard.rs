@@ -31,7 +31,7 @@ const LIVE_BUDGET_S: f64 = 0.004;
 /// Samples of the live run (the plot thins them to its pixels).
 const LIVE_SAMPLES: usize = 2000;
 /// Frames per logged line of frame times.
-const FRAMES_PER_LOG: usize = 30;
+const FRAMES_PER_LOG: usize = 10;
 
 /// What the live run has so far.
 #[derive(Default)]
