@@ -47,3 +47,14 @@ echo "web test passed"
 DESIGN="$OUT/set2-sosre.json"
 cargo run -q -p resetlab-cli -- preset set2-sosre > "$DESIGN"
 node .ci/web-files.js "http://127.0.0.1:$PORT/" "$DESIGN" "$OUT"
+
+# Every tab clicked, the paper table run in the browser's time slices, two lessons by link;
+# screenshots of every view land in $OUT (UPDATE_DOCS_IMG=1 copies them into docs/img/).
+node .ci/web-tabs.js "http://127.0.0.1:$PORT/" "$OUT"
+if [ "${UPDATE_DOCS_IMG:-0}" = 1 ]; then
+  mkdir -p docs/img
+  convert "$OUT/screenshot.png" -colors 96 PNG8:docs/img/app.png
+  for f in "$OUT"/view-*.png "$OUT"/lesson-*.png; do
+    convert "$f" -colors 96 "PNG8:docs/img/$(basename "$f")"
+  done
+fi

@@ -231,6 +231,29 @@ pub fn late_notice() -> (Option<String>, bool) {
     }
 }
 
+thread_local! {
+    static MARKED: std::cell::RefCell<std::collections::HashSet<String>> =
+        std::cell::RefCell::new(std::collections::HashSet::new());
+}
+
+/// Log `resetlab: mark NAME X Y` once per name and position, with the centre of a widget in CSS pixels (egui
+/// points), so the headless-browser test can click what egui draws on its canvas.
+pub fn mark(name: &str, rect: egui::Rect) {
+    // Again whenever the widget moves (a view's content may arrive after its first frame).
+    let c = rect.center();
+    let line = format!("resetlab: mark {name} {:.0} {:.0}", c.x, c.y);
+    log_once(&line.clone(), || line);
+}
+
+/// Log a line once per key (for the browser test; the console is its only window on the app).
+pub fn log_once(key: &str, line: impl FnOnce() -> String) {
+    MARKED.with(|m| {
+        if m.borrow_mut().insert(key.to_string()) {
+            log::info!("{}", line());
+        }
+    });
+}
+
 /// Markers in the log for the headless-browser test, which reads the console (egui draws no
 /// DOM text): the first frame, and each new notice once.
 #[derive(Default)]

@@ -136,6 +136,9 @@ pub fn card(
     actions: &mut Vec<Action>,
 ) -> Option<LessonAction> {
     let lesson = LESSONS.get(index)?;
+    crate::platform::log_once(&format!("lesson:{index}"), || {
+        format!("resetlab: lesson {} drawn: {}", index + 1, lesson.title)
+    });
     let mut asked = None;
     ui.horizontal(|ui| {
         if ui

@@ -131,7 +131,9 @@ pub fn central(
     let tab = state.shared.tab;
     ui.horizontal(|ui| {
         for p in PANELS {
-            if ui.selectable_label(tab == p.tab(), p.title()).clicked() && tab != p.tab() {
+            let r = ui.selectable_label(tab == p.tab(), p.title());
+            crate::platform::mark(&format!("tab:{}", p.title()), r.rect);
+            if r.clicked() && tab != p.tab() {
                 actions.push(Action::SetTab(p.tab()));
             }
         }

@@ -206,9 +206,16 @@ fn paper_table(ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
     ui.horizontal(|ui| {
         ui.label("The paper's RMS/IAE tables, reproduced under the reset law of the side panel:");
         for set in [1u8, 2] {
-            if ui.button(format!("Set {set}")).clicked() {
+            let r = ui.button(format!("Set {set}"));
+            crate::platform::mark(&format!("table:Set {set}"), r.rect);
+            if r.clicked() {
                 actions.push(Action::RunTable(set));
             }
+        }
+        if let Some(Ok(rows)) = view.table {
+            crate::platform::log_once(&format!("table-done:{}", rows.len()), || {
+                format!("resetlab: table done: {} rows", rows.len())
+            });
         }
         if view.table_running {
             ui.spinner();
