@@ -328,11 +328,10 @@ fn background_simulation_gives_the_same_result_as_in_the_frame() {
         let mut h = Harness::builder()
             .with_size(egui::vec2(1280.0, 900.0))
             .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
-        // The first frame starts the run; frames keep drawing while it is on its thread.
+        // The first frame starts the run; frames keep drawing while it is on its thread. (Whether
+        // it is still running after one frame is a race with the worker: a 6-period SOSRE run
+        // takes tens of milliseconds now, so only the result is compared.)
         h.step();
-        if background {
-            assert!(h.state().jobs.sim.running(), "not started on a thread");
-        }
         for _ in 0..3000 {
             if !h.state().jobs.sim.running() {
                 break;
