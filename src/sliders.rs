@@ -196,7 +196,9 @@ pub fn loop_sliders(ui: &mut egui::Ui, d: &mut Design) -> bool {
         ui.horizontal(|ui| {
             changed |= ui
                 .checkbox(&mut rule, "α from rule")
-                .on_hover_text("α gives the CgLp unit first-harmonic gain at ω_c (MATH.md)")
+                .on_hover_text(
+                    "α gives the CgLp unit first-harmonic gain at ω_c (docs/conventions.md)",
+                )
                 .changed();
         });
         if !rule {

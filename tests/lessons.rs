@@ -56,7 +56,7 @@ fn goal(n: usize) -> (&'static str, f64) {
             "Lesson: input frequency f (Hz)",
             (16.0 / std::f64::consts::PI.powi(2) + 1.0).sqrt() / std::f64::consts::TAU,
         ),
-        // FORE: −20° at ω_rα needs γ below ≈ −0.4 (MATH.md's HOSIDF); full reset γ = −0.8.
+        // FORE: −20° at ω_rα needs γ below ≈ −0.4 (docs/conventions.md's HOSIDF); full reset γ = −0.8.
         2 => ("Lesson: γ", -0.8),
         // CgLp with a full reset gives ≈ 41° at ω_c (γ = 0), more as γ falls.
         3 => ("Lesson: γ", -0.3),
@@ -203,7 +203,7 @@ fn the_dwell_time_slider_regularises_the_chattering_continuously() {
             .expect("steady state")
             .resets_per_period
     };
-    // MATH.md: the paper's loops chatter (tens to ~1000 resets per period) under a short τ …
+    // docs/conventions.md: the paper's loops chatter (tens to ~1000 resets per period) under a short τ …
     assert!(per_period(&h) > 10.0, "{}", per_period(&h));
     // … and a dwell time of a tenth of the period leaves the two resets of the ideal orbit.
     set(&mut h, "dwell time τ (s)", 0.05);

@@ -20,7 +20,7 @@ impl Panel for ResultsPanel {
     }
 
     fn explain(&self) -> &'static str {
-        "Margins from the first harmonic (DF) and from the base-linear loop; Lemma 1: sup rho(A_rho e^(A delta)) < 1; H_beta: Re[(beta Cp, 0, 1)(jwI - Acl)^-1 B0] > 0.\nk_p gives |L1(jw_c)| = 1; alpha gives the CgLp unit gain at w_c (MATH.md).\nTry: lower gamma and watch the DF margin grow while the base-linear one stays."
+        "Margins from the first harmonic (DF) and from the base-linear loop; Lemma 1: sup rho(A_rho e^(A delta)) < 1; H_beta: Re[(beta Cp, 0, 1)(jwI - Acl)^-1 B0] > 0.\nk_p gives |L1(jw_c)| = 1; alpha gives the CgLp unit gain at w_c (docs/conventions.md).\nTry: lower gamma and watch the DF margin grow while the base-linear one stays."
     }
 
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {

@@ -10,7 +10,7 @@ use resetlab_core::sim::ResetLaw;
 
 use crate::fail::Fail;
 
-/// Choosing a design (CLI.md): `--preset NAME` or `--design FILE.json`, then overrides.
+/// Choosing a design (docs/cli.md): `--preset NAME` or `--design FILE.json`, then overrides.
 #[derive(Args, Debug, Clone)]
 pub struct DesignArgs {
     /// A named preset (see `resetlab presets`).
@@ -49,7 +49,7 @@ pub struct DesignArgs {
 }
 
 impl DesignArgs {
-    /// The design with the overrides applied in the order of CLI.md.
+    /// The design with the overrides applied in the order of docs/cli.md.
     pub fn load(&self) -> Result<Design, Fail> {
         let mut d = match (&self.preset, &self.design) {
             (Some(p), _) => preset(p).map_err(|e| Fail::flag("--preset", e))?,
@@ -81,7 +81,7 @@ impl DesignArgs {
     }
 }
 
-/// The comma-separated items of a LIST argument (CLI.md), never empty.
+/// The comma-separated items of a LIST argument (docs/cli.md), never empty.
 fn list_items(s: &str) -> Result<Vec<&str>, String> {
     let items: Vec<&str> = s
         .split(',')

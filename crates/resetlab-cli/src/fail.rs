@@ -1,4 +1,4 @@
-//! Why a command failed, and the exit status that says so (CLI.md): bad input — a flag, a value,
+//! Why a command failed, and the exit status that says so (docs/cli.md): bad input — a flag, a value,
 //! a design the core refuses, a result that is not finite — exits 2; a failure of the program
 //! itself (writing the output, a panic) exits 1. Either way one line goes to stderr.
 

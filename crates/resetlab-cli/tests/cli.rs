@@ -1,4 +1,4 @@
-//! The CLI contract (CLI.md): JSON on stdout, exit 2 and a one-line message on bad input.
+//! The CLI contract (docs/cli.md): JSON on stdout, exit 2 and a one-line message on bad input.
 
 use std::f64::consts::PI;
 use std::process::Command;

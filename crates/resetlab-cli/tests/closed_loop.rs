@@ -1,4 +1,4 @@
-//! `resetlab closed-loop` (CLI.md): the prediction and, with `--simulate`, the exact steady state,
+//! `resetlab closed-loop` (docs/cli.md): the prediction and, with `--simulate`, the exact steady state,
 //! checked against truths from outside the command: the PID loop's sensitivity written out from
 //! its blocks, the SOSRE's ω_lb where the resets do nothing, the order of the prediction's error,
 //! and the paper's printed RMS.
@@ -183,7 +183,7 @@ fn two_reset_steady_states_match_the_prediction() {
 
 /// set1-fosre at 0.5 Hz: the literal law chatters (no numbers, the reason given), the two-reset
 /// orbit gives the paper's printed RMS 9.36e-6 (tab:rms_iae_2) within 1 %, and so does the
-/// prediction (MATH.md).
+/// prediction (docs/conventions.md).
 #[test]
 fn chattering_has_no_numbers_and_the_two_reset_orbit_is_the_papers() {
     let args = |law: &'static str| {

@@ -1,4 +1,4 @@
-//! Oustaloup's CRONE approximation of a fractional operator (paper eq:04:crone and MATH.md):
+//! Oustaloup's CRONE approximation of a fractional operator (paper eq:04:crone and docs/conventions.md):
 //!
 //! s^λ ≈ C ∏_{m=1..N} (1 + s/ω_z,m)/(1 + s/ω_p,m),
 //! ω_z,m = ω_l (ω_h/ω_l)^((2m−1−λ)/(2N)), ω_p,m = ω_l (ω_h/ω_l)^((2m−1+λ)/(2N)).
@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{frequency, lambda as check_lambda, Error, Result, CRONE_SPAN_MAX};
 use crate::lti::StateSpace;
 
-/// Default ratio ω_h/ω_l (MATH.md).
+/// Default ratio ω_h/ω_l (docs/conventions.md).
 pub const DEFAULT_SPAN: f64 = 1e4;
 
 /// A validated CRONE approximation of (s/ω_l + 1)^λ; all frequencies in rad/s.

@@ -1,6 +1,6 @@
 //! Reset elements (paper eq:reset): ẋ = A x + B e while e ≠ 0, x⁺ = A_ρ x when e crosses zero,
 //! u = C x + D e. Every named element has unit DC gain of its base-linear system (A_ρ = I), with the
-//! SOSRE output matrix C = [ω_rα², 0] of MATH.md (the paper's [ω_rα, 0] is a typo).
+//! SOSRE output matrix C = [ω_rα², 0] of docs/conventions.md (the paper's [ω_rα, 0] is a typo).
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 use serde::{Deserialize, Serialize};

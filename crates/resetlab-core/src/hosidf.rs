@@ -1,5 +1,5 @@
 //! Higher-order sinusoidal-input describing functions of a reset element (paper, after
-//! "HOSIDF has been introduced"; MATH.md):
+//! "HOSIDF has been introduced"; docs/conventions.md):
 //!
 //! G₁(ω) = C (jωI − A)⁻¹ (I + jΘ_D) B + D,  G_n(ω) = C (jnωI − A)⁻¹ jΘ_D B (odd n ≥ 3), 0 for even n.
 //!
@@ -37,7 +37,7 @@ pub struct HosidfResponse {
 
 impl HosidfResponse {
     /// The HOSIDF of `element → tail`: the reset element first, the linear rest after it, so the
-    /// n-th harmonic is G_n(ω)·L(jnω) (MATH.md, "In series").
+    /// n-th harmonic is G_n(ω)·L(jnω) (docs/conventions.md, "In series").
     pub fn then(&self, tail: &StateSpace) -> HosidfResponse {
         let harmonics = self
             .harmonics

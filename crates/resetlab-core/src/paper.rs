@@ -1,5 +1,5 @@
 //! The paper's printed results (Tables tab:rms_iae_2 and tab:rms_iae_08) and their reproduction
-//! by exact simulation (MATH.md "Metrics").
+//! by exact simulation (docs/conventions.md "Metrics").
 
 use serde::{Deserialize, Serialize};
 
@@ -10,7 +10,7 @@ use crate::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions, TwoReset
 /// The reference frequencies of the tables (Hz).
 pub const TABLE_FREQS_HZ: [f64; 4] = [0.5, 0.8, 2.0, 4.0];
 
-/// IAE windows fitted to the paper's PID row (MATH.md): 2, 2, 1.5 and 0.5 s.
+/// IAE windows fitted to the paper's PID row (docs/conventions.md): 2, 2, 1.5 and 0.5 s.
 pub const IAE_WINDOW_S: [f64; 4] = [2.0, 2.0, 1.5, 0.5];
 
 /// (controller, [(rms, iae); 4]) as printed, set 1 (tab:rms_iae_2).
@@ -224,7 +224,7 @@ mod tests {
         for r in rows.iter().filter(|r| r.controller == "PID") {
             let expect = s.freq_response(crate::units::hz_to_rad_s(r.freq_hz)).norm() / 2f64.sqrt();
             assert!((r.rms / expect - 1.0).abs() < 1e-9, "{r:?}");
-            // MATH.md: the paper's PID RMS is ≈ 1.15× smaller than the exact linear result.
+            // docs/conventions.md: the paper's PID RMS is ≈ 1.15× smaller than the exact linear result.
             let ratio = r.rms / r.paper_rms;
             assert!(
                 (1.05..1.25).contains(&ratio),

@@ -1,4 +1,4 @@
-//! Named designs (CLI.md): the elements of Sec. 2–3, the examples of fig:FOSRE_HOSIDF_bpp, and the
+//! Named designs (docs/cli.md): the elements of Sec. 2–3, the examples of fig:FOSRE_HOSIDF_bpp, and the
 //! two controller sets of Table tab:params *as printed* (frequencies in Hz).
 
 use crate::design::{CglpSpec, ControllerSpec, Design, ElementSpec, PlantSpec};

@@ -1,7 +1,7 @@
 //! ψ(ω) := ∠X₂(jω)/E(jω) of the base-linear element (Remark 1), and its roots ω_lb (eq:w_lb),
 //! where the reset has no effect on the steady state and the harmonics n ≥ 3 vanish (Remark 2).
 //!
-//! Two evaluations are offered (MATH.md): `Exact` uses the fractional operator (s/ω_l+1)^λ itself
+//! Two evaluations are offered (docs/conventions.md): `Exact` uses the fractional operator (s/ω_l+1)^λ itself
 //! (X₂/E = 1/(s + 2βω_rα + ω_rα² (s/ω_l+1)^λ) for a FOSRE), `Crone` the state space that the element
 //! really simulates. They differ by a few percent in ω_lb. For integer-order elements both are the
 //! same state-space expression.
@@ -23,7 +23,7 @@ pub enum PsiMethod {
     Crone,
 }
 
-/// The default search range for ω_lb: 10⁻³ … 10⁵ Hz (CLI.md), in rad/s.
+/// The default search range for ω_lb: 10⁻³ … 10⁵ Hz (docs/cli.md), in rad/s.
 pub const ROOT_RANGE: (f64, f64) = (
     crate::units::RAD_PER_HZ * 1e-3,
     crate::units::RAD_PER_HZ * 1e5,
@@ -208,7 +208,7 @@ mod tests {
 
     #[test]
     fn table_fosre_rows_are_inconsistent_with_the_text() {
-        // MATH.md: the printed parameters give ≈ 7.6 Hz and ≈ 2.8 Hz, not the 2 and 0.8 Hz of the text;
+        // docs/conventions.md: the printed parameters give ≈ 7.6 Hz and ≈ 2.8 Hz, not the 2 and 0.8 Hz of the text;
         // the caption example gives ≈ 7.4 Hz ("between 6 and 7 Hz" in the text).
         let cases = [
             ((2.0, -0.4, 2.5), 7.6),

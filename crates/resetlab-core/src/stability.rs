@@ -66,7 +66,7 @@ impl HBetaReport {
     }
 }
 
-/// H_β(s) = [βC_p, 0, 1](sI − A_cl)⁻¹B₀ (MATH.md, Stability): Re H_β(jω) = β a(ω) + b(ω) is affine in
+/// H_β(s) = [βC_p, 0, 1](sI − A_cl)⁻¹B₀ (docs/conventions.md, Stability): Re H_β(jω) = β a(ω) + b(ω) is affine in
 /// β, so the feasible set is the intersection of half-lines, computed on a dense log sweep
 /// (DC and 10⁻⁴ … 10⁷ Hz, 200 points per decade) plus the high-frequency condition
 /// lim ω² Re H_β(jω) = −C₀ A_cl B₀ > 0 of a strictly proper SPR function.
@@ -298,7 +298,7 @@ mod tests {
 
     #[test]
     fn h_beta_verdicts_for_the_cglp_designs() {
-        // MATH.md: the four CgLp loops fail by a small margin near ω_f.
+        // docs/conventions.md: the four CgLp loops fail by a small margin near ω_f.
         for name in ["set1-sosre", "set1-fosre", "set2-sosre", "set2-fosre"] {
             let b = crate::presets::preset(name).unwrap().build().unwrap();
             let r = b.h_beta().unwrap();

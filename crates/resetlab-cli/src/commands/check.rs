@@ -32,7 +32,7 @@ pub struct Lemma1Out {
     pub note: Option<&'static str>,
 }
 
-/// H_β (CLI.md): three-valued (`holds` only for the verdict "holds"; "not_checked" says why in
+/// H_β (docs/cli.md): three-valued (`holds` only for the verdict "holds"; "not_checked" says why in
 /// `reason`); the β interval has an unbounded end as `null`; a certificate at the high-frequency
 /// limit is `certificate_freq_hz: null` with `certificate_at_high_frequency_limit`.
 #[derive(Serialize)]

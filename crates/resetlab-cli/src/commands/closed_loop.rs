@@ -1,4 +1,4 @@
-//! `resetlab closed-loop`: the closed-loop frequency analysis of MATH.md over a frequency list —
+//! `resetlab closed-loop`: the closed-loop frequency analysis of docs/conventions.md over a frequency list —
 //! the HOSISFs S_n of e for r = sin(ωt), the pseudo-sensitivity, the predicted crossings of the
 //! reset input, σ₂, the DF and base-linear sensitivities — and, with `--simulate LAW`, the exact
 //! steady state at each frequency beside them (RMS, max|e|, resets per period, harmonics of e).

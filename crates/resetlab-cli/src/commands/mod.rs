@@ -1,5 +1,5 @@
 //! The subcommands, one file each: its arguments (clap), its output (a `Serialize` struct, so
-//! the JSON keys of CLI.md are checked by the compiler), its `run`, and its documentation entry
+//! the JSON keys of docs/cli.md are checked by the compiler), its `run`, and its documentation entry
 //! (an example and the meaning of every output key, rendered into docs/cli.md).
 
 pub mod check;

@@ -50,7 +50,7 @@ pub struct TableOutput {
     pub note: &'static str,
 }
 
-const NOTE: &str = "IAE over the windows 2, 2, 1.5, 0.5 s (0.5, 0.8, 2, 4 Hz) fitted to the paper's PID row; the paper's PID RMS is about 1.15x below the exact linear value (MATH.md)";
+const NOTE: &str = "IAE over the windows 2, 2, 1.5, 0.5 s (0.5, 0.8, 2, 4 Hz) fitted to the paper's PID row; the paper's PID RMS is about 1.15x below the exact linear value (docs/conventions.md)";
 
 pub fn run(a: TableArgs) -> Result<TableOutput, Fail> {
     let set = match a.set {

@@ -263,7 +263,7 @@ impl BuiltDesign {
         self.kp * series_response(&self.tail_blocks, w)
     }
 
-    /// The n-th harmonic of the element times the tail at nω (MATH.md, "In series").
+    /// The n-th harmonic of the element times the tail at nω (docs/conventions.md, "In series").
     fn times_tail(&self, mut r: HosidfResponse) -> HosidfResponse {
         for h in &mut r.harmonics {
             for (g, &w) in h.values.iter_mut().zip(&r.freq) {

@@ -1,4 +1,4 @@
-//! The CgLp's linear lead D(s) (MATH.md "CgLp"): a numerator matched to the element's lag, with
+//! The CgLp's linear lead D(s) (docs/conventions.md "CgLp"): a numerator matched to the element's lag, with
 //! corner ω_r = α ω_rα, over the low-pass whose corner is the controller's ω_f.
 
 use num_complex::Complex64;

@@ -214,7 +214,7 @@ mod tests {
                     let d = lead.state_space(b.w_f).unwrap().eval(s) / lead.lpf_eval(b.w_f, s);
                     let g1 = harmonics_at(el, b.w_c, &[1]).unwrap()[0];
                     assert!(((g1 * d).norm() - 1.0).abs() < 1e-9, "{name}");
-                    // MATH.md: ≈ 45° DF margin and ≈ 5–6° base-linear margin.
+                    // docs/conventions.md: ≈ 45° DF margin and ≈ 5–6° base-linear margin.
                     assert!(
                         (m.phase_margin_deg - 45.0).abs() < 1.5,
                         "{name}: {}",

@@ -14,7 +14,7 @@
 //!   [`Design::build_element_only`] realises the element alone, for the analyses that need nothing
 //!   else;
 //! - `lead`: the CgLp lead D(s) ([`Lead`], [`LeadKind`]);
-//! - `rules`: the α and k_p rules of MATH.md (the paper leaves both open: k_p gives
+//! - `rules`: the α and k_p rules of docs/conventions.md (the paper leaves both open: k_p gives
 //!   |L₁(jω_c)| = 1, α gives the CgLp unit first-harmonic gain at ω_c; either can be given instead);
 //! - `margins`: first-harmonic loop, crossover and phase margins ([`Margins`]).
 

@@ -1,4 +1,4 @@
-//! The two rules MATH.md adds to the paper (which leaves k_p and α open), both on the first
+//! The two rules docs/conventions.md adds to the paper (which leaves k_p and α open), both on the first
 //! harmonic (describing function) at the crossover target ω_c:
 //!
 //! - α rule: the CgLp has unit first-harmonic gain at ω_c, |G₁ᴿ(ω_c) D_noLPF(jω_c)| = 1 (D without

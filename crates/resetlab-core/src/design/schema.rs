@@ -1,5 +1,5 @@
 //! The serde schema of a design, shared by the app (save/load, links) and the CLI (`--design`):
-//! plain data in Hz, named `*_hz`, with `None` wherever MATH.md has a rule (α, k_p, the CRONE
+//! plain data in Hz, named `*_hz`, with `None` wherever docs/conventions.md has a rule (α, k_p, the CRONE
 //! corner and order).
 
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,4 @@
-//! The Lur'e form of a reset control loop (MATH.md, "Closed-loop frequency analysis"): the reset
+//! The Lur'e form of a reset control loop (docs/conventions.md, "Closed-loop frequency analysis"): the reset
 //! element R between four linear transfer functions,
 //!
 //! z = G_wz w + G_uz u_R,   y_R = G_wy w + G_uy u_R,   u_R = R(y_R),
@@ -398,7 +398,7 @@ impl LureForm {
         let w_f = design.w_f;
         let lead = design.lead.clone();
         // The FOSRE numerator's CRONE factor with its corners computed once (`Crone::eval`
-        // recomputes them per call): (s/ω_r² + 2β/ω_r)/CRONE(s) + 1 (MATH.md "CgLp").
+        // recomputes them per call): (s/ω_r² + 2β/ω_r)/CRONE(s) + 1 (docs/conventions.md "CgLp").
         let crone = match &lead {
             Some(Lead {
                 kind: LeadKind::Fosre { w_ra, beta, crone },

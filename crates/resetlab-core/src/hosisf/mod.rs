@@ -1,6 +1,6 @@
 //! Closed-loop frequency analysis of a reset control loop: the higher-order sinusoidal-input
 //! sensitivity functions (HOSISFs) and the pseudo-sensitivity of van Eijk, Kostić and HosseinNia
-//! (IEEE Control Systems Letters, 2025), as fixed in MATH.md ("Closed-loop frequency analysis").
+//! (IEEE Control Systems Letters, 2025), as fixed in docs/conventions.md ("Closed-loop frequency analysis").
 //!
 //! For r = sin(ωt) and the loop in Lur'e form ([`LureForm`]), with H_n the reset element's HOSIDF
 //! (D in H₁) and R_bl its base-linear transfer function:
@@ -43,7 +43,7 @@ use crate::error::{frequencies, Error, Result};
 use crate::hosidf::Harmonic;
 use periodic::{max_and_crossings, PhaseGrid};
 
-/// Default highest harmonic (CLI.md `--max-harmonic`).
+/// Default highest harmonic (docs/cli.md `--max-harmonic`).
 pub const DEFAULT_MAX_HARMONIC: usize = 15;
 /// Largest accepted highest harmonic (the HOSIDF's limit).
 pub const MAX_HARMONIC_LIMIT: usize = crate::hosidf::MAX_ORDER;

@@ -1,5 +1,5 @@
 //! The exact steady state of the closed loop at each frequency of a grid, to set beside the
-//! prediction (MATH.md, "Closed-loop frequency analysis": "the tool must show both").
+//! prediction (docs/conventions.md, "Closed-loop frequency analysis": "the tool must show both").
 //!
 //! At every ω the loop of Fig. closed-loop is simulated under a reset law for r = sin(ωt) by the
 //! exact hybrid simulation, from the base-linear steady state, and the steady state is read off

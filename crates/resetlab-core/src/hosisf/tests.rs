@@ -1,6 +1,6 @@
 //! Every expected value comes from outside this module: a closed form, the linear closed loop as
 //! one state space (`closed_loop`), the HOSIDF's direct (non-modal) formulas with LU-evaluated
-//! transfer functions, dense sampling, or the numbers MATH.md records.
+//! transfer functions, dense sampling, or the numbers docs/conventions.md records.
 
 use super::*;
 use crate::design::{BuiltDesign, Override};
@@ -120,7 +120,7 @@ fn pid_loop_pseudo_sensitivity_is_the_linear_sensitivity() {
 
 #[test]
 fn sosre_at_its_w_lb_has_no_harmonics() {
-    // SOSRE: ω_lb = ω_rα (MATH.md). There the resetting state x₂ is in phase with e, so it is
+    // SOSRE: ω_lb = ω_rα (docs/conventions.md). There the resetting state x₂ is in phase with e, so it is
     // zero at the reset instants: the reset does nothing, H₁ = R_bl and H_n = 0.
     for (name, w_lb_hz) in [("set1-sosre", 2.0), ("set2-sosre", 0.8), ("fig-sosre", 6.5)] {
         let b = built(name);
@@ -210,7 +210,7 @@ fn pseudo_sensitivity_by_root_finding_equals_the_dense_maximum() {
 
 #[test]
 fn paper_loop_at_half_a_hertz_matches_math_md() {
-    // MATH.md: set1-fosre at 0.5 Hz, max|e| ≈ 1.33e-5 per unit amplitude, RMS ≈ 9.4e-6 (the
+    // docs/conventions.md: set1-fosre at 0.5 Hz, max|e| ≈ 1.33e-5 per unit amplitude, RMS ≈ 9.4e-6 (the
     // paper's table prints 9.36e-6).
     let b = built("set1-fosre");
     let r = b.closed_loop_hosisf(&[hz_to_rad_s(0.5)], 15).unwrap();
@@ -230,7 +230,7 @@ fn paper_loop_at_half_a_hertz_matches_math_md() {
 
 #[test]
 fn hosisfs_follow_the_formulas_on_an_independent_path() {
-    // MATH.md's formulas for the paper's loop (G_wz = G_wy = 1, G_uz = G_uy = −L_lin), with the
+    // docs/conventions.md's formulas for the paper's loop (G_wz = G_wy = 1, G_uz = G_uy = −L_lin), with the
     // HOSIDF by its direct formulas and L_lin, R_bl by LU solves of the full realisations.
     for name in ["set1-fosre", "set2-sosre", "clegg", "fore", "fig-fosre"] {
         let b = built(name);

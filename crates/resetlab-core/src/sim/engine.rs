@@ -825,7 +825,7 @@ impl FlowRun {
                         return false;
                     }
                 }
-                // Keep the post-crossing sign (MATH.md): e evaluated right at the crossing is
+                // Keep the post-crossing sign (docs/conventions.md): e evaluated right at the crossing is
                 // rounding noise, and trusting it would make one crossing reset many times.
                 self.s_prev = new_sign;
                 self.crossings += 1;

@@ -1,4 +1,4 @@
-//! Steady-state metrics as exact integrals over the flow pieces of a run (MATH.md "Metrics").
+//! Steady-state metrics as exact integrals over the flow pieces of a run (docs/conventions.md "Metrics").
 //!
 //! Between events the run is ż = M z and e = q z, so over a piece of length δ starting in z:
 //! - ∫ e = l(δ) z with l(δ) = q ∫₀^δ e^{Ms} ds (∫|e| is ±∫e: pieces end at zero crossings);

@@ -1,4 +1,4 @@
-//! Steady-state and step-response metrics (MATH.md "Metrics").
+//! Steady-state and step-response metrics (docs/conventions.md "Metrics").
 
 use serde::{Deserialize, Serialize};
 

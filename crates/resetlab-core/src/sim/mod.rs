@@ -1,11 +1,11 @@
-//! Exact hybrid time simulation (MATH.md "Closed loop", "Metrics").
+//! Exact hybrid time simulation (docs/conventions.md "Closed loop", "Metrics").
 //!
 //! Between resets the element (or the closed loop) together with the reference generator is a
 //! linear autonomous system ż = M z, propagated by matrix exponentials, never by a time-stepping
 //! integrator. Zero crossings of the reset element's input are bracketed on steps of Δ (with a
 //! grazing check so two crossings inside one step are not missed), located on e's Chebyshev
 //! series on the step and polished by Newton on the exact flow (bisection on the exact flow when
-//! that does not settle). The reset laws of MATH.md decide what a crossing does. A run is a
+//! that does not settle). The reset laws of docs/conventions.md decide what a crossing does. A run is a
 //! [`SimJob`] that can be advanced in slices; [`simulate_closed_loop`] runs one to completion.
 
 mod engine;
@@ -38,7 +38,7 @@ pub const MAX_PERIODS: f64 = 1e5;
 /// Most resets one run may take before it stops as chattering.
 pub const MAX_RESETS: usize = 10_000_000;
 
-/// What a zero crossing of e does (MATH.md): every crossing resets (`Exact`); crossings within τ
+/// What a zero crossing of e does (docs/conventions.md): every crossing resets (`Exact`); crossings within τ
 /// of the last reset are ignored (`Dwell`); a digital controller resets when sign e\[k\] ≠ sign e\[k−1\]
 /// at rate f_s (`Sampled`, in Hz); or the periodic orbit with exactly two resets per period is
 /// computed by shooting (`TwoReset`, sine references only).
@@ -204,7 +204,7 @@ impl SimOptions {
     }
 }
 
-/// How the two-reset orbit was chosen (MATH.md "Closed loop"): every root of e(t₁) = 0 found over
+/// How the two-reset orbit was chosen (docs/conventions.md "Closed loop"): every root of e(t₁) = 0 found over
 /// a half period, the one used and by which rule, and whether its e crosses zero between resets.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TwoResetReport {

@@ -87,7 +87,7 @@ fn segment_starts(elem: &ResetElement, orbit: &PeriodicOrbit) -> [DVector<f64>; 
     [z0, z1]
 }
 
-/// Output harmonics of the simulated orbit, with the convention of MATH.md
+/// Output harmonics of the simulated orbit, with the convention of docs/conventions.md
 /// (u = Σ |G_n| sin(nωt + ∠G_n), so G_n = b_n + j a_n = j·(2/T)∫u e^{−jnωt} dt).
 pub fn orbit_harmonics(
     elem: &ResetElement,

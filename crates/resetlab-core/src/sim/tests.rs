@@ -180,7 +180,7 @@ fn dwell_and_sampled_laws_do_what_they_say() {
 
 #[test]
 fn chattering_design_terminates_and_reports() {
-    // MATH.md: under the literal law the paper's loops chatter.
+    // docs/conventions.md: under the literal law the paper's loops chatter.
     let r = closed("set1-fosre", 0.5, 4.0, ResetLaw::Exact);
     let ss = r.steady_state.unwrap();
     assert!(ss.resets_per_period > 10.0, "{ss:?}");

@@ -1,5 +1,5 @@
 //! The `two-reset` law: the periodic orbit with exactly two resets per period, by shooting
-//! (MATH.md). With a sine reference the steady state is half-wave antisymmetric, so with resets at
+//! (docs/conventions.md). With a sine reference the steady state is half-wave antisymmetric, so with resets at
 //! t₁ and t₁ + T/2 the state just after the first reset satisfies
 //! x⁺ = −R(Φ_xx x⁺ + Φ_xξ ξ(t₁)), R = blockdiag(A_ρ, I) — linear in x⁺ for a given t₁ — and t₁ is
 //! the root of e(t₁) = 0. The orbit is flagged invalid when e crosses zero between its resets.
