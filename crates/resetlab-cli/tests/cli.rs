@@ -1,28 +1,12 @@
 //! The CLI contract (docs/cli.md): JSON on stdout, exit 2 and a one-line message on bad input.
 
 use std::f64::consts::PI;
-use std::process::Command;
 
 use serde_json::Value;
 
-fn run(args: &[&str]) -> (i32, Value, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_resetlab"))
-        .args(args)
-        .output()
-        .expect("run resetlab");
-    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
-    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
-    let json = serde_json::from_str(&stdout).unwrap_or(Value::Null);
-    (out.status.code().unwrap_or(-1), json, stderr)
-}
+mod common;
 
-fn nums(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
+use common::{nums, run};
 
 #[test]
 fn presets_lists_every_contract_name() {
