@@ -7,6 +7,7 @@ use serde_json::Value;
 mod common;
 
 use common::{nums, run};
+use std::process::Command;
 
 #[test]
 fn presets_lists_every_contract_name() {
