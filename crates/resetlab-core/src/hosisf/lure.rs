@@ -320,7 +320,7 @@ impl Chain {
             .fold(Complex64::new(1.0, 0.0), |acc, e| acc * e.eval(s))
     }
 
-    /// out[k] = the chain at s[k].
+    /// out\[k\] = the chain at s\[k\].
     pub fn eval_many(&self, s: &[Complex64], out: &mut [Complex64]) {
         out.iter_mut().for_each(|o| *o = Complex64::new(1.0, 0.0));
         for e in &self.evaluators {

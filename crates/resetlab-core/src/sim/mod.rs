@@ -17,7 +17,7 @@ pub mod orbit;
 mod reference;
 mod two_reset;
 
-pub use engine::{simulate_hybrid, Hybrid, HybridRun, GROWTH_LIMIT, MAX_STEPS};
+pub use engine::{simulate_hybrid, Hybrid, HybridRun, GROWTH_LIMIT, MAX_STEPS, STEP_BUDGET_ORDER};
 pub use integrals::MAX_HARMONICS;
 pub use job::{Budget, Progress, SimJob};
 pub use metrics::{step_metrics, SteadyState, StepMetrics};
