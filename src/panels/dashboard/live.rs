@@ -1,14 +1,8 @@
-//! The dashboard, the view on start: ψ(ω), the HOSIDF magnitudes n = 1, 3, 5, the closed-loop
-//! e(t) with its resets, the element's resetting state against its base-linear twin, and one
-//! panel of the user's choice, on one screen. The time response runs live: every new parameter
-//! set restarts the core's resumable simulation, and its partial result is drawn each frame.
-//!
-//! [`Live`] also keeps what the closed-loop view needs (the prediction of the one build, the
-//! simulated points), so both views share it.
+//! The live simulation of the dashboard and what the closed-loop view shares with it: the
+//! prediction of the one build, the simulated points, and the frame-time log for the browser test.
 
 use std::sync::Arc;
 
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 use resetlab_core::design::BuiltDesign;
 use resetlab_core::presets::preset;
 use resetlab_core::sim::{
@@ -16,13 +10,11 @@ use resetlab_core::sim::{
 };
 use resetlab_core::units::{db, hz_to_rad_s};
 
-use super::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
-use super::{Panel, View};
-use crate::action::Action;
+use super::extra_is_closed_loop;
 use crate::analysis::Analysis;
 use crate::jobs::{Exec, Lane, Step, Work};
+use crate::panels::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
 use crate::state::{AppState, SimSettings, Tab};
-use crate::style;
 
 /// Flow steps per piece of the live run (a piece is well under a millisecond natively).
 const STEPS_PER_PIECE: u64 = 250;
@@ -337,206 +329,4 @@ fn pid_sensitivity_db() -> Option<Vec<f64>> {
         .closed_loop_hosisf(&closed_loop::grid_rad_s(), 1)
         .ok()?;
     Some(r.df_sensitivity_abs.iter().map(|&v| db(v)).collect())
-}
-
-/// Which panel the dashboard's last row shows (kept in egui's memory: a view's own choice).
-fn extra_id() -> egui::Id {
-    egui::Id::unique("dashboard-extra-closed-loop")
-}
-
-fn extra_is_closed_loop(ctx: &egui::Context) -> bool {
-    ctx.data(|d| d.get_temp::<bool>(extra_id()))
-        .unwrap_or(false)
-}
-
-pub struct DashboardPanel;
-
-impl Panel for DashboardPanel {
-    fn tab(&self) -> Tab {
-        Tab::Dashboard
-    }
-
-    fn title(&self) -> &'static str {
-        "Dashboard"
-    }
-
-    fn explain(&self) -> &'static str {
-        "Everything at once: psi(w) with w_lb, the HOSIDF magnitudes n = 1, 3, 5, the closed-loop e(t) with its resets (red dots), the element's resetting state against its base-linear twin, and a panel of your choice.\nThe time response is simulated live: drag a slider and it restarts with the new parameters, drawn as it runs.\nTry: drag lambda and watch psi, |H_3| and e(t) move together."
-    }
-
-    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {
-        let gap = ui.spacing().item_spacing;
-        let w = ((ui.available_width() - gap.x) / 2.0).max(150.0);
-        let rows_h = (ui.available_height() - 3.0 * gap.y - 28.0).max(300.0);
-        let h = rows_h / 3.0;
-        let columns = w as usize;
-        ui.horizontal(|ui| {
-            psi_plot(ui, view, w, h);
-            harmonics_plot(ui, view, w, h);
-        });
-        ui.horizontal(|ui| {
-            error_plot(ui, view, w, h, columns);
-            state_plot(ui, view, w, h, columns);
-        });
-        let mut cl = extra_is_closed_loop(ui.ctx());
-        ui.horizontal(|ui| {
-            ui.label("Last row:");
-            ui.radio_value(&mut cl, false, "normalised harmonics");
-            ui.radio_value(&mut cl, true, "closed loop");
-        });
-        ui.ctx().data_mut(|d| d.insert_temp(extra_id(), cl));
-        let h = ui.available_height().max(120.0);
-        if cl {
-            closed_loop::plot(ui, view, "dash-closed-loop", h, true);
-        } else {
-            normalised_plot(ui, view, h);
-        }
-    }
-
-    fn csv(&self, view: &View<'_>) -> String {
-        match view.live.live_data() {
-            Some(d) => {
-                let mut out = String::from("t (s),e\n");
-                for (t, e) in d.t.iter().zip(&d.e) {
-                    out.push_str(&format!("{t},{e}\n"));
-                }
-                out
-            }
-            None => String::new(),
-        }
-    }
-}
-
-fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
-    let a = view.freq;
-    let curves = vec![(
-        "ψ".to_string(),
-        style::log_points(&a.f_hz, &a.psi_exact_deg),
-    )];
-    Plot::new("dash-psi")
-        .width(w)
-        .height(h)
-        .x_axis_formatter(crate::plots::hz_axis)
-        .label_formatter(style::freq_readout(&curves, "°"))
-        .y_axis_label("ψ (deg)")
-        .show(ui, |p| {
-            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
-            for (name, pts) in &curves {
-                p.line(
-                    Line::new(name.clone(), PlotPoints::from(pts.clone()))
-                        .color(style::PSEUDO_COLOR),
-                );
-            }
-        });
-}
-
-fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
-    let a = view.freq;
-    let curves: Vec<(String, Vec<[f64; 2]>, usize)> = a
-        .harmonics
-        .iter()
-        .filter(|(n, _, _)| [1, 3, 5].contains(n))
-        .map(|(n, mag, _)| (format!("|G_{n}|"), style::log_points(&a.f_hz, mag), *n))
-        .collect();
-    let readout: Vec<(String, Vec<[f64; 2]>)> = curves
-        .iter()
-        .map(|(n, p, _)| (n.clone(), p.clone()))
-        .collect();
-    Plot::new("dash-hosidf")
-        .width(w)
-        .height(h)
-        .legend(Legend::default())
-        .x_axis_formatter(crate::plots::hz_axis)
-        .label_formatter(style::freq_readout(&readout, "dB"))
-        .y_axis_label(format!("HOSIDF of {:?} (dB)", a.of_used))
-        .show(ui, |p| {
-            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
-            for (name, pts, n) in curves {
-                p.line(Line::new(name, PlotPoints::from(pts)).color(style::harmonic_color(n)));
-            }
-        });
-}
-
-fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
-    let Some(d) = view.live.live_data() else {
-        ui.allocate_ui(egui::vec2(w, h), |ui| ui.spinner());
-        return;
-    };
-    let pts = style::thin(&d.t, &d.e, columns);
-    let resets: Vec<[f64; 2]> = d.resets_s.iter().take(2000).map(|&t| [t, 0.0]).collect();
-    let title = match (&d.stopped, d.done) {
-        (Some(s), _) => format!("e(t): {} resets, {s}", d.resets_s.len()),
-        (None, true) => format!("e(t): {} resets", d.resets_s.len()),
-        (None, false) => format!("e(t) so far: {} resets", d.resets_s.len()),
-    };
-    Plot::new("dash-e")
-        .width(w)
-        .height(h)
-        .include_x(0.0)
-        .include_x(d.t_end)
-        .label_formatter(crate::plots::time_label(""))
-        .y_axis_label(title)
-        .show(ui, |p| {
-            p.line(Line::new("e", PlotPoints::from(pts)).color(style::harmonic_color(1)));
-            p.points(
-                Points::new("resets", resets)
-                    .radius(2.0)
-                    .color(style::RESET_COLOR),
-            );
-        });
-}
-
-fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
-    let orbit = view.live.live_data().and_then(|d| d.orbit.as_deref());
-    Plot::new("dash-x")
-        .width(w)
-        .height(h)
-        .legend(Legend::default())
-        .label_formatter(crate::plots::time_label(""))
-        .y_axis_label("x_reset, element alone")
-        .show(ui, |p| {
-            if let Some(o) = orbit {
-                p.line(
-                    Line::new(
-                        "reset",
-                        PlotPoints::from(style::thin(&o.t, &o.x_reset, columns)),
-                    )
-                    .color(style::harmonic_color(1)),
-                );
-                p.line(
-                    Line::new(
-                        "base-linear twin",
-                        PlotPoints::from(style::thin(&o.t, &o.x_reset_linear, columns)),
-                    )
-                    .color(style::LINEAR_COLOR)
-                    .style(egui_plot::LineStyle::dashed_loose()),
-                );
-            }
-        });
-}
-
-fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
-    let a = view.freq;
-    let curves: Vec<(String, Vec<[f64; 2]>, usize)> = a
-        .normalised_db
-        .iter()
-        .map(|(n, v)| (format!("|G_{n}|/|G_1|"), style::log_points(&a.f_hz, v), *n))
-        .collect();
-    let readout: Vec<(String, Vec<[f64; 2]>)> = curves
-        .iter()
-        .map(|(n, p, _)| (n.clone(), p.clone()))
-        .collect();
-    Plot::new("dash-normalised")
-        .height(h)
-        .legend(Legend::default())
-        .x_axis_formatter(crate::plots::hz_axis)
-        .label_formatter(style::freq_readout(&readout, "dB"))
-        .y_axis_label("|G_n|/|G_1| (dB)")
-        .show(ui, |p| {
-            p.hline(egui_plot::HLine::new("-40 dB", -40.0));
-            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
-            for (name, pts, n) in curves {
-                p.line(Line::new(name, PlotPoints::from(pts)).color(style::harmonic_color(n)));
-            }
-        });
 }
