@@ -416,6 +416,19 @@ fn flags_are_named_in_the_core_messages() {
             &[
                 "simulate",
                 "--preset",
+                "fore",
+                "--open-loop",
+                "--input",
+                "step",
+                "--t-end",
+                "5e132",
+            ],
+            "--t-end",
+        ),
+        (
+            &[
+                "simulate",
+                "--preset",
                 "set1-pid",
                 "--input",
                 "sine",

@@ -380,6 +380,81 @@ pub(crate) fn resolvent_apply_c(
     m.lu().solve(v)
 }
 
+/// (sI − A)⁻¹ for many s at O(n²) each: A = Q H Qᵀ with H upper Hessenberg, computed once, so
+/// that (sI − A)⁻¹v = Q (sI − H)⁻¹ Qᵀv and each Hessenberg solve eliminates one subdiagonal
+/// (Laub's frequency-response method). A dense LU per frequency costs O(n³): for the closed loop
+/// of a CRONE element of order 64 over thousands of frequencies that is seconds.
+pub(crate) struct HessenbergResolvent {
+    q: DMatrix<f64>,
+    h: DMatrix<f64>,
+}
+
+impl HessenbergResolvent {
+    pub(crate) fn new(a: &DMatrix<f64>) -> Self {
+        let (q, h) = nalgebra::linalg::Hessenberg::new(a.clone()).unpack();
+        Self { q, h }
+    }
+
+    /// Qᵀ v: the right-hand side in Hessenberg coordinates, once per vector.
+    pub(crate) fn project(&self, v: &DVector<f64>) -> DVector<f64> {
+        self.q.tr_mul(v)
+    }
+
+    /// (sI − A)⁻¹ v from `vh` = Qᵀ v, by Gaussian elimination with partial pivoting between the
+    /// two rows a subdiagonal entry touches. `None` if sI − A is singular.
+    pub(crate) fn apply(&self, s: Complex64, vh: &DVector<f64>) -> Option<DVector<Complex64>> {
+        let n = self.h.nrows();
+        let mut m = DMatrix::<Complex64>::from_fn(n, n, |i, j| {
+            if i > j + 1 {
+                Complex64::new(0.0, 0.0)
+            } else {
+                Complex64::new(-self.h[(i, j)], 0.0)
+            }
+        });
+        for i in 0..n {
+            m[(i, i)] += s;
+        }
+        let mut x: Vec<Complex64> = vh.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+        for k in 0..n.saturating_sub(1) {
+            if m[(k + 1, k)].norm() > m[(k, k)].norm() {
+                m.swap_rows(k, k + 1);
+                x.swap(k, k + 1);
+            }
+            let piv = m[(k, k)];
+            let sub = m[(k + 1, k)];
+            if sub.norm() == 0.0 {
+                continue;
+            }
+            if piv.norm() == 0.0 {
+                return None;
+            }
+            let l = sub / piv;
+            for j in k..n {
+                let mk = m[(k, j)];
+                m[(k + 1, j)] -= l * mk;
+            }
+            let xk = x[k];
+            x[k + 1] -= l * xk;
+        }
+        for i in (0..n).rev() {
+            let mut acc = x[i];
+            for j in i + 1..n {
+                acc -= m[(i, j)] * x[j];
+            }
+            let d = m[(i, i)];
+            if d.norm() == 0.0 {
+                return None;
+            }
+            x[i] = acc / d;
+        }
+        // Q y with a real Q: two real products, no complex copy of Q.
+        let re = &self.q * DVector::from_iterator(n, x.iter().map(|z| z.re));
+        let im = &self.q * DVector::from_iterator(n, x.iter().map(|z| z.im));
+        let out = DVector::from_fn(n, |i, _| Complex64::new(re[i], im[i]));
+        out.iter().all(|z| z.is_finite()).then_some(out)
+    }
+}
+
 pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Complex64 {
     c.iter().zip(x.iter()).map(|(ci, xi)| xi * *ci).sum()
 }
@@ -387,6 +462,30 @@ pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Compl
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hessenberg_resolvent_matches_dense_lu() {
+        // A non-normal 12-state matrix with spread scales; the independent truth is the dense LU.
+        let n = 12;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let x = ((i * 7 + j * 13) % 11) as f64 - 5.0;
+            if i == j {
+                -(10f64.powi(i as i32 % 5)) + x
+            } else {
+                x * 10f64.powi((i as i32 - j as i32) % 3)
+            }
+        });
+        let v = DVector::from_fn(n, |i, _| (i as f64 * 0.7).sin() + 0.1);
+        let r = HessenbergResolvent::new(&a);
+        let vh = r.project(&v);
+        for w in [1e-3, 0.37, 5.0, 123.0, 1e5] {
+            let s = Complex64::new(0.0, w);
+            let fast = r.apply(s, &vh).unwrap();
+            let dense = resolvent_apply(&a, s, &v).unwrap();
+            let err = (&fast - &dense).norm() / dense.norm();
+            assert!(err < 1e-11, "ω = {w}: relative error {err:e}");
+        }
+    }
 
     fn close(a: Complex64, b: Complex64, tol: f64) -> bool {
         (a - b).norm() <= tol * b.norm().max(1e-300)

@@ -10,7 +10,7 @@ use num_complex::Complex64;
 use crate::closed_loop::ClosedLoop;
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
-use crate::lti::{dot_real_row, eigenvalues, resolvent_apply};
+use crate::lti::{dot_real_row, eigenvalues, HessenbergResolvent};
 use crate::Result;
 
 /// The three honest answers of a stability check: it was checked and holds, it was checked and
@@ -83,8 +83,10 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     let steps = 2200;
     let mut ws = vec![0.0];
     ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
+    let resolvent = HessenbergResolvent::new(&cl.a);
+    let b0h = resolvent.project(&b0);
     for &w in &ws {
-        let x = resolvent_apply(&cl.a, Complex64::new(0.0, w), &b0).ok_or_else(|| {
+        let x = resolvent.apply(Complex64::new(0.0, w), &b0h).ok_or_else(|| {
             crate::Error::Infeasible(
                 "the base-linear closed loop has a pole on the imaginary axis".into(),
             )
@@ -203,11 +205,22 @@ pub struct Lemma1Report {
     pub delta_range_s: (f64, f64),
 }
 
+/// δ points of Lemma 1's coarse grid (16 per decade on 10 decades of δ).
+pub const LEMMA1_GRID: usize = 160;
+/// Local maxima of the coarse grid refined by golden-section search.
+pub const LEMMA1_PEAKS: usize = 3;
+/// Golden-section steps per peak: the bracket of two grid cells shrinks by 0.618²⁰ ≈ 7e-5.
+pub const LEMMA1_REFINE: usize = 20;
+
 fn spectral_radius(m: &DMatrix<f64>) -> Result<f64> {
     Ok(eigenvalues(m)?.iter().map(|z| z.norm()).fold(0.0, f64::max))
 }
 
-/// Lemma 1 on 800 log-spaced δ from 10⁻³/|λ|max to 10³/|λ|min of A (10⁻⁶ … 10⁶ s for A = 0).
+/// Lemma 1: the supremum of ρ(A_ρ e^{Aδ}) over δ from 10⁻³/|λ|max to 10³/|λ|min of A (10⁻⁶ …
+/// 10⁶ s for A = 0), found on [`LEMMA1_GRID`] log-spaced δ and refined by golden-section search
+/// around the [`LEMMA1_PEAKS`] highest local maxima. Every point costs a matrix exponential and an
+/// eigenvalue solve (O(n³)), which for a CRONE element of order 64 is milliseconds: a fine grid
+/// everywhere would cost seconds, the refinement finds the peak more exactly for less.
 pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
     let a = &elem.sys.a;
     let mags: Vec<f64> = eigenvalues(a)?
@@ -222,20 +235,54 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
         let min = mags.iter().cloned().fold(f64::INFINITY, f64::min);
         (1e-3 / max, 1e3 / min)
     };
-    let steps = 800;
-    let mut best = (0.0f64, lo);
-    for k in 0..steps {
-        let delta = lo * (hi / lo).powf(k as f64 / (steps - 1) as f64);
-        let m = &elem.a_rho * (a * delta).exp();
+    let rho_at = |log_delta: f64| -> Result<f64> {
+        let m = &elem.a_rho * (a * log_delta.exp()).exp();
         // An unstable A overflows e^{Aδ} at large δ: then ρ is unbounded and the Lemma fails
         // (and an eigen-solver must never see a NaN matrix).
-        let rho = if m.iter().all(|x| x.is_finite()) {
-            spectral_radius(&m)?
+        if m.iter().all(|x| x.is_finite()) {
+            spectral_radius(&m)
         } else {
-            f64::INFINITY
-        };
-        if rho > best.0 {
-            best = (rho, delta);
+            Ok(f64::INFINITY)
+        }
+    };
+    let (l0, l1) = (lo.ln(), hi.ln());
+    let at = |k: usize| l0 + (l1 - l0) * k as f64 / (LEMMA1_GRID - 1) as f64;
+    let grid: Vec<f64> = (0..LEMMA1_GRID)
+        .map(|k| rho_at(at(k)))
+        .collect::<Result<_>>()?;
+    let arg = |k: usize| (grid[k], at(k).exp());
+    let mut best = (0..LEMMA1_GRID).map(arg).fold((0.0f64, lo), |b, p| {
+        if p.0 > b.0 {
+            p
+        } else {
+            b
+        }
+    });
+    // Interior local maxima, highest first; an unbounded ρ needs no refinement.
+    let mut peaks: Vec<usize> = (1..LEMMA1_GRID - 1)
+        .filter(|&k| grid[k].is_finite() && grid[k] >= grid[k - 1] && grid[k] >= grid[k + 1])
+        .collect();
+    peaks.sort_by(|&i, &j| grid[j].total_cmp(&grid[i]));
+    for &k in peaks.iter().take(LEMMA1_PEAKS) {
+        let (mut x0, mut x3) = (at(k - 1), at(k + 1));
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (x3 - g * (x3 - x0), x0 + g * (x3 - x0));
+        let (mut f1, mut f2) = (rho_at(x1)?, rho_at(x2)?);
+        for _ in 0..LEMMA1_REFINE {
+            if f1 >= f2 {
+                (x3, x2, f2) = (x2, x1, f1);
+                x1 = x3 - g * (x3 - x0);
+                f1 = rho_at(x1)?;
+            } else {
+                (x0, x1, f1) = (x1, x2, f2);
+                x2 = x0 + g * (x3 - x0);
+                f2 = rho_at(x2)?;
+            }
+        }
+        for (f, x) in [(f1, x1), (f2, x2)] {
+            if f > best.0 {
+                best = (f, x.exp());
+            }
         }
     }
     Ok(Lemma1Report {
@@ -261,6 +308,27 @@ mod tests {
         assert!(r.holds);
         let expect = 0.5 * (-10.0 * r.delta_range_s.0).exp();
         assert!((r.max_spectral_radius - expect).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lemma1_refined_peak_matches_a_dense_grid() {
+        // SOSRE (complex poles, partial reset of one state): ρ(δ) has an interior maximum. The
+        // refined search must find it at least as high as, and within 1e-6 of, 20 000 points.
+        let el = ResetElement::sosre(2.0 * std::f64::consts::PI * 5.0, 0.3, 0.2).unwrap();
+        let r = lemma1(&el).unwrap();
+        let (lo, hi) = r.delta_range_s;
+        let dense = (0..20_000)
+            .map(|k| {
+                let d = lo * (hi / lo).powf(k as f64 / 19_999.0);
+                spectral_radius(&(&el.a_rho * (&el.sys.a * d).exp())).unwrap()
+            })
+            .fold(0.0, f64::max);
+        assert!(r.max_spectral_radius > 0.3 && r.max_spectral_radius < 1.0);
+        assert!(
+            r.max_spectral_radius >= dense - 1e-12 && r.max_spectral_radius - dense < 1e-6,
+            "refined {} vs dense {dense}",
+            r.max_spectral_radius
+        );
     }
 
     #[test]

@@ -697,8 +697,8 @@ impl FlowRun {
         if !self.kit.out[..n].iter().all(|v| v.abs() <= limit) {
             self.emit(res, t0, t0 + step);
             self.stopped = Some(format!(
-                "unstable: the loop state grew beyond {GROWTH_LIMIT:.0e} times its initial size by t = {:.6} s",
-                t0 + step
+                "unstable: the loop state grew beyond {GROWTH_LIMIT:.0e} times its initial size by t = {} s",
+                crate::error::Num(t0 + step)
             ));
             self.done = true;
             return false;

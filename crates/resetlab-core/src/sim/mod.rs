@@ -37,6 +37,10 @@ pub const MAX_SAMPLES: usize = 1_000_000;
 pub const MAX_PERIODS: f64 = 1e5;
 /// Most resets one run may take before it stops as chattering.
 pub const MAX_RESETS: usize = 10_000_000;
+/// Longest run (s): 10⁵ periods of the slowest reference frequency (10⁻⁶ Hz) would be 10¹¹ s. A
+/// step response has no period to bound it, and beyond this the flow's exponentials of AΔ overflow
+/// for every loop whose time constants lie in the frequency domain.
+pub const MAX_T_END_S: f64 = 1e11;
 
 /// What a zero crossing of e does (docs/conventions.md): every crossing resets (`Exact`); crossings within τ
 /// of the last reset are ignored (`Dwell`); a digital controller resets when sign e\[k\] ≠ sign e\[k−1\]
@@ -134,11 +138,18 @@ impl SimOptions {
     }
 
     /// Check every option against the work budgets, so that no run can take more than seconds:
-    /// t_end finite and > 0, at most [`MAX_PERIODS`] periods, [`MAX_SAMPLES`] samples and
+    /// t_end finite, > 0 and at most [`MAX_T_END_S`], at most [`MAX_PERIODS`] periods, [`MAX_SAMPLES`] samples and
     /// [`MAX_RESETS`] resets; the reset law's parameter in range; a sampling period shorter than
     /// the run. (The step budget [`MAX_STEPS`] is checked when the step is known.)
     pub fn validate(&self) -> Result<()> {
         positive("t_end (s)", self.t_end)?;
+        if self.t_end > MAX_T_END_S {
+            return Err(Error::Parameter {
+                name: "t_end (s)",
+                requirement: "must be at most 1e11 s (a step response settles within a few slowest time constants)",
+                value: self.t_end,
+            });
+        }
         for &(a, w, p) in &self.reference.sines {
             reference::amplitude("amplitude", a)?;
             frequency("reference frequency", w)?;

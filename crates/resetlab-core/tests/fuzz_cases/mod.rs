@@ -221,6 +221,10 @@ fn random_sim(rng: &mut Rng) -> (SimOptions, bool) {
 /// One case through every entry point.
 pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
     let d = random_design(rng)?;
+    let trace = std::env::var_os("RESETLAB_FUZZ_TRACE").is_some();
+    if trace {
+        eprintln!("design {d:?}");
+    }
     mutated_json(rng, &d)?;
     let b = match d.build() {
         Ok(b) => b,
@@ -284,8 +288,8 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
     }
     let (opts, _) = random_sim(rng);
     let open = rng.below(4) == 0;
-    if std::env::var_os("RESETLAB_FUZZ_TRACE").is_some() {
-        eprintln!("design {d:?}\nopts {opts:?}\nopen {open}");
+    if trace {
+        eprintln!("opts {opts:?}\nopen {open}");
     }
     let res = match (&b.element, open) {
         (Some(el), true) => simulate_open_loop(el, &opts),
