@@ -86,11 +86,13 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
     for &w in &ws {
-        let x = resolvent.apply(Complex64::new(0.0, w), &b0h).ok_or_else(|| {
-            crate::Error::Infeasible(
-                "the base-linear closed loop has a pole on the imaginary axis".into(),
-            )
-        })?;
+        let x = resolvent
+            .apply(Complex64::new(0.0, w), &b0h)
+            .ok_or_else(|| {
+                crate::Error::Infeasible(
+                    "the base-linear closed loop has a pole on the imaginary axis".into(),
+                )
+            })?;
         samples.push((dot_real_row(&cl.c_y, &x).re, dot_real_row(&er, &x).re, w));
     }
     // High-frequency condition: −(β C_y + e_rᵀ) A b₀ > 0, i.e. β·(−C_y A b₀) + (−e_rᵀ A b₀) > 0.
@@ -251,13 +253,10 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
         .map(|k| rho_at(at(k)))
         .collect::<Result<_>>()?;
     let arg = |k: usize| (grid[k], at(k).exp());
-    let mut best = (0..LEMMA1_GRID).map(arg).fold((0.0f64, lo), |b, p| {
-        if p.0 > b.0 {
-            p
-        } else {
-            b
-        }
-    });
+    let mut best =
+        (0..LEMMA1_GRID)
+            .map(arg)
+            .fold((0.0f64, lo), |b, p| if p.0 > b.0 { p } else { b });
     // Interior local maxima, highest first; an unbounded ρ needs no refinement.
     let mut peaks: Vec<usize> = (1..LEMMA1_GRID - 1)
         .filter(|&k| grid[k].is_finite() && grid[k] >= grid[k - 1] && grid[k] >= grid[k + 1])
