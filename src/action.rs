@@ -3,7 +3,7 @@
 
 use resetlab_core::design::{Design, HosidfOf};
 
-use crate::state::{SimSettings, Tab, TuneInputs};
+use crate::state::{AppState, SimSettings, Tab, TuneInputs};
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -35,4 +35,69 @@ pub enum Action {
     StopTuning,
     ApplyTuned,
     LocatePeak,
+}
+
+/// What an edit of the state made stale: the analyses drop what was derived from it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stale {
+    Nothing,
+    /// The design (its build and everything computed from it).
+    Design,
+    /// The simulation settings (the time responses).
+    Sim,
+    /// Which part of the loop the views show (the sweeps, not the build).
+    View,
+    /// The pinned designs.
+    Pins,
+}
+
+impl Action {
+    /// Apply an action that only edits the state; what it made stale. The others (presets,
+    /// jobs, files, the clipboard) come back for the app shell.
+    pub fn edit(self, state: &mut AppState) -> Result<Stale, Action> {
+        let shared = &mut state.shared;
+        Ok(match self {
+            Action::EditDesign(d) => {
+                shared.design = *d;
+                Stale::Design
+            }
+            Action::EditSim(sim) => {
+                shared.sim = sim;
+                Stale::Sim
+            }
+            Action::SetTab(tab) => {
+                shared.tab = tab;
+                Stale::Nothing
+            }
+            Action::SetOf(of) => {
+                shared.of = of;
+                Stale::View
+            }
+            Action::SetNormOf(of) => {
+                shared.norm_of = of;
+                Stale::View
+            }
+            Action::SetHarmonics(h) => {
+                shared.harmonics = h;
+                Stale::Nothing
+            }
+            Action::SetShowExplain(b) => {
+                state.show_explain = b;
+                Stale::Nothing
+            }
+            Action::SetTuneInputs(t) => {
+                state.tune_inputs = t;
+                Stale::Nothing
+            }
+            Action::Pin => {
+                state.pin();
+                Stale::Pins
+            }
+            Action::ClearPins => {
+                state.pinned.clear();
+                Stale::Pins
+            }
+            other => return Err(other),
+        })
+    }
 }

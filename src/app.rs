@@ -38,17 +38,10 @@ pub struct ResetLabApp {
 impl ResetLabApp {
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let mut app = Self {
-            state: (cc.storage)
-                .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
-                .unwrap_or_default(),
+            state: crate::loading::remembered(cc.storage),
             ..Self::default()
         };
         app.jobs.exec = crate::platform::default_exec();
-        // A remembered state from an older or damaged run: settings outside the app's domain
-        // fall back to the defaults (a slider never shows a value other than the one used).
-        if crate::analysis::check_settings(&app.state.shared.sim).is_err() {
-            app.state.shared.sim = crate::state::SimSettings::default();
-        }
         if let Some(fragment) = crate::platform::start_fragment() {
             app.apply_fragment(&fragment);
         }
@@ -146,25 +139,9 @@ impl ResetLabApp {
         }
         let mut actions = Vec::new();
         self.teaching(ui, &mut actions);
-        egui::Panel::left("controls")
-            .min_size(300.0)
-            .show(ui, |ui| {
-                let (state, notice) = (&self.state, self.notice.as_deref());
-                egui::ScrollArea::vertical().show(ui, |ui| {
-                    actions.extend(self.controls.show(ui, state, notice))
-                });
-            });
-        let view = match self.analysis.freq() {
-            Some(Ok(a)) => Some(Ok(View::new(
-                &self.state,
-                a,
-                &self.analysis,
-                &self.jobs,
-                dragging,
-            ))),
-            Some(Err(e)) => Some(Err(e.as_str())),
-            None => None,
-        };
+        let notice = self.notice.as_deref();
+        actions.extend(self.controls.panel(ui, &self.state, notice));
+        let view = View::current(&self.state, &self.analysis, &self.jobs, dragging);
         let central = egui::CentralPanel::default().show(ui, |ui| {
             crate::panels::central(ui, view.as_ref(), &self.state, &mut actions)
         });
@@ -178,12 +155,8 @@ impl ResetLabApp {
         if let Some(n) = self.screenshot.finish(&ctx, self.plot_rect, tab) {
             self.notice = Some(n);
         }
-        let (late, saving) = crate::platform::late_notice();
-        if let Some(n) = late {
+        if let Some(n) = crate::platform::late_notice(&ctx) {
             self.notice = Some(n);
-        }
-        if saving {
-            ctx.request_repaint_after(std::time::Duration::from_millis(200));
         }
         self.markers.log(self.notice.as_deref());
     }
@@ -191,11 +164,8 @@ impl ResetLabApp {
     /// Every series of the current view as CSV (long format, units in the header).
     pub fn current_csv(&mut self) -> String {
         self.analysis.update(&self.state, false);
-        match self.analysis.freq() {
-            Some(Ok(a)) => {
-                let view = View::new(&self.state, a, &self.analysis, &self.jobs, false);
-                crate::panels::panel(self.state.shared.tab).csv(&view)
-            }
+        match View::current(&self.state, &self.analysis, &self.jobs, false) {
+            Some(Ok(view)) => crate::panels::panel(self.state.shared.tab).csv(&view),
             _ => String::new(),
         }
     }
@@ -224,28 +194,12 @@ impl ResetLabApp {
 
     /// Do what the panels asked for this frame.
     fn apply(&mut self, action: Action, ctx: &egui::Context) {
+        let action = match action.edit(&mut self.state) {
+            Ok(stale) => return self.analysis.stale(stale),
+            Err(action) => action,
+        };
         match action {
             Action::LoadPreset(name) => self.load_preset(&name),
-            Action::EditDesign(d) => {
-                self.state.shared.design = *d;
-                self.invalidate();
-            }
-            Action::EditSim(sim) => {
-                self.state.shared.sim = sim;
-                self.analysis.sim_changed();
-            }
-            Action::SetTab(tab) => self.state.shared.tab = tab,
-            Action::SetOf(of) => {
-                self.state.shared.of = of;
-                self.analysis.view_changed();
-            }
-            Action::SetNormOf(of) => {
-                self.state.shared.norm_of = of;
-                self.analysis.view_changed();
-            }
-            Action::SetHarmonics(h) => self.state.shared.harmonics = h,
-            Action::SetShowExplain(b) => self.state.show_explain = b,
-            Action::SetTuneInputs(t) => self.state.tune_inputs = t,
             Action::CopyLink => {
                 self.notice = Some(crate::export::copy_link(ctx, &self.state.shared))
             }
@@ -266,14 +220,6 @@ impl ResetLabApp {
                     self.controls.paste.clear();
                 }
             }
-            Action::Pin => {
-                self.state.pin();
-                self.analysis.pins_changed();
-            }
-            Action::ClearPins => {
-                self.state.pinned.clear();
-                self.analysis.pins_changed();
-            }
             Action::RunTable(set) => self.jobs.run_table(set, self.state.shared.sim.law, ctx),
             Action::StopTable => self.jobs.table.cancel(),
             Action::RunTuning => {
@@ -288,20 +234,53 @@ impl ResetLabApp {
                 }
             }
             Action::LocatePeak => self.jobs.locate_peak(self.state.shared.design.clone(), ctx),
+            // Edits of the state alone, applied above.
+            Action::EditDesign(_)
+            | Action::EditSim(_)
+            | Action::SetTab(_)
+            | Action::SetOf(_)
+            | Action::SetNormOf(_)
+            | Action::SetHarmonics(_)
+            | Action::SetShowExplain(_)
+            | Action::SetTuneInputs(_)
+            | Action::Pin
+            | Action::ClearPins => {}
         }
     }
 
     /// Files from a finished dialog or dropped on the window this frame.
     fn take_files(&mut self, ctx: &egui::Context) {
-        // One design at a time: of several files dropped together the last one wins.
-        for file in &ctx.input(|i| i.raw.dropped_files.clone()) {
-            crate::files::read_dropped(file, &self.opened, ctx);
-        }
-        if let Some(opened) = self.opened.take() {
+        if let Some(opened) = crate::files::take(&self.opened, ctx) {
             let loaded = crate::loading::opened(opened, &mut self.analysis);
             self.take_loaded(loaded);
         }
-        crate::files::drop_hint(ctx);
+    }
+
+    /// Open lesson `index` (its design and view); out of range does nothing.
+    pub fn open_lesson(&mut self, index: usize) {
+        if crate::lessons::open(&mut self.state, index) {
+            self.invalidate();
+            self.analysis.view_changed();
+            self.analysis.sim_changed();
+        }
+    }
+
+    /// The strip above the panels (presentation, lessons); opens or closes what it asks for.
+    fn teaching(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let first = self.frames == 0;
+        self.frames += 1;
+        let fresh = !self.analysis.time_stale() && !self.jobs.sim.running();
+        let time = match self.analysis.time() {
+            Some(Ok(t)) if fresh => Some(&t.closed),
+            _ => None,
+        };
+        let checks = &mut self.lesson_checks;
+        let asked = crate::lessons::strip(ui, &mut self.state, first, time, checks, actions);
+        match asked {
+            Some(crate::lessons::LessonAction::Open(i)) => self.open_lesson(i),
+            Some(crate::lessons::LessonAction::Close) => self.state.lesson = None,
+            None => {}
+        }
     }
 }
 
@@ -315,61 +294,5 @@ impl eframe::App for ResetLabApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, eframe::APP_KEY, &self.state);
-    }
-}
-
-/// Teaching mode: the presentation bar, the lessons menu and the open lesson's card.
-impl ResetLabApp {
-    /// Open lesson `index` (its design and view); out of range does nothing.
-    pub fn open_lesson(&mut self, index: usize) {
-        if crate::lessons::open(&mut self.state, index) {
-            self.invalidate();
-            self.analysis.view_changed();
-            self.analysis.sim_changed();
-        }
-    }
-
-    /// The strip above the panels: fonts, zoom, theme, line width, lessons.
-    fn teaching(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
-        let ctx = ui.ctx().clone();
-        crate::lessons::install_fonts(&ctx);
-        let first = self.frames == 0;
-        self.frames += 1;
-        if let Some(p) = crate::lessons::sync(&ctx, &self.state.presentation, first) {
-            self.state.presentation = p;
-        }
-        let width = crate::lessons::line_width(&self.state.presentation);
-        ctx.data_mut(|d| d.insert_temp(egui::Id::unique("plot-line-width"), width));
-        let mut asked = None;
-        egui::Panel::top("teaching").show(ui, |ui| {
-            ui.horizontal(|ui| {
-                asked = crate::lessons::menu(ui);
-                ui.separator();
-                if let Some(p) = crate::lessons::presentation_bar(ui, &self.state.presentation) {
-                    self.state.presentation = p;
-                }
-            });
-            if let Some(i) = self.state.lesson {
-                let fresh = !self.analysis.time_stale() && !self.jobs.sim.running();
-                let time = match self.analysis.time() {
-                    Some(Ok(t)) if fresh => Some(&t.closed),
-                    _ => None,
-                };
-                let card = crate::lessons::card(
-                    ui,
-                    &self.state,
-                    i,
-                    time,
-                    &mut self.lesson_checks,
-                    actions,
-                );
-                asked = asked.or(card);
-            }
-        });
-        match asked {
-            Some(crate::lessons::LessonAction::Open(i)) => self.open_lesson(i),
-            Some(crate::lessons::LessonAction::Close) => self.state.lesson = None,
-            None => {}
-        }
     }
 }

@@ -29,6 +29,22 @@ pub struct Controls {
 }
 
 impl Controls {
+    /// The side panel on the left of `ui`, scrolled; what the user asked for.
+    pub fn panel(
+        &mut self,
+        ui: &mut egui::Ui,
+        state: &AppState,
+        notice: Option<&str>,
+    ) -> Vec<Action> {
+        let mut actions = Vec::new();
+        egui::Panel::left("controls")
+            .min_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| actions = self.show(ui, state, notice));
+            });
+        actions
+    }
+
     /// Draw the panel for `state` (and the last notice); what the user asked for.
     pub fn show(
         &mut self,

@@ -48,7 +48,7 @@ pub fn pick_json(slot: OpenSlot, ctx: egui::Context) {
 }
 
 /// Read a file dropped on the window into `slot` (at once natively, later on the web).
-pub fn read_dropped(file: &egui::DroppedFileHandle, slot: &OpenSlot, ctx: &egui::Context) {
+fn read_dropped(file: &egui::DroppedFileHandle, slot: &OpenSlot, ctx: &egui::Context) {
     let name = file
         .path()
         .file_name()
@@ -65,7 +65,7 @@ pub fn read_dropped(file: &egui::DroppedFileHandle, slot: &OpenSlot, ctx: &egui:
 }
 
 /// While files hover over the window: say what dropping one does.
-pub fn drop_hint(ctx: &egui::Context) {
+fn drop_hint(ctx: &egui::Context) {
     if ctx.input(|i| i.raw.hovered_files.is_empty()) {
         return;
     }
@@ -77,4 +77,16 @@ pub fn drop_hint(ctx: &egui::Context) {
                 ui.heading("Drop a design JSON to load it");
             });
         });
+}
+
+/// This frame's files: read the ones dropped on the window into `slot`, show the drop hint, and
+/// take what a dialog or an earlier drop delivered. One design at a time: of several files
+/// dropped together the last one wins.
+pub fn take(slot: &OpenSlot, ctx: &egui::Context) -> Option<Opened> {
+    for file in &ctx.input(|i| i.raw.dropped_files.clone()) {
+        read_dropped(file, slot, ctx);
+    }
+    let opened = slot.take();
+    drop_hint(ctx);
+    opened
 }

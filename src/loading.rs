@@ -6,7 +6,7 @@ use resetlab_core::design::{BuiltDesign, Design};
 
 use crate::analysis::Analysis;
 use crate::files::Opened;
-use crate::state::SharedState;
+use crate::state::{AppState, SharedState, SimSettings};
 
 /// What came in, checked: it parses and its design builds.
 pub enum Incoming {
@@ -86,4 +86,17 @@ pub fn opened(opened: Opened, analysis: &mut Analysis) -> Result<(Incoming, Stri
                 .into(),
         ),
     }
+}
+
+/// The state eframe remembered from the last run, or the default. Settings outside the app's
+/// domain (an older or damaged run) fall back to the defaults: a slider never shows a value
+/// other than the one used.
+pub fn remembered(storage: Option<&dyn eframe::Storage>) -> AppState {
+    let mut state: AppState = storage
+        .and_then(|s| eframe::get_value(s, eframe::APP_KEY))
+        .unwrap_or_default();
+    if crate::analysis::check_settings(&state.shared.sim).is_err() {
+        state.shared.sim = SimSettings::default();
+    }
+    state
 }

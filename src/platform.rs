@@ -216,18 +216,21 @@ static PENDING_SAVES: std::sync::atomic::AtomicUsize = std::sync::atomic::Atomic
 #[cfg(not(target_arch = "wasm32"))]
 static LATE_NOTICE: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
 
-/// What a save dialog finished with since the last frame, and whether one is still open (the
-/// app then looks again soon).
-pub fn late_notice() -> (Option<String>, bool) {
+/// What a save dialog finished with since the last frame; while one is still open, the next
+/// frame comes soon to look again.
+pub fn late_notice(ctx: &egui::Context) -> Option<String> {
     #[cfg(not(target_arch = "wasm32"))]
     {
         let notice = LATE_NOTICE.lock().ok().and_then(|mut s| s.take());
-        let pending = PENDING_SAVES.load(std::sync::atomic::Ordering::Relaxed) > 0;
-        (notice, pending)
+        if PENDING_SAVES.load(std::sync::atomic::Ordering::Relaxed) > 0 {
+            ctx.request_repaint_after(std::time::Duration::from_millis(200));
+        }
+        notice
     }
     #[cfg(target_arch = "wasm32")]
     {
-        (None, false)
+        let _ = ctx;
+        None
     }
 }
 

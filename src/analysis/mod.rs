@@ -23,6 +23,7 @@ use std::sync::Arc;
 
 use resetlab_core::design::{BuiltDesign, Design};
 
+use crate::action::Stale;
 use crate::state::AppState;
 
 /// A core message in the app's fonts (they lack the modifier letter ᴿ of G₁ᴿ).
@@ -99,6 +100,17 @@ impl Analysis {
     /// The simulation settings changed.
     pub fn sim_changed(&mut self) {
         self.time_stale = true;
+    }
+
+    /// Drop what an edit of the state made stale.
+    pub fn stale(&mut self, what: Stale) {
+        match what {
+            Stale::Nothing => {}
+            Stale::Design => self.design_changed(),
+            Stale::Sim => self.sim_changed(),
+            Stale::View => self.view_changed(),
+            Stale::Pins => self.pins_changed(),
+        }
     }
 
     /// The current design, built once per edit.

@@ -78,6 +78,19 @@ impl<'a> View<'a> {
         }
     }
 
+    /// The view of the current analysis once computed, or why the design has none.
+    pub fn current(
+        state: &'a AppState,
+        analysis: &'a Analysis,
+        jobs: &'a Jobs,
+        dragging: bool,
+    ) -> Option<Result<Self, &'a str>> {
+        Some(match analysis.freq()? {
+            Ok(a) => Ok(Self::new(state, a, analysis, jobs, dragging)),
+            Err(e) => Err(e.as_str()),
+        })
+    }
+
     /// The pinned designs that build, with their colours.
     pub fn pins(&self) -> impl Iterator<Item = (&str, egui::Color32, &FreqAnalysis)> {
         self.pinned.iter().enumerate().filter_map(|(i, (name, a))| {
