@@ -43,6 +43,20 @@ pub const PAPER_COLOR: Color32 = Color32::from_rgb(0, 150, 150);
 pub const RESET_COLOR: Color32 = Color32::RED;
 pub const BAND_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 60, 0, 40);
 
+/// Where the teaching strip leaves the plot line width of this frame (presentation: thick lines).
+const LINE_WIDTH_ID: &str = "plot-line-width";
+
+/// Publish the plot line width for this frame (the teaching strip does, once per frame).
+pub fn set_line_width(ctx: &egui::Context, width: f32) {
+    ctx.data_mut(|d| d.insert_temp(egui::Id::new(LINE_WIDTH_ID), width));
+}
+
+/// The plot line width every view uses: 1.5 px, or thicker for a projector.
+pub fn line_width(ctx: &egui::Context) -> f32 {
+    ctx.data(|d| d.get_temp::<f32>(egui::Id::new(LINE_WIDTH_ID)))
+        .unwrap_or(1.5)
+}
+
 /// Mark ω_lb (dashed) and ω_c (dotted) on a log₁₀-frequency plot.
 pub fn freq_markers(p: &mut PlotUi<'_>, w_lb_hz: &[f64], w_c_hz: Option<f64>) {
     for f in w_lb_hz.iter().filter(|f| f.is_finite() && **f > 0.0) {

@@ -26,7 +26,7 @@ pub fn strip(
         state.presentation = p;
     }
     let width = line_width(&state.presentation);
-    ctx.data_mut(|d| d.insert_temp(egui::Id::unique("plot-line-width"), width));
+    crate::style::set_line_width(&ctx, width);
     let mut asked = None;
     egui::Panel::top("teaching").show(ui, |ui| {
         ui.horizontal(|ui| {

@@ -144,9 +144,7 @@ fn at(t_s: &[f64], y: &[f64], t: f64) -> f64 {
 
 /// The plot line width chosen in the presentation bar.
 fn width(ui: &egui::Ui) -> f32 {
-    ui.ctx()
-        .data(|d| d.get_temp::<f32>(egui::Id::unique("plot-line-width")))
-        .unwrap_or(1.5)
+    crate::style::line_width(ui.ctx())
 }
 
 impl Panel for ElementPanel {
