@@ -48,12 +48,12 @@ const LINE_WIDTH_ID: &str = "plot-line-width";
 
 /// Publish the plot line width for this frame (the teaching strip does, once per frame).
 pub fn set_line_width(ctx: &egui::Context, width: f32) {
-    ctx.data_mut(|d| d.insert_temp(egui::Id::new(LINE_WIDTH_ID), width));
+    ctx.data_mut(|d| d.insert_temp(egui::Id::unique(LINE_WIDTH_ID), width));
 }
 
 /// The plot line width every view uses: 1.5 px, or thicker for a projector.
 pub fn line_width(ctx: &egui::Context) -> f32 {
-    ctx.data(|d| d.get_temp::<f32>(egui::Id::new(LINE_WIDTH_ID)))
+    ctx.data(|d| d.get_temp::<f32>(egui::Id::unique(LINE_WIDTH_ID)))
         .unwrap_or(1.5)
 }
 
