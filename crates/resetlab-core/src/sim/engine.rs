@@ -381,6 +381,11 @@ pub(crate) fn integrate(
 #[inline]
 fn suspicious(ea: f64, eb: f64, da: f64, db: f64, s_prev: i8) -> bool {
     let s = f64::from(s_prev);
+    // e ≡ 0 on the piece (a zero reference into a zero gain): there is no crossing to locate, and
+    // the subdivision would otherwise descend to its full depth on every step.
+    if ea == 0.0 && eb == 0.0 && da == 0.0 && db == 0.0 {
+        return false;
+    }
     // The interpolant is ≥ min(s·ea, s·eb) − 4/27 (|da| + |db|) (the value basis is a partition
     // of unity, the slope basis is bounded by 4/27); far above zero no test point can fail.
     let lower = (s * ea).min(s * eb) - 4.0 / 27.0 * (da.abs() + db.abs());

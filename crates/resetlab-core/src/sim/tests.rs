@@ -716,3 +716,24 @@ fn a_step_too_long_for_the_series_falls_back_to_the_exact_paths() {
         assert!((a - b).norm() < 1e-8 * f.harmonics[0].norm(), "{a} vs {b}");
     }
 }
+
+#[test]
+fn a_zero_reference_into_a_zero_gain_stays_at_rest() {
+    // k_p = 0 and r ≡ 0: every state stays 0, so e ≡ 0 has no crossing and nothing resets (the
+    // crossing search must not take e = 0 for a sign change on every step).
+    let mut d = preset("fig-fosre").unwrap();
+    d.controller.kp = Some(0.0);
+    let b = d.build().unwrap();
+    let mut opts = SimOptions::new(
+        Reference::sine(0.0, HZ * 2.0).unwrap(),
+        2.0,
+        ResetLaw::Exact,
+    );
+    opts.harmonics = 2;
+    let r = simulate_closed_loop(&b, &opts).unwrap();
+    assert!(r.stopped.is_none(), "{:?}", r.stopped);
+    assert!(r.resets_s.is_empty(), "{} resets", r.resets_s.len());
+    assert!(r.e.iter().chain(&r.u).chain(&r.y).all(|&v| v == 0.0));
+    let ss = r.steady_state.expect("a resting loop is periodic");
+    assert_eq!((ss.rms, ss.max_abs, ss.iae_per_period), (0.0, 0.0, 0.0));
+}
