@@ -3,7 +3,7 @@
 //! readout that gives the curves' values at the hovered frequency.
 
 use egui::Color32;
-use egui_plot::{LineStyle, PlotUi, VLine};
+use egui_plot::{Line, LineStyle, PlotPoints, PlotUi, VLine};
 
 /// Harmonics n = 1, 3, 5, 7 in the paper's order of colours (blue, red, yellow, purple).
 const HARMONIC_COLORS: [Color32; 4] = [
@@ -41,6 +41,8 @@ pub const PSEUDO_COLOR: Color32 = Color32::from_rgb(20, 20, 20);
 pub const SIM_COLOR: Color32 = Color32::from_rgb(200, 30, 30);
 pub const PAPER_COLOR: Color32 = Color32::from_rgb(0, 150, 150);
 pub const RESET_COLOR: Color32 = Color32::RED;
+/// ψ of the realised CRONE cascade beside the exact ψ.
+pub const REALISED_COLOR: Color32 = Color32::from_rgb(77, 190, 238);
 pub const BAND_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 60, 0, 40);
 
 /// Where the teaching strip leaves the plot line width of this frame (presentation: thick lines).
@@ -59,61 +61,176 @@ pub fn line_width(ctx: &egui::Context) -> f32 {
 
 /// Mark ω_lb (dashed) and ω_c (dotted) on a log₁₀-frequency plot.
 pub fn freq_markers(p: &mut PlotUi<'_>, w_lb_hz: &[f64], w_c_hz: Option<f64>) {
+    // Thinner than the curves, but as thick as they get for a projector.
+    let width = 0.75 * line_width(p.ctx());
     for f in w_lb_hz.iter().filter(|f| f.is_finite() && **f > 0.0) {
         p.vline(
             VLine::new(format!("ω_lb = {f:.3} Hz"), f.log10())
                 .color(Color32::from_gray(90))
-                .style(LineStyle::dashed_loose()),
+                .style(LineStyle::dashed_loose())
+                .width(width),
         );
     }
     if let Some(f) = w_c_hz.filter(|f| f.is_finite() && *f > 0.0) {
         p.vline(
             VLine::new(format!("ω_c = {f:.1} Hz"), f.log10())
                 .color(Color32::from_gray(90))
-                .style(LineStyle::dotted_loose()),
+                .style(LineStyle::dotted_loose())
+                .width(width),
         );
     }
 }
 
-/// At most `columns` × 2 points of (x, y): per column of equal x width the first, the smallest
-/// and the largest and the last point keep their order, so peaks and resets survive the thinning.
-/// Shorter curves are returned whole. Non-finite values are dropped.
+/// At most four points per column of equal x width (`columns` of them across the curve): the
+/// first, the smallest, the largest and the last point of each keep their order, so peaks and
+/// resets survive the thinning. Shorter curves are returned whole. Non-finite values are dropped.
 pub fn thin(x: &[f64], y: &[f64], columns: usize) -> Vec<[f64; 2]> {
     let n = x.len().min(y.len());
-    let finite = |i: &usize| x[*i].is_finite() && y[*i].is_finite();
     if n <= 2 * columns.max(1) {
-        return (0..n).filter(finite).map(|i| [x[i], y[i]]).collect();
+        return whole(n, |i| [x[i], y[i]]);
     }
-    let (x0, x1) = (x[0], x[n - 1]);
-    let width = (x1 - x0) / columns as f64;
-    if width.is_nan() || width <= 0.0 {
-        return (0..n).filter(finite).map(|i| [x[i], y[i]]).collect();
+    thin_by(n, |i| [x[i], y[i]], (x[n - 1] - x[0]) / columns as f64)
+}
+
+/// [`thin`] of (x, y) points with columns `width` wide in x (one pixel of the plot: then the
+/// thinned polyline is within a pixel of the whole curve).
+pub fn thin_points(points: &[[f64; 2]], width: f64) -> Vec<[f64; 2]> {
+    let n = points.len();
+    let span = match (points.first(), points.last()) {
+        (Some(a), Some(b)) => b[0] - a[0],
+        _ => 0.0,
+    };
+    if !(width > 0.0 && span.is_finite()) || n as f64 <= 2.0 * span / width {
+        return whole(n, |i| points[i]);
     }
-    let mut out = Vec::with_capacity(2 * columns + 2);
+    thin_by(n, |i| points[i], width)
+}
+
+fn whole(n: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec<[f64; 2]> {
+    (0..n)
+        .map(at)
+        .filter(|p| p[0].is_finite() && p[1].is_finite())
+        .collect()
+}
+
+/// The thinning itself: points `at(0..n)` in increasing x, columns `width` wide from the first.
+fn thin_by(n: usize, at: impl Fn(usize) -> [f64; 2], width: f64) -> Vec<[f64; 2]> {
+    if n == 0 || width.is_nan() || width <= 0.0 {
+        return whole(n, at);
+    }
+    let x0 = at(0)[0];
+    let column = |i: usize| ((at(i)[0] - x0) / width).floor();
+    let finite = |p: &[f64; 2]| p[0].is_finite() && p[1].is_finite();
+    let mut out = Vec::new();
     let mut i = 0;
     while i < n {
-        let col = ((x[i] - x0) / width).floor();
-        let mut lo = i;
-        let mut hi = i;
-        let mut j = i;
-        while j < n && ((x[j] - x0) / width).floor() == col {
-            if y[j] < y[lo] {
+        let col = column(i);
+        let (mut lo, mut hi, mut j) = (i, i, i);
+        while j < n && column(j) == col {
+            if at(j)[1] < at(lo)[1] {
                 lo = j;
             }
-            if y[j] > y[hi] {
+            if at(j)[1] > at(hi)[1] {
                 hi = j;
             }
             j += 1;
         }
         let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
-        for k in [i, a, b, j - 1] {
-            if finite(&k) && out.last() != Some(&[x[k], y[k]]) {
-                out.push([x[k], y[k]]);
+        for k in [i, a, b, j.max(i + 1) - 1] {
+            let p = at(k);
+            if finite(&p) && out.last() != Some(&p) {
+                out.push(p);
             }
         }
         i = j.max(i + 1);
     }
     out
+}
+
+/// One curve of a frequency plot: its name, its points against log₁₀ f (all of them: the
+/// readout interpolates these, the drawing thins them), colour and line style.
+pub struct Curve {
+    pub name: String,
+    pub points: Vec<[f64; 2]>,
+    pub color: Color32,
+    pub style: LineStyle,
+}
+
+impl Curve {
+    /// A solid curve of (f in Hz, y).
+    pub fn new(name: impl Into<String>, f_hz: &[f64], y: &[f64], color: Color32) -> Self {
+        Curve {
+            name: name.into(),
+            points: log_points(f_hz, y),
+            color,
+            style: LineStyle::Solid,
+        }
+    }
+
+    pub fn style(mut self, style: LineStyle) -> Self {
+        self.style = style;
+        self
+    }
+}
+
+/// Draw `curves` thinned to the plot's pixel columns (one column = one screen point of the
+/// last frame's transform) with the presentation line width.
+pub fn draw(p: &mut PlotUi<'_>, curves: &[Curve]) {
+    let width = line_width(p.ctx());
+    let column = p.transform().dvalue_dpos()[0].abs();
+    for c in curves {
+        p.line(
+            Line::new(
+                c.name.clone(),
+                PlotPoints::from(thin_points(&c.points, column)),
+            )
+            .color(c.color)
+            .style(c.style)
+            .width(width),
+        );
+    }
+}
+
+/// [`freq_readout`] of [`Curve`]s.
+pub fn curves_readout<'a>(
+    curves: &'a [Curve],
+    unit: &'static str,
+) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> + 'a {
+    move |pos| {
+        let x = hovered_x(pos);
+        Some(readout_text(
+            x,
+            curves
+                .iter()
+                .map(|c| (c.name.as_str(), c.points.as_slice())),
+            unit,
+        ))
+    }
+}
+
+fn hovered_x(pos: &egui_plot::HoverPosition<'_>) -> f64 {
+    match pos {
+        egui_plot::HoverPosition::NearDataPoint { position, .. } => position.x,
+        egui_plot::HoverPosition::Elsewhere { position } => position.x,
+    }
+}
+
+/// The readout's text: the frequency at log₁₀ f = `x` (five significant digits) and each
+/// curve's value there.
+fn readout_text<'a>(
+    x: f64,
+    curves: impl Iterator<Item = (&'a str, &'a [[f64; 2]])>,
+    unit: &str,
+) -> String {
+    let f = 10f64.powf(x);
+    let decimals = (4 - f.log10().floor() as i32).clamp(0, 12) as usize;
+    let mut text = format!("{f:.decimals$} Hz");
+    for (name, pts) in curves {
+        if let Some(v) = value_at(pts, x) {
+            text.push_str(&format!("\n{name}: {v:.2} {unit}"));
+        }
+    }
+    text
 }
 
 /// The value of a curve (log₁₀ f, y) at log₁₀ f = `x`, linearly interpolated; `None` outside.
@@ -137,17 +254,12 @@ pub fn freq_readout<'a>(
     unit: &'static str,
 ) -> impl Fn(&egui_plot::HoverPosition<'_>) -> Option<String> + 'a {
     move |pos| {
-        let x = match pos {
-            egui_plot::HoverPosition::NearDataPoint { position, .. } => position.x,
-            egui_plot::HoverPosition::Elsewhere { position } => position.x,
-        };
-        let mut text = format!("{:.4} Hz", 10f64.powf(x));
-        for (name, pts) in curves {
-            if let Some(v) = value_at(pts, x) {
-                text.push_str(&format!("\n{name}: {v:.2} {unit}"));
-            }
-        }
-        Some(text)
+        let x = hovered_x(pos);
+        Some(readout_text(
+            x,
+            curves.iter().map(|(n, p)| (n.as_str(), p.as_slice())),
+            unit,
+        ))
     }
 }
 
@@ -192,5 +304,115 @@ mod tests {
         assert_eq!(value_at(&pts, 2.0), Some(0.0));
         assert_eq!(value_at(&pts, 2.5), None);
         assert_eq!(value_at(&pts, -0.5), None);
+    }
+
+    /// Distance (px) from `q` to the segment a–b.
+    fn to_segment(q: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dx * dx + dy * dy;
+        let t = if len2 > 0.0 {
+            (((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (q[0] - a[0] - t * dx).hypot(q[1] - a[1] - t * dy)
+    }
+
+    /// The largest distance, in pixels of a `w` × `h` plot showing the curve's full range,
+    /// from a point of the whole curve to the thinned polyline.
+    fn max_deviation_px(full: &[[f64; 2]], thinned: &[[f64; 2]], w: f64, h: f64) -> f64 {
+        let (x0, x1) = (full[0][0], full[full.len() - 1][0]);
+        let y0 = full.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+        let y1 = full.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+        let px = |p: &[f64; 2]| [(p[0] - x0) / (x1 - x0) * w, (p[1] - y0) / (y1 - y0) * h];
+        let t: Vec<[f64; 2]> = thinned.iter().map(px).collect();
+        full.iter()
+            .map(|p| {
+                let q = px(p);
+                // Segments that reach within 2 px of q in x (the polyline is ordered in x).
+                let k = t.partition_point(|s| s[0] < q[0] - 2.0).saturating_sub(1);
+                t[k..]
+                    .windows(2)
+                    .take_while(|s| s[0][0] <= q[0] + 2.0)
+                    .map(|s| to_segment(q, s[0], s[1]))
+                    .fold(f64::MAX, f64::min)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_thinned_frequency_curve_stays_within_a_pixel_of_the_whole_one() {
+        // |G| in dB of a lightly damped resonance (ζ = 0.002 at 30 Hz: a 48 dB peak a few
+        // samples wide), 0.1…1000 Hz on 20 000 log-spaced points, in a 300 × 200 px plot.
+        let n = 20_000;
+        let f: Vec<f64> = (0..n)
+            .map(|i| 10f64.powf(-1.0 + 4.0 * i as f64 / (n - 1) as f64))
+            .collect();
+        let y: Vec<f64> = f
+            .iter()
+            .map(|f| {
+                let r = f / 30.0;
+                -10.0 * ((1.0 - r * r).powi(2) + (2.0 * 0.002 * r).powi(2)).log10()
+            })
+            .collect();
+        let full = log_points(&f, &y);
+        for (w, h) in [(300.0, 200.0), (1200.0, 400.0)] {
+            let thinned = thin_points(&full, 4.0 / w);
+            assert!(thinned.len() <= 4 * w as usize, "{}", thinned.len());
+            let dev = max_deviation_px(&full, &thinned, w, h);
+            assert!(dev < 1.0, "{w} px wide: {dev} px");
+        }
+        // The peak's height survives.
+        let thinned = thin_points(&full, 4.0 / 300.0);
+        let peak = thinned.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+        let truth = y.iter().copied().fold(f64::MIN, f64::max);
+        assert_eq!(peak, truth);
+        // Nothing to thin: fewer than two points per column come back whole.
+        let few: Vec<[f64; 2]> = full.iter().step_by(100).copied().collect();
+        assert_eq!(thin_points(&few, 4.0 / 1000.0), few);
+    }
+
+    #[test]
+    fn a_thinned_sawtooth_with_resets_stays_within_a_pixel() {
+        // e(t)-like: a sine whose value jumps to 0 at every reset (k/7 s), 50 000 samples.
+        let n = 50_000;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+        let e: Vec<f64> = t
+            .iter()
+            .map(|t| {
+                let since = t - (t * 7.0).floor() / 7.0;
+                (std::f64::consts::TAU * 3.0 * t).sin() * (1.0 - (-40.0 * since).exp())
+            })
+            .collect();
+        let full: Vec<[f64; 2]> = t.iter().zip(&e).map(|(t, e)| [*t, *e]).collect();
+        let thinned = thin(&t, &e, 500);
+        assert!(thinned.len() <= 2000, "{}", thinned.len());
+        let dev = max_deviation_px(&full, &thinned, 500.0, 300.0);
+        assert!(dev < 1.0, "{dev} px");
+    }
+
+    #[test]
+    fn the_curves_readout_names_the_frequency_and_each_value() {
+        // y = 20 log10 f (a line in log f): at 31.62 Hz (x = 1.5) the readout is 30 dB.
+        let f: Vec<f64> = (0..=40).map(|i| 10f64.powf(i as f64 / 10.0)).collect();
+        let y: Vec<f64> = f.iter().map(|f| 20.0 * f.log10()).collect();
+        let curves = [Curve::new("L", &f, &y, LINEAR_COLOR)];
+        let text = readout_text(
+            1.5,
+            curves
+                .iter()
+                .map(|c| (c.name.as_str(), c.points.as_slice())),
+            "dB",
+        );
+        assert_eq!(text, "31.623 Hz\nL: 30.00 dB");
+        // Outside the curve: the frequency only.
+        let text = readout_text(
+            5.0,
+            curves
+                .iter()
+                .map(|c| (c.name.as_str(), c.points.as_slice())),
+            "dB",
+        );
+        assert_eq!(text, "100000 Hz");
     }
 }

@@ -1,15 +1,19 @@
 //! The HOSIDF Bode plot: magnitude and phase of the odd harmonics.
 
-use egui_plot::{Legend, Plot};
+use egui_plot::Legend;
 use resetlab_core::design::HosidfOf;
 
 use super::{Panel, View};
 use crate::action::Action;
-use crate::analysis::{FreqAnalysis, HARMONICS};
-use crate::plots::{hz_axis, hz_label, log_line, DESIGN_COLORS};
+use crate::analysis::HARMONICS;
+use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
 use crate::state::Tab;
+use crate::style::{self, Curve};
 
 pub struct BodePanel;
+
+/// Both plots' y-axis width, so that their linked frequency axes line up.
+const Y_AXIS_WIDTH: f32 = 44.0;
 
 impl Panel for BodePanel {
     fn tab(&self) -> Tab {
@@ -73,47 +77,53 @@ impl Panel for BodePanel {
                 .position(|&k| k == n)
                 .is_some_and(|i| shared.harmonics[i])
         };
-        let styles = [
-            egui_plot::LineStyle::Solid,
-            egui_plot::LineStyle::dashed_loose(),
-            egui_plot::LineStyle::dotted_dense(),
-            egui_plot::LineStyle::dashed_dense(),
-        ];
-        let curves = |p: &mut egui_plot::PlotUi<'_>, magnitude: bool| {
-            let mut all: Vec<(&str, egui::Color32, &FreqAnalysis)> =
-                vec![("current", DESIGN_COLORS[0], view.freq)];
-            all.extend(view.pins());
-            for (name, color, fa) in all {
+        // Colour per harmonic, line style per design (the current one solid).
+        let curves = |magnitude: bool| -> Vec<Curve> {
+            let mut out = Vec::new();
+            for (prefix, k, fa) in designs(view) {
                 let l = fa.bode_labels();
-                for (k, (n, mag, ph)) in fa.harmonics.iter().enumerate() {
-                    if show(*n) {
-                        let y = if magnitude { mag } else { ph };
-                        p.line(
-                            log_line(format!("{name} {}", l.series(*n)), &fa.f_hz, y)
-                                .color(color)
-                                .style(styles[k % styles.len()]),
-                        );
-                    }
+                for (n, mag, ph) in fa.harmonics.iter().filter(|(n, ..)| show(*n)) {
+                    let y = if magnitude { mag } else { ph };
+                    out.push(
+                        Curve::new(
+                            format!("{prefix}{}", l.series(*n)),
+                            &fa.f_hz,
+                            y,
+                            style::harmonic_color(*n),
+                        )
+                        .style(style::design_style(k)),
+                    );
                 }
             }
+            out
         };
-        Plot::new("bode-mag")
+        let (mag, phase) = (curves(true), curves(false));
+        let w_c = crossover_hz(view);
+        freq_plot("bode-mag", YUnit::Db, format!("|{}_n| (dB)", labels.symbol))
             .height(h)
+            .y_axis_min_width(Y_AXIS_WIDTH)
             .legend(Legend::default())
             .link_axis(link, [true, false])
             .link_cursor(link, [true, false])
-            .x_axis_formatter(hz_axis)
-            .label_formatter(hz_label("dB"))
-            .y_axis_label(format!("|{}_n| (dB)", labels.symbol))
-            .show(ui, |p| curves(p, true));
-        Plot::new("bode-phase")
-            .height(h)
-            .link_axis(link, [true, false])
-            .link_cursor(link, [true, false])
-            .x_axis_formatter(hz_axis)
-            .label_formatter(hz_label("°"))
-            .y_axis_label(format!("∠{}_n (deg)", labels.symbol))
-            .show(ui, |p| curves(p, false));
+            .label_formatter(style::curves_readout(&mag, "dB"))
+            .show(ui, |p| {
+                style::freq_markers(p, &a.w_lb_hz, w_c);
+                style::draw(p, &mag);
+            });
+        freq_plot(
+            "bode-phase",
+            YUnit::Deg,
+            format!("∠{}_n (deg)", labels.symbol),
+        )
+        .height(h)
+        .y_axis_min_width(Y_AXIS_WIDTH)
+        .link_axis(link, [true, false])
+        .link_cursor(link, [true, false])
+        .label_formatter(style::curves_readout(&phase, "°"))
+        .show(ui, |p| {
+            style::freq_markers(p, &a.w_lb_hz, w_c);
+            style::draw(p, &phase);
+        });
     }
 
     fn csv(&self, view: &View<'_>) -> String {

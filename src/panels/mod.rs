@@ -15,7 +15,6 @@ use resetlab_core::paper::TableRow;
 
 use crate::action::Action;
 use crate::analysis::{Analysis, Checks, FreqAnalysis, TimeAnalysis};
-use crate::plots::DESIGN_COLORS;
 use crate::state::{AppState, SharedState, Tab, TuneInputs};
 use crate::tasks::{Jobs, TableProgress, TuneState, TuneStatus};
 
@@ -88,13 +87,6 @@ impl<'a> View<'a> {
         Some(match analysis.freq()? {
             Ok(a) => Ok(Self::new(state, a, analysis, jobs, dragging)),
             Err(e) => Err(e.as_str()),
-        })
-    }
-
-    /// The pinned designs that build, with their colours.
-    pub fn pins(&self) -> impl Iterator<Item = (&str, egui::Color32, &FreqAnalysis)> {
-        self.pinned.iter().enumerate().filter_map(|(i, (name, a))| {
-            a.map(|a| (*name, DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()], a))
         })
     }
 }

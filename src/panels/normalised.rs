@@ -1,12 +1,13 @@
 //! |L_n|/|L_1|: how large the harmonics the describing function neglects are.
 
-use egui_plot::{HLine, Legend, Plot};
+use egui_plot::{HLine, Legend};
 use resetlab_core::design::HosidfOf;
 
 use super::{Panel, View};
 use crate::action::Action;
-use crate::plots::{hz_axis, hz_label, log_line};
+use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
 use crate::state::Tab;
+use crate::style::{self, Curve};
 
 pub struct NormalisedPanel;
 
@@ -58,24 +59,34 @@ impl Panel for NormalisedPanel {
             }
             return;
         }
-        Plot::new("normalised")
+        // Colour per harmonic (as in the Bode view), line style per design.
+        let mut curves = Vec::new();
+        for (prefix, k, fa) in designs(view) {
+            let l = fa.normalised_labels();
+            for (n, v) in &fa.normalised_db {
+                curves.push(
+                    Curve::new(
+                        format!("{prefix}{}", l.ratio(*n)),
+                        &fa.f_hz,
+                        v,
+                        style::harmonic_color(*n),
+                    )
+                    .style(style::design_style(k)),
+                );
+            }
+        }
+        let width = style::line_width(ui.ctx());
+        freq_plot("normalised", YUnit::Db, labels.ratio_axis())
             .legend(Legend::default())
-            .x_axis_formatter(hz_axis)
-            .label_formatter(hz_label("dB"))
-            .y_axis_label(labels.ratio_axis())
+            .label_formatter(style::curves_readout(&curves, "dB"))
             .show(ui, |p| {
-                p.hline(HLine::new("-40 dB", -40.0));
-                for (n, v) in &a.normalised_db {
-                    p.line(log_line(labels.ratio(*n), &a.f_hz, v));
-                }
-                for (name, color, pa) in view.pins() {
-                    let pl = pa.normalised_labels();
-                    for (n, v) in &pa.normalised_db {
-                        p.line(
-                            log_line(format!("{name} {}", pl.ratio(*n)), &pa.f_hz, v).color(color),
-                        );
-                    }
-                }
+                p.hline(
+                    HLine::new("-40 dB (negligible below)", -40.0)
+                        .color(egui::Color32::from_gray(90))
+                        .width(0.75 * width),
+                );
+                style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+                style::draw(p, &curves);
             });
     }
 

@@ -1,11 +1,12 @@
 //! ψ(ω): where the reset does nothing (ω_lb).
 
-use egui_plot::{HLine, Legend, Plot, VLine};
+use egui_plot::{HLine, Legend};
 
 use super::{Panel, View};
 use crate::action::Action;
-use crate::plots::{hz_axis, hz_label, log_line, DESIGN_COLORS};
+use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
 use crate::state::Tab;
+use crate::style::{self, Curve};
 
 pub struct PsiPanel;
 
@@ -41,27 +42,39 @@ impl Panel for PsiPanel {
             ui.label("This design has no single resetting state: ψ is undefined.");
             return;
         }
-        Plot::new("psi")
+        // The exact ψ dark, the realised cascade's light blue; pinned designs by line style.
+        let mut curves = Vec::new();
+        for (prefix, k, fa) in designs(view) {
+            if fa.psi_exact_deg.is_empty() {
+                continue;
+            }
+            let line = style::design_style(k);
+            curves.push(
+                Curve::new(
+                    format!("{prefix}{EXACT}"),
+                    &fa.f_hz,
+                    &fa.psi_exact_deg,
+                    style::PSEUDO_COLOR,
+                )
+                .style(line),
+            );
+            if k == 0 {
+                curves.push(Curve::new(
+                    CRONE,
+                    &fa.f_hz,
+                    &fa.psi_crone_deg,
+                    style::REALISED_COLOR,
+                ));
+            }
+        }
+        let width = style::line_width(ui.ctx());
+        freq_plot("psi", YUnit::Deg, AXIS)
             .legend(Legend::default())
-            .x_axis_formatter(hz_axis)
-            .label_formatter(hz_label("°"))
-            .y_axis_label(AXIS)
+            .label_formatter(style::curves_readout(&curves, "°"))
             .show(ui, |p| {
-                p.hline(HLine::new("ψ = 0", 0.0));
-                for f in &a.w_lb_hz {
-                    p.vline(VLine::new(format!("ω_lb = {f:.3} Hz"), f.log10()));
-                }
-                p.line(log_line(EXACT, &a.f_hz, &a.psi_exact_deg).color(DESIGN_COLORS[0]));
-                p.line(
-                    log_line(CRONE, &a.f_hz, &a.psi_crone_deg)
-                        .color(DESIGN_COLORS[0])
-                        .style(egui_plot::LineStyle::dashed_dense()),
-                );
-                for (name, color, pa) in view.pins() {
-                    if !pa.psi_exact_deg.is_empty() {
-                        p.line(log_line(name, &pa.f_hz, &pa.psi_exact_deg).color(color));
-                    }
-                }
+                p.hline(HLine::new("ψ = 0", 0.0).width(0.75 * width));
+                style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+                style::draw(p, &curves);
             });
     }
 

@@ -4,56 +4,48 @@
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
 use crate::panels::View;
-use crate::style;
+use crate::plots::{freq_plot, YUnit};
+use crate::style::{self, Curve};
 
 pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
     let a = view.freq;
-    let curves = vec![(
-        "ψ".to_string(),
-        style::log_points(&a.f_hz, &a.psi_exact_deg),
+    let curves = [Curve::new(
+        "ψ",
+        &a.f_hz,
+        &a.psi_exact_deg,
+        style::PSEUDO_COLOR,
     )];
-    Plot::new("dash-psi")
+    freq_plot("dash-psi", YUnit::Deg, "ψ (deg)")
         .width(w)
         .height(h)
-        .x_axis_formatter(crate::plots::hz_axis)
-        .label_formatter(style::freq_readout(&curves, "°"))
-        .y_axis_label("ψ (deg)")
+        .label_formatter(style::curves_readout(&curves, "°"))
         .show(ui, |p| {
             style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
-            for (name, pts) in &curves {
-                p.line(
-                    Line::new(name.clone(), PlotPoints::from(pts.clone()))
-                        .color(style::PSEUDO_COLOR),
-                );
-            }
+            style::draw(p, &curves);
         });
 }
 
 pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
     let a = view.freq;
-    let curves: Vec<(String, Vec<[f64; 2]>, usize)> = a
+    let curves: Vec<Curve> = a
         .harmonics
         .iter()
         .filter(|(n, _, _)| [1, 3, 5].contains(n))
-        .map(|(n, mag, _)| (format!("|G_{n}|"), style::log_points(&a.f_hz, mag), *n))
+        .map(|(n, mag, _)| Curve::new(format!("|G_{n}|"), &a.f_hz, mag, style::harmonic_color(*n)))
         .collect();
-    let readout: Vec<(String, Vec<[f64; 2]>)> = curves
-        .iter()
-        .map(|(n, p, _)| (n.clone(), p.clone()))
-        .collect();
-    Plot::new("dash-hosidf")
-        .width(w)
-        .height(h)
-        .legend(Legend::default())
-        .x_axis_formatter(crate::plots::hz_axis)
-        .label_formatter(style::freq_readout(&readout, "dB"))
-        .y_axis_label(format!("HOSIDF of {:?} (dB)", a.of_used))
-        .show(ui, |p| {
-            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
-            for (name, pts, n) in curves {
-                p.line(Line::new(name, PlotPoints::from(pts)).color(style::harmonic_color(n)));
-            }
-        });
+    freq_plot(
+        "dash-hosidf",
+        YUnit::Db,
+        format!("HOSIDF of {:?} (dB)", a.of_used),
+    )
+    .width(w)
+    .height(h)
+    .legend(Legend::default())
+    .label_formatter(style::curves_readout(&curves, "dB"))
+    .show(ui, |p| {
+        style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+        style::draw(p, &curves);
+    });
 }
 
 pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
@@ -62,6 +54,7 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
         return;
     };
     let pts = style::thin(&d.t, &d.e, columns);
+    let width = style::line_width(ui.ctx());
     let resets: Vec<[f64; 2]> = d.resets_s.iter().take(2000).map(|&t| [t, 0.0]).collect();
     let title = match (&d.stopped, d.done) {
         (Some(s), _) => format!("e(t): {} resets, {s}", d.resets_s.len()),
@@ -76,7 +69,11 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
         .label_formatter(crate::plots::time_label(""))
         .y_axis_label(title)
         .show(ui, |p| {
-            p.line(Line::new("e", PlotPoints::from(pts)).color(style::harmonic_color(1)));
+            p.line(
+                Line::new("e", PlotPoints::from(pts))
+                    .color(style::harmonic_color(1))
+                    .width(width),
+            );
             p.points(
                 Points::new("resets", resets)
                     .radius(2.0)
@@ -87,6 +84,7 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
 
 pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
     let orbit = view.live.live_data().and_then(|d| d.orbit.as_deref());
+    let width = style::line_width(ui.ctx());
     Plot::new("dash-x")
         .width(w)
         .height(h)
@@ -100,7 +98,8 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
                         "reset",
                         PlotPoints::from(style::thin(&o.t, &o.x_reset, columns)),
                     )
-                    .color(style::harmonic_color(1)),
+                    .color(style::harmonic_color(1))
+                    .width(width),
                 );
                 p.line(
                     Line::new(
@@ -108,7 +107,8 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
                         PlotPoints::from(style::thin(&o.t, &o.x_reset_linear, columns)),
                     )
                     .color(style::LINEAR_COLOR)
-                    .style(egui_plot::LineStyle::dashed_loose()),
+                    .style(egui_plot::LineStyle::dashed_loose())
+                    .width(width),
                 );
             }
         });
@@ -116,26 +116,26 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
 
 pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
     let a = view.freq;
-    let curves: Vec<(String, Vec<[f64; 2]>, usize)> = a
+    let curves: Vec<Curve> = a
         .normalised_db
         .iter()
-        .map(|(n, v)| (format!("|G_{n}|/|G_1|"), style::log_points(&a.f_hz, v), *n))
+        .map(|(n, v)| {
+            Curve::new(
+                format!("|G_{n}|/|G_1|"),
+                &a.f_hz,
+                v,
+                style::harmonic_color(*n),
+            )
+        })
         .collect();
-    let readout: Vec<(String, Vec<[f64; 2]>)> = curves
-        .iter()
-        .map(|(n, p, _)| (n.clone(), p.clone()))
-        .collect();
-    Plot::new("dash-normalised")
+    let width = style::line_width(ui.ctx());
+    freq_plot("dash-normalised", YUnit::Db, "|G_n|/|G_1| (dB)")
         .height(h)
         .legend(Legend::default())
-        .x_axis_formatter(crate::plots::hz_axis)
-        .label_formatter(style::freq_readout(&readout, "dB"))
-        .y_axis_label("|G_n|/|G_1| (dB)")
+        .label_formatter(style::curves_readout(&curves, "dB"))
         .show(ui, |p| {
-            p.hline(egui_plot::HLine::new("-40 dB", -40.0));
+            p.hline(egui_plot::HLine::new("-40 dB", -40.0).width(0.75 * width));
             style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
-            for (name, pts, n) in curves {
-                p.line(Line::new(name, PlotPoints::from(pts)).color(style::harmonic_color(n)));
-            }
+            style::draw(p, &curves);
         });
 }
