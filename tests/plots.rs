@@ -129,3 +129,44 @@ fn the_psi_readout_is_the_core_psi_at_the_hovered_frequency() {
         );
     }
 }
+
+#[test]
+fn a_pinned_design_reads_out_beside_the_current_one() {
+    // Current: the FOSRE of the paper's figure; pinned: the SOSRE of the same figure.
+    let sosre = resetlab_core::presets::preset("fig-sosre").expect("preset");
+    let mut app = ResetLabApp::default();
+    app.load_preset("fig-fosre");
+    app.state.pinned.push(("SOSRE".into(), sosre.clone()));
+    app.state.shared.tab = Tab::Bode;
+    app.state.shared.of = HosidfOf::Element;
+    app.state.shared.harmonics = [false, true, false, false];
+    app.invalidate();
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    let fosre = h.state().state.shared.design.build().expect("builds");
+    let sosre = sosre.build().expect("builds");
+    let title = h.get_by_label_contains("HOSIDF: G_n").rect();
+    let (f, values) = readout(
+        &mut h,
+        egui::pos2(title.left() + 400.0, title.bottom() + 150.0),
+    );
+    let w = [hz_to_rad_s(f)];
+    for (name, built) in [("current G_3", &fosre), ("SOSRE G_3", &sosre)] {
+        let g = built
+            .hosidf(HosidfOf::Element, &w, &[3])
+            .expect("hosidf")
+            .harmonics[0]
+            .values[0];
+        let shown = value(&values, name);
+        assert!(
+            (shown - db(g.norm())).abs() < 0.02,
+            "{name} at {f} Hz: readout {shown} dB, core {} dB",
+            db(g.norm())
+        );
+    }
+    // The two designs differ there by more than the readout's resolution (else the test
+    // could not tell them apart).
+    assert!((value(&values, "current G_3") - value(&values, "SOSRE G_3")).abs() > 0.5);
+}

@@ -4,7 +4,7 @@
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
 use crate::panels::View;
-use crate::plots::{freq_plot, YUnit};
+use crate::plots::{crossover_hz, freq_plot, YUnit};
 use crate::style::{self, Curve};
 
 pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
@@ -20,7 +20,7 @@ pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
         .height(h)
         .label_formatter(style::curves_readout(&curves, "°"))
         .show(ui, |p| {
-            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+            style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
             style::draw(p, &curves);
         });
 }
@@ -43,7 +43,7 @@ pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32)
     .legend(Legend::default())
     .label_formatter(style::curves_readout(&curves, "dB"))
     .show(ui, |p| {
-        style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+        style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
         style::draw(p, &curves);
     });
 }
@@ -135,7 +135,7 @@ pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
         .label_formatter(style::curves_readout(&curves, "dB"))
         .show(ui, |p| {
             p.hline(egui_plot::HLine::new("-40 dB", -40.0).width(0.75 * width));
-            style::freq_markers(p, &a.w_lb_hz, view.live.w_c_hz());
+            style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
             style::draw(p, &curves);
         });
 }
