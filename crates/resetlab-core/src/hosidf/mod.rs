@@ -202,6 +202,26 @@ fn pole_error(w: f64) -> Error {
     ))
 }
 
+/// A_ρ − I as one column (`true`) or one row (`false`) k with entries `a`, if it has that form:
+/// one resetting state, as in every single-state reset element.
+fn rank_one(a_rho: &DMatrix<f64>) -> Option<(DVector<f64>, usize, bool)> {
+    let n = a_rho.nrows();
+    let m = a_rho - DMatrix::<f64>::identity(n, n);
+    let cols: Vec<usize> = (0..n)
+        .filter(|&j| m.column(j).iter().any(|&x| x != 0.0))
+        .collect();
+    if let [k] = cols[..] {
+        return Some((m.column(k).into_owned(), k, true));
+    }
+    let rows: Vec<usize> = (0..n)
+        .filter(|&i| m.row(i).iter().any(|&x| x != 0.0))
+        .collect();
+    if let [k] = rows[..] {
+        return Some((m.row(k).transpose(), k, false));
+    }
+    None
+}
+
 /// Highest harmonic order accepted.
 pub const MAX_ORDER: usize = 999;
 
@@ -265,6 +285,9 @@ pub struct Modal {
     b: Vec<Complex64>,
     c: Vec<Complex64>,
     rho: DMatrix<Complex64>,
+    /// Ã_ρ − I = u vᵀ when one state resets (every single-state reset element): then Δ_r is a
+    /// rank-one update of the diagonal I + E and each frequency costs O(n), not an LU.
+    rank_one: Option<(Vec<Complex64>, Vec<Complex64>)>,
     d: f64,
 }
 
@@ -309,28 +332,62 @@ impl Modal {
         let bc = elem.sys.b.map(|x| Complex64::new(x, 0.0));
         let cc = elem.sys.c.map(|x| Complex64::new(x, 0.0));
         let rho = &vinv * elem.a_rho.map(|x| Complex64::new(x, 0.0)) * &v;
+        let rank_one = rank_one(&elem.a_rho).map(|(a, k, by_column)| {
+            let a = a.map(|x| Complex64::new(x, 0.0));
+            if by_column {
+                // (A_ρ − I) = a e_kᵀ: u = V⁻¹a, vᵀ = e_kᵀV.
+                let u = &vinv * a;
+                (
+                    u.iter().copied().collect(),
+                    v.row(k).iter().copied().collect(),
+                )
+            } else {
+                // (A_ρ − I) = e_k aᵀ: u = V⁻¹e_k, vᵀ = aᵀV.
+                let vt = a.transpose() * &v;
+                (
+                    vinv.column(k).iter().copied().collect(),
+                    vt.iter().copied().collect(),
+                )
+            }
+        });
         Some(Self {
             mu,
             b: (&vinv * bc).iter().copied().collect(),
             c: (cc * &v).iter().copied().collect(),
             rho,
+            rank_one,
             d: elem.sys.d,
         })
     }
 
-    /// G_n(ω) for the listed orders into `out`.
-    pub fn harmonics(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+    /// Θ̃_D B̃ (modal) at ω from e = e^{(π/ω)μ} and ŵ = ω²Λ⁻¹B̃: −(2/π)(I + E) Δ_r⁻¹ (Ã_ρ − I) ŵ.
+    fn theta(&self, w: f64, e: &[Complex64], lam_b: &[Complex64]) -> Result<Vec<Complex64>> {
         let n = self.mu.len();
-        let jw = Complex64::new(0.0, w);
         let one = Complex64::new(1.0, 0.0);
-        let e: Vec<Complex64> = self.mu.iter().map(|m| (m * (PI / w)).exp()).collect();
+        let singular = || {
+            Error::Infeasible(format!(
+                "Δ_r = I + A_ρ e^(πA/ω) is singular at ω = {w} rad/s: no periodic steady state (Lemma 1)"
+            ))
+        };
+        if let Some((u, v)) = &self.rank_one {
+            // Δ_r = (I + E) + u (Ev)ᵀ and the right-hand side is u (v·ŵ): by Sherman–Morrison
+            // Δ_r⁻¹u = (I + E)⁻¹u / (1 + Σ v_j e_j u_j/(1 + e_j)), and (I + E) cancels in Θ.
+            let mut sigma = one;
+            for j in 0..n {
+                let dj = one + e[j];
+                if dj == Complex64::new(0.0, 0.0) {
+                    return Err(singular());
+                }
+                sigma += v[j] * e[j] * u[j] / dj;
+            }
+            if sigma == Complex64::new(0.0, 0.0) {
+                return Err(singular());
+            }
+            let alpha: Complex64 = v.iter().zip(lam_b).map(|(a, b)| a * b).sum();
+            let f = alpha / sigma * (-2.0 / PI);
+            return Ok(u.iter().map(|ui| ui * f).collect());
+        }
         // ω²Λ⁻¹B̃, diagonal; then Δ_r y = (Ã_ρ − I) ŵ with Δ_r = I + Ã_ρ diag(e).
-        let lam_b: Vec<Complex64> = self
-            .mu
-            .iter()
-            .zip(&self.b)
-            .map(|(m, b)| b * (w * w) / (m * m + w * w))
-            .collect();
         let mut delta_r = DMatrix::<Complex64>::from_fn(n, n, |i, j| self.rho[(i, j)] * e[j]);
         let mut rhs = DVector::<Complex64>::zeros(n);
         for i in 0..n {
@@ -342,12 +399,22 @@ impl Modal {
                     .map(|(j, l)| self.rho[(i, j)] * l)
                     .sum::<Complex64>();
         }
-        let y = delta_r.lu().solve(&rhs).ok_or_else(|| {
-            Error::Infeasible(format!(
-                "Δ_r = I + A_ρ e^(πA/ω) is singular at ω = {w} rad/s: no periodic steady state (Lemma 1)"
-            ))
-        })?;
-        let theta: Vec<Complex64> = (0..n).map(|i| (one + e[i]) * y[i] * (-2.0 / PI)).collect();
+        let y = delta_r.lu().solve(&rhs).ok_or_else(singular)?;
+        Ok((0..n).map(|i| (one + e[i]) * y[i] * (-2.0 / PI)).collect())
+    }
+
+    /// G_n(ω) for the listed orders into `out`.
+    pub fn harmonics(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+        let n = self.mu.len();
+        let jw = Complex64::new(0.0, w);
+        let e: Vec<Complex64> = self.mu.iter().map(|m| (m * (PI / w)).exp()).collect();
+        let lam_b: Vec<Complex64> = self
+            .mu
+            .iter()
+            .zip(&self.b)
+            .map(|(m, b)| b * (w * w) / (m * m + w * w))
+            .collect();
+        let theta = self.theta(w, &e, &lam_b)?;
         let j = Complex64::new(0.0, 1.0);
         for (slot, &order) in out.iter_mut().zip(ns) {
             *slot = if order == 1 {

@@ -181,3 +181,38 @@ fn every_preset_is_finite_over_the_whole_frequency_range() {
         }
     }
 }
+
+#[test]
+fn rank_one_reset_matches_the_full_solve() {
+    // One resetting state: Δ_r⁻¹ by Sherman–Morrison must equal the LU of the full Δ_r (the same
+    // modal coordinates, the rank-one structure ignored), and single-state elements must use it.
+    use crate::presets::{names, preset};
+    let ns = [1, 3, 5, 7];
+    let mut rank_one = 0;
+    for name in names() {
+        let Some(el) = preset(name).unwrap().build().unwrap().element else {
+            continue;
+        };
+        let Some(fast) = Modal::new(&el) else {
+            continue;
+        };
+        if fast.rank_one.is_none() {
+            continue;
+        }
+        rank_one += 1;
+        let mut full = fast.clone();
+        full.rank_one = None;
+        let (mut a, mut b) = ([Complex64::new(0.0, 0.0); 4], [Complex64::new(0.0, 0.0); 4]);
+        for w in grid() {
+            fast.harmonics(w, &ns, &mut a).unwrap();
+            full.harmonics(w, &ns, &mut b).unwrap();
+            for (x, y) in a.iter().zip(&b) {
+                assert!(
+                    (x - y).norm() <= 1e-12 * b[0].norm(),
+                    "{name} ω={w}: {x} vs {y}"
+                );
+            }
+        }
+    }
+    assert!(rank_one >= 5, "rank-one path used for {rank_one} presets");
+}
