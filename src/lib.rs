@@ -4,6 +4,7 @@
 
 mod action;
 pub mod analysis;
+pub mod animation;
 pub mod app;
 mod controls;
 pub mod export;

@@ -2,18 +2,17 @@
 //! base-linear and PID-loop sensitivities (the prediction, live while a slider moves), against
 //! the exact simulation's max|e| and RMS·√2 at a few frequencies (a job) and the paper's table.
 
-use std::sync::Arc;
+mod points;
 
 use egui_plot::{Legend, MarkerShape, Plot, PlotUi, Points, Span};
-use resetlab_core::design::BuiltDesign;
-use resetlab_core::hosisf::{HosisfResponse, SimulatedOptions, SimulatedSweep};
+use resetlab_core::hosisf::HosisfResponse;
 use resetlab_core::paper::{PAPER_SET1, PAPER_SET2, TABLE_FREQS_HZ};
-use resetlab_core::sim::{Budget, ResetLaw, SimJob, SimOptions};
-use resetlab_core::units::{db, hz_list_to_rad_s, hz_to_rad_s, log_space, rad_s_list_to_hz};
+use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz};
+
+pub use points::{SimPoint, SimPointsWork, SIMULATED_HZ};
 
 use super::{Panel, View};
 use crate::action::Action;
-use crate::jobs::{Step, Work};
 use crate::state::Tab;
 use crate::style;
 
@@ -23,10 +22,6 @@ pub const PREDICTION_HZ: (f64, f64, usize) = (0.1, 1000.0, 300);
 pub const MAX_HARMONIC: usize = 15;
 /// The harmonics drawn.
 pub const DRAWN: [usize; 3] = [1, 3, 5];
-/// Simulated frequencies (Hz): those of the closed-loop figure.
-pub const SIMULATED_HZ: (f64, f64, usize) = (0.2, 500.0, 20);
-/// Flow steps per piece of a simulated frequency.
-const STEPS_PER_PIECE: u64 = 2000;
 
 /// The prediction's curves (dB against Hz) of one build.
 pub struct Prediction {
@@ -86,101 +81,6 @@ pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
         bands,
         w_c_hz: w_c / std::f64::consts::TAU,
         f_hz,
-    }
-}
-
-/// One simulated frequency.
-#[derive(Clone, Debug)]
-pub struct SimPoint {
-    pub f_hz: f64,
-    /// max|e| and RMS·√2 per unit amplitude in dB, resets per period (None: the run stopped).
-    pub max_db: Option<f64>,
-    pub rms_db: Option<f64>,
-    pub resets_per_period: Option<f64>,
-    pub stopped: Option<String>,
-}
-
-/// The exact steady state at [`SIMULATED_HZ`], one frequency after another, each as the core's
-/// resumable job in pieces of [`STEPS_PER_PIECE`] flow steps.
-pub struct SimPointsWork {
-    built: Arc<BuiltDesign>,
-    law: ResetLaw,
-    f_hz: Vec<f64>,
-    done: Vec<SimPoint>,
-    job: Option<(SimJob, SimOptions)>,
-}
-
-impl SimPointsWork {
-    pub fn new(built: Arc<BuiltDesign>, law: ResetLaw) -> Self {
-        Self {
-            built,
-            law,
-            f_hz: log_space(SIMULATED_HZ.0, SIMULATED_HZ.1, SIMULATED_HZ.2),
-            done: Vec::new(),
-            job: None,
-        }
-    }
-
-    fn piece(&mut self) -> Result<(), String> {
-        let f = self.f_hz[self.done.len()];
-        let w = hz_to_rad_s(f);
-        let sweep = SimulatedSweep::new(&self.built, SimulatedOptions::new(self.law, 1))
-            .map_err(|e| e.to_string())?;
-        if self.job.is_none() {
-            let started = sweep
-                .sim_options(w)
-                .and_then(|o| SimJob::closed_loop(&self.built, &o).map(|j| (j, o)));
-            match started {
-                Ok(j) => self.job = Some(j),
-                Err(e) => {
-                    self.done.push(SimPoint {
-                        f_hz: f,
-                        max_db: None,
-                        rms_db: None,
-                        resets_per_period: None,
-                        stopped: Some(format!("not simulated: {e}")),
-                    });
-                    return Ok(());
-                }
-            }
-        }
-        let Some((job, _)) = self.job.as_mut() else {
-            return Ok(());
-        };
-        let advanced = job.advance(Budget::Steps(STEPS_PER_PIECE));
-        if advanced.is_err() || job.is_done() {
-            if let Some((job, o)) = self.job.take() {
-                let run = advanced.and_then(|_| job.finish());
-                let p = sweep.point(w, &o, run);
-                self.done.push(point(f, p));
-            }
-        }
-        Ok(())
-    }
-}
-
-fn point(f_hz: f64, p: resetlab_core::hosisf::SimulatedPoint) -> SimPoint {
-    let s = p.steady.as_ref();
-    SimPoint {
-        f_hz,
-        max_db: s.map(|s| db(s.max_abs)),
-        rms_db: s.map(|s| db(s.rms * std::f64::consts::SQRT_2)),
-        resets_per_period: s.map(|s| s.resets_per_period),
-        stopped: p.stopped,
-    }
-}
-
-impl Work for SimPointsWork {
-    type Progress = Vec<SimPoint>;
-    type Output = Result<Vec<SimPoint>, String>;
-    fn step(&mut self) -> Step<Vec<SimPoint>, Self::Output> {
-        if let Err(e) = self.piece() {
-            return Step::Done(Err(e));
-        }
-        if self.done.len() >= self.f_hz.len() {
-            return Step::Done(Ok(std::mem::take(&mut self.done)));
-        }
-        Step::Running(self.done.clone())
     }
 }
 
@@ -280,6 +180,7 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
     if !compact {
         plot = plot.legend(Legend::default());
     }
+    let lw = style::line_width(ui.ctx());
     plot.show(ui, |p| {
         bands(p, &pred.bands);
         style::freq_markers(p, &view.freq.w_lb_hz, Some(pred.w_c_hz));
@@ -287,7 +188,8 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
             p.line(
                 egui_plot::Line::new(name, egui_plot::PlotPoints::from(pts))
                     .color(color)
-                    .style(line_style),
+                    .style(line_style)
+                    .width(lw),
             );
         }
         let sims = live.sim_points();

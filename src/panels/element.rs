@@ -12,6 +12,7 @@ use resetlab_core::units::hz_to_rad_s;
 
 use super::{Panel, View};
 use crate::action::Action;
+use crate::animation::{self, sample_at};
 use crate::plots::time_line;
 use crate::state::{SharedState, Tab};
 
@@ -76,72 +77,6 @@ fn cached_runs(ui: &egui::Ui, shared: &SharedState) -> Arc<Result<ElementRuns, S
     })
 }
 
-/// The latest reset instant in (t − window, t]: the reset that flashes at cursor time t.
-pub fn flash_at(resets_s: &[f64], t: f64, window_s: f64) -> Option<f64> {
-    let k = resets_s.partition_point(|&r| r <= t);
-    k.checked_sub(1)
-        .map(|i| resets_s[i])
-        .filter(|&r| r > t - window_s)
-}
-
-/// The animation cursor: time (s), playing, speed (periods per second of wall time).
-#[derive(Clone, Copy)]
-struct Cursor {
-    t: f64,
-    playing: bool,
-    speed: f64,
-}
-
-/// Play / pause / scrub the cursor; where it is.
-fn cursor_controls(ui: &mut egui::Ui, t_end: f64, period: f64) -> Cursor {
-    let id = egui::Id::unique("element-cursor");
-    let mut c = ui
-        .ctx()
-        .data(|d| d.get_temp::<Cursor>(id))
-        .unwrap_or(Cursor {
-            t: 0.0,
-            playing: false,
-            speed: 0.25,
-        });
-    ui.horizontal(|ui| {
-        let label = if c.playing { "■ Pause" } else { "▶ Play" };
-        if ui.button(label).clicked() {
-            c.playing = !c.playing;
-        }
-        ui.add(egui::Slider::new(&mut c.t, 0.0..=t_end).text("cursor t (s)"));
-        ui.add(
-            egui::Slider::new(&mut c.speed, 0.01..=2.0)
-                .logarithmic(true)
-                .text("speed (periods/s)"),
-        )
-        .on_hover_text("Slow motion: 0.01 period per second lingers on one reset");
-    });
-    if c.playing {
-        let dt = f64::from(ui.ctx().input(|i| i.stable_dt).min(0.1));
-        c.t += dt * c.speed * period;
-        if c.t > t_end {
-            c.t = 0.0;
-        }
-        ui.ctx().request_repaint();
-    }
-    c.t = c.t.clamp(0.0, t_end);
-    ui.ctx().data_mut(|d| d.insert_temp(id, c));
-    c
-}
-
-/// Linear interpolation of a uniformly sampled series at t.
-fn at(t_s: &[f64], y: &[f64], t: f64) -> f64 {
-    let k = t_s
-        .partition_point(|&x| x <= t)
-        .clamp(1, t_s.len().max(2) - 1);
-    match (t_s.get(k - 1), t_s.get(k), y.get(k - 1), y.get(k)) {
-        (Some(&t0), Some(&t1), Some(&y0), Some(&y1)) if t1 > t0 => {
-            y0 + (y1 - y0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
-        }
-        _ => y.first().copied().unwrap_or(0.0),
-    }
-}
-
 /// The plot line width chosen in the presentation bar.
 fn width(ui: &egui::Ui) -> f32 {
     crate::style::line_width(ui.ctx())
@@ -186,14 +121,13 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
         let c = &r.reset;
         let period = 1.0 / shared.sim.freq_hz;
         let t_end = c.t.last().copied().unwrap_or(period);
-        let cursor = cursor_controls(ui, t_end, period);
-        // A reset flashes for 2 % of a period after it happens.
-        let flash = flash_at(&c.resets_s, cursor.t, 0.02 * period);
-        match flash {
-            Some(tr) => ui.colored_label(egui::Color32::RED, format!("● reset at t = {tr:.6} s")),
-            None => ui.label(" "),
-        };
-        let (e_now, x_now) = (at(&c.t, &c.e, cursor.t), at(&c.t, &c.x_reset, cursor.t));
+        let frame = animation::controls(ui, "element-cursor", t_end, period, &c.resets_s);
+        let flash = !frame.flashing.is_empty();
+        let t_now = frame.cursor.t;
+        let (e_now, x_now) = (
+            sample_at(&c.t, &c.e, t_now),
+            sample_at(&c.t, &c.x_reset, t_now),
+        );
         let h = (ui.available_height() / 2.0 - 12.0).max(120.0);
         Plot::new("element-u")
             .height(h)
@@ -213,14 +147,7 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                         .radius(3.0)
                         .color(egui::Color32::RED),
                 );
-                p.vline(egui_plot::VLine::new("cursor", cursor.t));
-                if let Some(tr) = flash {
-                    p.points(
-                        Points::new("reset now", vec![[tr, 0.0]])
-                            .radius(9.0)
-                            .color(egui::Color32::RED),
-                    );
-                }
+                animation::marks(p, &frame, &c.resets_s, lw, |_| 0.0);
             });
         let half = (ui.available_width() / 2.0 - 8.0).max(100.0);
         ui.horizontal(|ui| {
@@ -240,6 +167,9 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                         .width(lw)
                         .style(egui_plot::LineStyle::dashed_loose()),
                     );
+                    animation::marks(p, &frame, &c.resets_s, lw, |tr| {
+                        animation::value_after(&c.t, &c.x_reset, tr)
+                    });
                 });
             Plot::new("element-portrait")
                 .width(half)
@@ -253,7 +183,7 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                         .collect();
                     p.line(Line::new("with reset", PlotPoints::from(pts)).width(lw));
                     p.points(Points::new("now", vec![[e_now, x_now]]).radius(6.0).color(
-                        if flash.is_some() {
+                        if flash {
                             egui::Color32::RED
                         } else {
                             egui::Color32::YELLOW

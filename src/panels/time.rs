@@ -1,9 +1,13 @@
-//! Time responses: the closed loop under the chosen law, the step response, the element's orbit.
+//! Time responses: the closed loop under the chosen law (animated: `closed`), the step response,
+//! the element's orbit.
 
 use egui_plot::{HLine, Legend, Plot, Points};
 
+mod closed;
+
 use super::{Panel, View};
 use crate::action::Action;
+use crate::animation;
 use crate::plots::{time_label, time_line};
 use crate::state::Tab;
 
@@ -19,7 +23,7 @@ impl Panel for TimePanel {
     }
 
     fn explain(&self) -> &'static str {
-        "Exact hybrid simulation: between resets the loop is linear (matrix exponentials); resets at the zero crossings of e (red dots).\nThe reset law decides the result: 'exact' chatters on the paper's loops, 'two-reset' is the ideal orbit.\nTry: SOSRE set 1 at 2 Hz (its w_lb): exactly two resets per period."
+        "Exact hybrid simulation: between resets the loop is linear (matrix exponentials); resets at the zero crossings of e (red dots).\nThe reset law decides the result: 'exact' chatters on the paper's loops, 'two-reset' is the ideal orbit.\nAnimation: play or scrub the cursor through e(t) (the element's input) and the resetting state; each reset flashes as the cursor passes it; 'slow around reset k' slows the cursor (by the slow-motion factor) near one reset; the phase portrait (e against the resetting state) shows the resets as vertical jumps at e = 0.\nTry: SOSRE set 1 at 2 Hz (its w_lb): exactly two resets per period."
     }
 
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {
@@ -41,7 +45,8 @@ impl Panel for TimePanel {
             });
         }
         let sim = &view.shared.sim;
-        let h = (ui.available_height() / 3.0 - 30.0).max(90.0);
+        let h = (ui.available_height() / 3.0 - 45.0).max(90.0);
+        let lw = crate::style::line_width(ui.ctx());
         let c = &t.closed;
         ui.label(format!(
             "Closed loop (exact hybrid simulation), r = {} sin(2π·{} t), law {}: {} resets",
@@ -66,36 +71,12 @@ impl Panel for TimePanel {
                 format!("{what}: {why}{pole}. No steady-state metrics; the plot shows the run up to the stop."),
             );
         }
-        if c.t.is_empty() {
+        let frame = if c.t.is_empty() {
             ui.label("Nothing was simulated (see the message above).");
+            None
         } else {
-            let (drawn, marks) = reset_marks(&c.resets_s);
-            if drawn < c.resets_s.len() {
-                ui.label(format!(
-                    "{drawn} of {} resets drawn (red dots)",
-                    c.resets_s.len()
-                ));
-            }
-            Plot::new("closed-e")
-                .height(h)
-                .legend(Legend::default())
-                .label_formatter(time_label(""))
-                .y_axis_label("e")
-                .show(ui, |p| {
-                    p.line(time_line("e (tracking error)", &c.t, &c.e));
-                    p.points(
-                        Points::new(format!("resets ({drawn} of {})", c.resets_s.len()), marks)
-                            .radius(2.0)
-                            .color(egui::Color32::RED),
-                    );
-                });
-            Plot::new("closed-u")
-                .height(h)
-                .legend(Legend::default())
-                .label_formatter(time_label(""))
-                .y_axis_label("u")
-                .show(ui, |p| p.line(time_line("u (plant input)", &c.t, &c.u)));
-        }
+            Some(closed::show(ui, c, 1.0 / sim.freq_hz, h))
+        };
         ui.horizontal(|ui| {
             let m = &t.step_metrics;
             ui.label(format!(
@@ -116,38 +97,51 @@ impl Panel for TimePanel {
         if let Some(why) = &t.step.stopped {
             ui.colored_label(egui::Color32::RED, format!("Step response stopped: {why}"));
         }
-        let half = (ui.available_width() / 2.0 - 8.0).max(100.0);
+        let third = (ui.available_width() / 3.0 - 8.0).max(100.0);
         ui.horizontal(|ui| {
+            if let Some(frame) = &frame {
+                Plot::new("closed-u")
+                    .width(third)
+                    .height(h)
+                    .legend(Legend::default())
+                    .label_formatter(time_label(""))
+                    .y_axis_label("u")
+                    .show(ui, |p| {
+                        p.line(time_line("u (plant input)", &c.t, &c.u).width(lw));
+                        animation::marks(p, frame, &c.resets_s, lw, |tr| {
+                            animation::value_after(&c.t, &c.u, tr)
+                        });
+                    });
+            }
             Plot::new("step")
-                .width(half)
+                .width(third)
                 .height(h)
                 .legend(Legend::default())
                 .label_formatter(time_label(""))
                 .y_axis_label("y")
                 .show(ui, |p| {
-                    p.line(time_line("y (step response)", &t.step.t, &t.step.y));
+                    p.line(time_line("y (step response)", &t.step.t, &t.step.y).width(lw));
                     p.hline(HLine::new("r = 1", 1.0));
                 });
             Plot::new("x2")
-                .width(half)
+                .width(third)
                 .height(h)
                 .legend(Legend::default())
                 .label_formatter(time_label(""))
                 .y_axis_label("element, one period")
                 .show(ui, |p| {
                     if let Some(o) = &t.orbit {
-                        p.line(time_line("e (element input)", &o.t, &o.e));
-                        p.line(time_line("u_R (element output)", &o.t, &o.u));
-                        p.line(time_line("x2 (resetting state)", &o.t, &o.x_reset));
-                        p.line(time_line(
-                            "x2 base-linear (no reset)",
-                            &o.t,
-                            &o.x_reset_linear,
-                        ));
+                        p.line(time_line("e (element input)", &o.t, &o.e).width(lw));
+                        p.line(time_line("u_R (element output)", &o.t, &o.u).width(lw));
+                        p.line(time_line("x2 (resetting state)", &o.t, &o.x_reset).width(lw));
+                        p.line(
+                            time_line("x2 base-linear (no reset)", &o.t, &o.x_reset_linear)
+                                .width(lw),
+                        );
                         let (_, marks) = reset_marks(&o.resets_s);
                         let at: Vec<[f64; 2]> = marks
                             .iter()
-                            .map(|m| [m[0], value_at(&o.t, &o.x_reset, m[0])])
+                            .map(|m| [m[0], animation::value_after(&o.t, &o.x_reset, m[0])])
                             .collect();
                         p.points(
                             Points::new(format!("resets of x2 ({})", at.len()), at)
@@ -177,14 +171,6 @@ pub fn reset_marks(resets_s: &[f64]) -> (usize, Vec<[f64; 2]>) {
         .map(|&t| [t, 0.0])
         .collect();
     (marks.len(), marks)
-}
-
-/// `y` at `t0` (the sample at or after it; the reset value is the one after the jump).
-fn value_at(t: &[f64], y: &[f64], t0: f64) -> f64 {
-    let i = t
-        .partition_point(|&ti| ti < t0)
-        .min(y.len().saturating_sub(1));
-    y.get(i).copied().unwrap_or(0.0)
 }
 
 fn fmt_s(t: f64) -> String {

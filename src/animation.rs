@@ -1,0 +1,373 @@
+//! The animation cursor of the time views (the element alone, the closed loop): play, pause and
+//! scrub a cursor through a simulated run, slow motion in a window around one chosen reset, and
+//! each reset flashing for a short wall time after the cursor passes it. The timing is pure
+//! (`Motion`, `passed`, `flashing`) and tested without egui; `controls` and `marks` draw it.
+//!
+//! The flashes are decided on the run's own reset instants (`resets_s` of the simulation), never
+//! on the plotted samples, so the cursor and the flashes agree with the simulated resets exactly.
+
+use std::ops::Range;
+
+use egui_plot::{PlotUi, Points, VLine};
+
+/// How long a reset flashes after the cursor passes it, in wall seconds (whatever the speed).
+pub const FLASH_WALL_S: f64 = 0.4;
+/// Half the slow-motion window around the chosen reset, in periods of the reference.
+pub const SLOW_HALF_WIDTH_PERIODS: f64 = 0.05;
+/// The slow-motion factor's range and default: the cursor is this many times slower inside.
+pub const SLOW_FACTORS: std::ops::RangeInclusive<f64> = 10.0..=50.0;
+pub const SLOW_FACTOR: f64 = 20.0;
+/// At most this many flashing resets are drawn (a chattering run passes thousands at once).
+const MAX_FLASH_DRAWN: usize = 50;
+
+/// The cursor of one view (kept in egui's memory between frames).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cursor {
+    /// Simulated time (s).
+    pub t: f64,
+    pub playing: bool,
+    /// Periods of the reference per wall second, outside the slow-motion window.
+    pub speed: f64,
+    /// Slow motion around reset k (1-based, in the run's order); 0: off.
+    pub slow_reset: usize,
+    pub slow_factor: f64,
+}
+
+impl Default for Cursor {
+    fn default() -> Self {
+        Self {
+            t: 0.0,
+            playing: false,
+            speed: 0.25,
+            slow_reset: 0,
+            slow_factor: SLOW_FACTOR,
+        }
+    }
+}
+
+/// How simulated time maps to wall time: `speed` simulated seconds per wall second, `factor`
+/// times slower inside `window`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    pub speed: f64,
+    pub window: Option<(f64, f64)>,
+    pub factor: f64,
+}
+
+impl Motion {
+    /// The motion of `cursor` through a run of reference period `period_s` with these resets.
+    pub fn new(cursor: &Cursor, period_s: f64, resets_s: &[f64]) -> Self {
+        Self {
+            speed: (cursor.speed * period_s).max(f64::MIN_POSITIVE),
+            window: slow_window(
+                resets_s,
+                cursor.slow_reset,
+                SLOW_HALF_WIDTH_PERIODS * period_s,
+            ),
+            factor: cursor.slow_factor.max(1.0),
+        }
+    }
+
+    /// Simulated seconds per wall second at t (the window is half-open, [a, b)).
+    pub fn speed_at(&self, t: f64) -> f64 {
+        match self.window {
+            Some((a, b)) if t >= a && t < b => self.speed / self.factor,
+            _ => self.speed,
+        }
+    }
+
+    /// Where the cursor is after `wall_s` wall seconds from t: exact across the window's edges.
+    pub fn advance(&self, mut t: f64, wall_s: f64) -> f64 {
+        let mut left = wall_s.max(0.0);
+        // At most three pieces: before, inside and after the window.
+        for _ in 0..3 {
+            let v = self.speed_at(t);
+            let edge = match self.window {
+                Some((a, _)) if t < a => a,
+                Some((_, b)) if t < b => b,
+                _ => f64::INFINITY,
+            };
+            let need = (edge - t) / v;
+            if need >= left {
+                return t + left * v;
+            }
+            t = edge;
+            left -= need;
+        }
+        t + left * self.speed
+    }
+
+    /// The wall seconds the cursor takes from t0 to t1 ≥ t0.
+    pub fn wall_between(&self, t0: f64, t1: f64) -> f64 {
+        let span = (t1 - t0).max(0.0);
+        let inside = match self.window {
+            Some((a, b)) => (t1.min(b) - t0.max(a)).max(0.0),
+            None => 0.0,
+        };
+        (span - inside) / self.speed + inside * self.factor / self.speed
+    }
+}
+
+/// The slow-motion window around reset k (1-based; 0 or beyond the run: none).
+pub fn slow_window(resets_s: &[f64], k: usize, half_width_s: f64) -> Option<(f64, f64)> {
+    let r = *resets_s.get(k.checked_sub(1)?)?;
+    Some((r - half_width_s, r + half_width_s))
+}
+
+/// How many resets the cursor has passed at t (those at or before t).
+pub fn passed(resets_s: &[f64], t: f64) -> usize {
+    resets_s.partition_point(|&r| r <= t)
+}
+
+/// The indices of the resets flashing at t: passed less than [`FLASH_WALL_S`] wall seconds ago.
+pub fn flashing(resets_s: &[f64], t: f64, motion: &Motion) -> Range<usize> {
+    let end = passed(resets_s, t);
+    let start = resets_s[..end].partition_point(|&r| motion.wall_between(r, t) >= FLASH_WALL_S);
+    start..end
+}
+
+/// Linear interpolation of a sampled series at t (the ends held).
+pub fn sample_at(t_s: &[f64], y: &[f64], t: f64) -> f64 {
+    let n = t_s.len().min(y.len());
+    if n < 2 {
+        return y.first().copied().unwrap_or(0.0);
+    }
+    let k = t_s[..n].partition_point(|&x| x <= t).clamp(1, n - 1);
+    let (t0, t1, y0, y1) = (t_s[k - 1], t_s[k], y[k - 1], y[k]);
+    if t1 > t0 {
+        y0 + (y1 - y0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    } else {
+        y0
+    }
+}
+
+/// `y` at `t0`: the sample at or after it (at a reset, the value after the jump).
+pub fn value_after(t: &[f64], y: &[f64], t0: f64) -> f64 {
+    let i = t
+        .partition_point(|&ti| ti < t0)
+        .min(y.len().saturating_sub(1));
+    y.get(i).copied().unwrap_or(0.0)
+}
+
+/// What the controls leave for the plots of this frame.
+pub struct Frame {
+    pub cursor: Cursor,
+    pub motion: Motion,
+    /// Indices into the run's resets flashing now.
+    pub flashing: Range<usize>,
+}
+
+/// Play / pause, scrub, speed and slow motion of the cursor `id` through a run of `t_end_s`
+/// seconds with these resets; the flash line under them. Labels: "▶ Play" / "■ Pause",
+/// "cursor t (s)", "speed (periods/s)", "slow around reset k", "slow-motion factor".
+pub fn controls(
+    ui: &mut egui::Ui,
+    id: &str,
+    t_end_s: f64,
+    period_s: f64,
+    resets_s: &[f64],
+) -> Frame {
+    let id = egui::Id::unique(id);
+    let mut c = ui
+        .ctx()
+        .data(|d| d.get_temp::<Cursor>(id))
+        .unwrap_or_default();
+    let n = resets_s.len();
+    c.slow_reset = c.slow_reset.min(n);
+    // Advanced before the controls are drawn, so the slider shows the time the plots show.
+    if c.playing {
+        let dt = f64::from(ui.ctx().input(|i| i.stable_dt).min(0.1));
+        c.t = Motion::new(&c, period_s, resets_s).advance(c.t, dt);
+        if c.t > t_end_s {
+            c.t = 0.0;
+        }
+    }
+    c.t = c.t.clamp(0.0, t_end_s.max(0.0));
+    ui.horizontal_wrapped(|ui| {
+        let label = if c.playing { "■ Pause" } else { "▶ Play" };
+        if ui.button(label).clicked() {
+            c.playing = !c.playing;
+        }
+        ui.add(egui::Slider::new(&mut c.t, 0.0..=t_end_s).text("cursor t (s)"));
+        ui.add(
+            egui::Slider::new(&mut c.speed, 0.01..=2.0)
+                .logarithmic(true)
+                .text("speed (periods/s)"),
+        )
+        .on_hover_text("Periods of the reference per second of wall time");
+        ui.add_enabled(
+            n > 0,
+            egui::Slider::new(&mut c.slow_reset, 0..=n).text("slow around reset k"),
+        )
+        .on_hover_text(format!(
+            "0: off. Around the k-th reset (±{} period) the cursor moves the factor below slower",
+            SLOW_HALF_WIDTH_PERIODS
+        ));
+        ui.add(egui::Slider::new(&mut c.slow_factor, SLOW_FACTORS).text("slow-motion factor"));
+        if c.slow_reset > 0 && ui.button("Go to reset k").clicked() {
+            let half = SLOW_HALF_WIDTH_PERIODS * period_s;
+            c.t = (resets_s[c.slow_reset - 1] - half).max(0.0);
+            c.playing = true;
+            // The slider above was drawn with the old time: draw the frame again.
+            ui.ctx().request_discard("the cursor jumped to a reset");
+        }
+    });
+    let motion = Motion::new(&c, period_s, resets_s);
+    if c.playing {
+        ui.ctx().request_repaint();
+    }
+    c.t = c.t.clamp(0.0, t_end_s.max(0.0));
+    ui.ctx().data_mut(|d| d.insert_temp(id, c));
+    let flashing = flashing(resets_s, c.t, &motion);
+    match flashing.clone().last() {
+        Some(k) => ui.colored_label(
+            crate::style::RESET_COLOR,
+            format!(
+                "● reset at t = {:.6} s (reset {} of {n}{})",
+                resets_s[k],
+                k + 1,
+                if flashing.len() > 1 {
+                    format!("; {} flashing", flashing.len())
+                } else {
+                    String::new()
+                }
+            ),
+        ),
+        None => ui.label(format!(
+            "cursor at t = {:.6} s: {} of {n} resets passed",
+            c.t,
+            passed(resets_s, c.t)
+        )),
+    };
+    Frame {
+        cursor: c,
+        motion,
+        flashing,
+    }
+}
+
+/// The cursor's vertical line, the slow-motion window and the flashing resets (thick red lines,
+/// a large dot at `y_of(reset)`) on a time plot.
+pub fn marks(
+    p: &mut PlotUi<'_>,
+    frame: &Frame,
+    resets_s: &[f64],
+    lw: f32,
+    y_of: impl Fn(f64) -> f64,
+) {
+    p.vline(VLine::new("cursor", frame.cursor.t).width(lw));
+    if let Some((a, b)) = frame.motion.window {
+        p.span(
+            egui_plot::Span::new("slow-motion window", a..=b)
+                .fill(egui::Color32::from_rgba_unmultiplied(120, 120, 255, 40)),
+        );
+    }
+    let f = &frame.flashing;
+    let from = f.end.saturating_sub(MAX_FLASH_DRAWN).max(f.start);
+    let now: Vec<[f64; 2]> = resets_s[from..f.end]
+        .iter()
+        .map(|&r| [r, y_of(r)])
+        .collect();
+    for &[r, _] in &now {
+        p.vline(
+            VLine::new("reset now", r)
+                .width(2.5 * lw)
+                .color(crate::style::RESET_COLOR),
+        );
+    }
+    if !now.is_empty() {
+        p.points(
+            Points::new("reset now", now)
+                .radius(4.0 * lw)
+                .color(crate::style::RESET_COLOR),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn motion() -> Motion {
+        // 1 s of simulated time per wall second, 20× slower in [1.9, 2.1).
+        Motion {
+            speed: 1.0,
+            window: Some((1.9, 2.1)),
+            factor: 20.0,
+        }
+    }
+
+    #[test]
+    fn the_cursor_is_slower_inside_the_window_by_its_factor() {
+        let m = motion();
+        // 0.05 wall seconds: 0.05 s outside, 0.0025 s inside.
+        let out = m.advance(0.5, 0.05) - 0.5;
+        let inside = m.advance(1.95, 0.05) - 1.95;
+        assert!((out - 0.05).abs() < 1e-15);
+        assert!((inside - 0.0025).abs() < 1e-15);
+        assert!(out / inside >= 10.0);
+        // Across the window: 1.8 → 1.9 takes 0.1 s, 1.9 → 2.1 takes 4 s, then 0.1 s more.
+        assert!((m.advance(1.8, 4.2) - 2.2).abs() < 1e-12);
+        assert!((m.wall_between(1.8, 2.2) - 4.2).abs() < 1e-12);
+        // advance and wall_between are inverse of each other.
+        for &(t0, w) in &[(0.0, 1.0), (1.85, 0.3), (2.0, 3.0), (2.05, 0.01)] {
+            let t1 = m.advance(t0, w);
+            assert!((m.wall_between(t0, t1) - w).abs() < 1e-12, "{t0} {w}");
+        }
+    }
+
+    #[test]
+    fn a_reset_flashes_from_its_instant_for_the_flash_wall_time() {
+        // Resets at k/2 s; 1 s per wall second outside any window: each flashes for 0.4 s.
+        let resets: Vec<f64> = (1..=6).map(|k| k as f64 / 2.0).collect();
+        let m = Motion {
+            speed: 1.0,
+            window: None,
+            factor: 20.0,
+        };
+        assert_eq!(flashing(&resets, 1.5 - 1e-9, &m), 2..2);
+        assert_eq!(flashing(&resets, 1.5, &m), 2..3);
+        assert_eq!(flashing(&resets, 1.5 + 0.399, &m), 2..3);
+        assert_eq!(flashing(&resets, 1.5 + 0.401, &m), 3..3);
+        assert_eq!(passed(&resets, 1.5 + 0.401), 3);
+        // In slow motion the same wall time covers 20× less simulated time.
+        let slow = Motion {
+            window: Some((1.4, 1.6)),
+            ..m
+        };
+        assert_eq!(flashing(&resets, 1.5 + 0.019, &slow), 2..3);
+        assert_eq!(flashing(&resets, 1.5 + 0.021, &slow), 3..3);
+        // A burst of resets closer than the flash: all flash together.
+        let burst = [1.0, 1.0 + 1e-6, 1.0 + 2e-6];
+        assert_eq!(flashing(&burst, 1.1, &m), 0..3);
+    }
+
+    #[test]
+    fn the_slow_window_is_around_the_chosen_reset() {
+        let resets = [0.25, 0.75];
+        assert_eq!(slow_window(&resets, 0, 0.01), None);
+        assert_eq!(slow_window(&resets, 3, 0.01), None);
+        assert_eq!(slow_window(&resets, 2, 0.25), Some((0.5, 1.0)));
+        let c = Cursor {
+            speed: 0.5,
+            slow_reset: 1,
+            ..Cursor::default()
+        };
+        // Period 2 s: 1 s per wall second, the window ±0.1 s around 0.25 s.
+        let m = Motion::new(&c, 2.0, &resets);
+        assert_eq!(m.speed, 1.0);
+        let (a, b) = m.window.unwrap();
+        assert!((a - 0.15).abs() < 1e-15 && (b - 0.35).abs() < 1e-15);
+    }
+
+    #[test]
+    fn samples_are_interpolated_linearly() {
+        let t = [0.0, 1.0, 2.0];
+        let y = [0.0, 10.0, -10.0];
+        assert_eq!(sample_at(&t, &y, 0.25), 2.5);
+        assert_eq!(sample_at(&t, &y, 1.5), 0.0);
+        assert_eq!(sample_at(&t, &y, 3.0), -10.0);
+        assert_eq!(sample_at(&t, &y, -1.0), 0.0);
+        assert_eq!(sample_at(&[], &[], 1.0), 0.0);
+    }
+}

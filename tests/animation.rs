@@ -1,0 +1,173 @@
+//! The animated closed-loop time responses with egui_kittest: the cursor's time and the reset
+//! flashes agree with the reset instants of the core's own simulation of the loop, slow motion
+//! slows the cursor by its factor near the chosen reset, and the controls are reachable by label.
+
+use egui::accesskit::Role;
+use egui_kittest::kittest::{NodeT, Queryable};
+use egui_kittest::Harness;
+use resetlab::animation::{FLASH_WALL_S, SLOW_HALF_WIDTH_PERIODS};
+use resetlab::app::ResetLabApp;
+use resetlab::state::Tab;
+use resetlab_core::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions};
+use resetlab_core::units::hz_to_rad_s;
+
+const CURSOR: &str = "cursor t (s)";
+
+/// The Time view of set 1's SOSRE at 2 Hz (two resets per period under the exact law), and the
+/// reset instants of the core's own run of that loop (r = sin 4πt, 6 periods).
+fn time_view() -> (Harness<'static, ResetLabApp>, Vec<f64>) {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-sosre");
+    app.state.shared.tab = Tab::Time;
+    let s = &app.state.shared.sim;
+    assert_eq!((s.freq_hz, s.amplitude, s.periods), (2.0, 1.0, 6.0));
+    let built = app.state.shared.design.build().unwrap();
+    let reference = Reference::sine(1.0, hz_to_rad_s(2.0)).unwrap();
+    let mut opts = SimOptions::new(reference, 3.0, ResetLaw::Exact);
+    opts.samples = 3000;
+    opts.max_resets = 50_000;
+    let resets = simulate_closed_loop(&built, &opts).unwrap().resets_s;
+    assert!(resets.len() >= 10, "{} resets", resets.len());
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 1000.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
+    assert_eq!(shown.resets_s, resets, "the view animates another run");
+    (h, resets)
+}
+
+fn set(h: &mut Harness<'_, ResetLabApp>, label: &str, v: f64) {
+    h.get_by_role_and_label(Role::Slider, label)
+        .set_value_accesskit(v);
+    h.run();
+}
+
+fn cursor(h: &Harness<'_, ResetLabApp>) -> f64 {
+    h.get_by_role_and_label(Role::Slider, CURSOR)
+        .accesskit_node()
+        .numeric_value()
+        .unwrap()
+}
+
+fn flash_of(k: usize, resets: &[f64]) -> String {
+    format!(
+        "reset at t = {:.6} s (reset {} of {}",
+        resets[k - 1],
+        k,
+        resets.len()
+    )
+}
+
+fn shows(h: &Harness<'_, ResetLabApp>, text: &str) -> bool {
+    h.query_by_label_contains(text).is_some()
+}
+
+#[test]
+fn the_cursor_flashes_reset_k_exactly_when_it_passes_the_simulated_instant() {
+    let (mut h, resets) = time_view();
+    let n = resets.len();
+    for k in [1, 4, n / 2, n] {
+        let r = resets[k - 1];
+        set(&mut h, CURSOR, r - 1e-7);
+        assert!(!shows(&h, &flash_of(k, &resets)), "reset {k} flashes early");
+        // Just before it, the cursor has passed the k − 1 resets before it (none flashing: the
+        // resets are a quarter period apart, the flash lasts 0.05 s of simulated time).
+        assert!(
+            shows(&h, &format!("{} of {n} resets passed", k - 1)),
+            "before reset {k}"
+        );
+        set(&mut h, CURSOR, r + 1e-7);
+        assert!(shows(&h, &flash_of(k, &resets)), "reset {k} does not flash");
+        // It stops flashing after the flash time: 0.4 s of wall time at 0.25 periods/s.
+        let flash_s = FLASH_WALL_S * 0.25 * 0.5;
+        set(&mut h, CURSOR, (r + 1.05 * flash_s).min(2.999));
+        if r + 1.05 * flash_s < 2.999 {
+            assert!(!shows(&h, "reset at t ="), "reset {k} flashes too long");
+            assert!(shows(&h, &format!("{k} of {n} resets passed")));
+        }
+    }
+}
+
+#[test]
+fn playing_flashes_each_reset_as_the_cursor_passes_it() {
+    let (mut h, resets) = time_view();
+    let k = 5;
+    set(&mut h, CURSOR, resets[k - 1] - 0.03);
+    h.get_by_label("▶ Play").click();
+    let mut seen = false;
+    for _ in 0..10 {
+        h.step();
+        let t = cursor(&h);
+        let passed = resets.partition_point(|&r| r <= t);
+        // The cursor moves 0.125 s per wall second: the latest passed reset flashes while
+        // t − r < 0.4 s × 0.125 = 0.05 s.
+        let flashing = passed > 0 && (t - resets[passed - 1]) / 0.125 < FLASH_WALL_S;
+        assert_eq!(
+            shows(&h, "reset at t ="),
+            flashing,
+            "t = {t}, passed {passed}"
+        );
+        if flashing {
+            assert!(shows(&h, &flash_of(passed, &resets)), "t = {t}");
+            seen |= passed == k;
+        }
+    }
+    assert!(seen, "reset {k} never flashed while playing");
+    h.get_by_label("■ Pause").click();
+    h.run();
+    let t = cursor(&h);
+    h.step();
+    h.step();
+    assert_eq!(cursor(&h), t, "the cursor moves while paused");
+}
+
+#[test]
+fn slow_motion_is_the_factor_slower_around_the_chosen_reset() {
+    let (mut h, resets) = time_view();
+    let k = 6;
+    set(&mut h, "slow around reset k", k as f64);
+    set(&mut h, "slow-motion factor", 20.0);
+    // Distance the cursor travels in three frames (the harness's fixed frame time) from t0.
+    let travel = |h: &mut Harness<'_, ResetLabApp>, t0: f64| {
+        set(h, CURSOR, t0);
+        h.get_by_label("▶ Play").click();
+        h.step();
+        let a = cursor(h);
+        h.step();
+        h.step();
+        let b = cursor(h);
+        h.get_by_label("■ Pause").click();
+        h.run();
+        b - a
+    };
+    let r = resets[k - 1];
+    let inside = travel(&mut h, r - 0.25 * SLOW_HALF_WIDTH_PERIODS * 0.5);
+    let outside = travel(&mut h, r + 3.0 * SLOW_HALF_WIDTH_PERIODS * 0.5);
+    assert!(inside > 0.0 && outside > 0.0, "{inside} {outside}");
+    let ratio = outside / inside;
+    assert!((ratio - 20.0).abs() < 1e-6, "slowed {ratio}× (want 20)");
+    // Go to reset k starts the cursor before the window and plays through the reset.
+    h.get_by_label("Go to reset k").click();
+    h.step();
+    let t = cursor(&h);
+    assert!(
+        t < r && t >= r - SLOW_HALF_WIDTH_PERIODS * 0.5,
+        "t = {t}, reset at {r}"
+    );
+    assert!(h.query_by_label("■ Pause").is_some());
+}
+
+#[test]
+fn the_controls_are_reachable_by_label() {
+    let (h, _) = time_view();
+    for label in [
+        CURSOR,
+        "speed (periods/s)",
+        "slow around reset k",
+        "slow-motion factor",
+    ] {
+        h.get_by_role_and_label(Role::Slider, label);
+    }
+    h.get_by_label("▶ Play");
+}
