@@ -77,7 +77,8 @@ impl Panel for TimePanel {
         } else {
             Some(closed::show(ui, c, 1.0 / sim.freq_hz, h))
         };
-        ui.horizontal(|ui| {
+        {
+            // A plain label: it wraps in a narrow window.
             let m = &t.step_metrics;
             ui.label(format!(
                 "Step response ({}, {}; reset law: {}): overshoot {:.1} %, rise {} , settling (2 %) {}, peak |u| {:.3}",
@@ -93,7 +94,7 @@ impl Panel for TimePanel {
                     .unwrap_or_else(|| "not settled".into()),
                 m.peak_control_input
             ));
-        });
+        }
         if let Some(why) = &t.step.stopped {
             ui.colored_label(egui::Color32::RED, format!("Step response stopped: {why}"));
         }
@@ -121,7 +122,7 @@ impl Panel for TimePanel {
                 .y_axis_label("y")
                 .show(ui, |p| {
                     p.line(time_line("y (step response)", &t.step.t, &t.step.y).width(lw));
-                    p.hline(HLine::new("r = 1", 1.0));
+                    p.hline(HLine::new("r = 1", 1.0).width(lw));
                 });
             Plot::new("x2")
                 .width(third)
