@@ -71,8 +71,20 @@ impl StateSpace {
     /// Transfer function at a complex frequency s: C (sI − A)⁻¹ B + D.
     pub fn eval(&self, s: Complex64) -> Complex64 {
         let n = self.order();
-        if n == 0 {
-            return Complex64::new(self.d, 0.0);
+        let (a, b, c) = (&self.a, &self.b, &self.c);
+        // The loop's blocks are of order 1 and 2 and are evaluated at every frequency of every
+        // sweep, for every harmonic: closed forms there, no allocation and no LU.
+        match n {
+            0 => return Complex64::new(self.d, 0.0),
+            1 => return c[0] * b[0] / (s - a[(0, 0)]) + self.d,
+            2 => {
+                let (p, q) = (s - a[(0, 0)], s - a[(1, 1)]);
+                let det = p * q - a[(0, 1)] * a[(1, 0)];
+                let x0 = q * b[0] + a[(0, 1)] * b[1];
+                let x1 = a[(1, 0)] * b[0] + p * b[1];
+                return (c[0] * x0 + c[1] * x1) / det + self.d;
+            }
+            _ => {}
         }
         let x = resolvent_apply(&self.a, s, &self.b);
         match x {
@@ -462,6 +474,34 @@ pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Compl
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn small_orders_in_closed_form_match_the_lu() {
+        // Orders 1 and 2 skip the LU: a stiff 2-state block (poles near −0.1 and −1e5, coupled)
+        // and a lightly damped one must agree with the general solve.
+        let cases = [
+            StateSpace::new(
+                DMatrix::from_row_slice(2, 2, &[-0.1, 3e4, -2e-3, -1e5]),
+                DVector::from_column_slice(&[1.0, -2.0]),
+                RowDVector::from_row_slice(&[0.7, 1e3]),
+                0.2,
+            )
+            .unwrap(),
+            StateSpace::from_num_den(&[30380.0], &[1.0, 0.7413, 243.3]).unwrap(),
+            StateSpace::lead_lag(10.0, 1000.0).unwrap(),
+        ];
+        for sys in &cases {
+            for w in [1e-3, 0.1, 15.6, 1e3, 1e5, 1e8] {
+                let s = Complex64::new(0.0, w);
+                let lu = dot_real_row(&sys.c, &resolvent_apply(&sys.a, s, &sys.b).unwrap()) + sys.d;
+                assert!(
+                    close(sys.eval(s), lu, 1e-12),
+                    "ω = {w}: {} vs {lu}",
+                    sys.eval(s)
+                );
+            }
+        }
+    }
 
     #[test]
     fn hessenberg_resolvent_matches_dense_lu() {

@@ -253,10 +253,9 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
         .map(|k| rho_at(at(k)))
         .collect::<Result<_>>()?;
     let arg = |k: usize| (grid[k], at(k).exp());
-    let mut best =
-        (0..LEMMA1_GRID)
-            .map(arg)
-            .fold((0.0f64, lo), |b, p| if p.0 > b.0 { p } else { b });
+    let mut best = (0..LEMMA1_GRID)
+        .map(arg)
+        .fold((0.0f64, lo), |b, p| if p.0 > b.0 { p } else { b });
     // Interior local maxima, highest first; an unbounded ρ needs no refinement.
     let mut peaks: Vec<usize> = (1..LEMMA1_GRID - 1)
         .filter(|&k| grid[k].is_finite() && grid[k] >= grid[k - 1] && grid[k] >= grid[k + 1])

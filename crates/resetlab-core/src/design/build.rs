@@ -260,19 +260,19 @@ impl BuiltDesign {
 
     /// The linear part after the element at ω (rad/s), with the design's k_p.
     pub fn tail_freq_response(&self, w: f64) -> Complex64 {
-        self.kp * series_response(&self.tail_blocks, w)
+        // The lead (or the low-pass alone) by its formula, then the small blocks: the lead's
+        // state space has the CRONE order plus two, too many for an LU per harmonic per ω.
+        let s = Complex64::new(0.0, w);
+        let lead = match &self.lead {
+            Some(l) => l.eval_no_lpf(s) * l.lpf_eval(self.w_f, s),
+            None => 1.0 / ((s / self.w_f) * (s / self.w_f) + 2.0 * s / self.w_f + 1.0),
+        };
+        self.kp * lead * series_response(&self.tail_blocks[1..], w)
     }
 
     /// The n-th harmonic of the element times the tail at nω (docs/conventions.md, "In series").
-    fn times_tail(&self, mut r: HosidfResponse) -> HosidfResponse {
-        for h in &mut r.harmonics {
-            for (g, &w) in h.values.iter_mut().zip(&r.freq) {
-                if *g != Complex64::new(0.0, 0.0) {
-                    *g *= self.tail_freq_response(h.n as f64 * w);
-                }
-            }
-        }
-        r
+    fn times_tail(&self, r: HosidfResponse) -> HosidfResponse {
+        r.then_response(|w| self.tail_freq_response(w))
     }
 
     /// HOSIDF of the element, the CgLp, or the open loop, over `freqs` (rad/s).
@@ -282,10 +282,15 @@ impl BuiltDesign {
         match of {
             HosidfOf::Element => Ok(base),
             HosidfOf::Cglp => {
-                if self.lead.is_none() {
+                let Some(lead) = &self.lead else {
                     return Err(Error::Infeasible("the design has no CgLp lead D(s)".into()));
-                }
-                Ok(base.then(&self.lead_ss))
+                };
+                // D(s)·LPF(s) by its formula (the same function as `lead_ss`, checked in
+                // lead.rs): for a FOSRE lead the state space has the CRONE order plus two.
+                Ok(base.then_response(|w| {
+                    let s = Complex64::new(0.0, w);
+                    lead.eval_no_lpf(s) * lead.lpf_eval(self.w_f, s)
+                }))
             }
             HosidfOf::OpenLoop => Ok(self.times_tail(base)),
         }

@@ -39,6 +39,12 @@ impl HosidfResponse {
     /// The HOSIDF of `element → tail`: the reset element first, the linear rest after it, so the
     /// n-th harmonic is G_n(ω)·L(jnω) (docs/conventions.md, "In series").
     pub fn then(&self, tail: &StateSpace) -> HosidfResponse {
+        self.then_response(|w| tail.freq_response(w))
+    }
+
+    /// [`then`](Self::then) for a tail given by its frequency response L(jω) (ω in rad/s): a
+    /// closed form or a product of small blocks evaluates faster than one chained state space.
+    pub fn then_response(&self, tail: impl Fn(f64) -> Complex64) -> HosidfResponse {
         let harmonics = self
             .harmonics
             .iter()
@@ -52,7 +58,7 @@ impl HosidfResponse {
                         if g == Complex64::new(0.0, 0.0) {
                             g
                         } else {
-                            g * tail.freq_response(h.n as f64 * w)
+                            g * tail(h.n as f64 * w)
                         }
                     })
                     .collect(),
