@@ -67,6 +67,9 @@ fn main() {
     );
     long_run_in_background();
     sliced_jobs();
+    for tab in [Tab::Dashboard, Tab::Psi, Tab::Bode, Tab::Time, Tab::Results] {
+        paint_load(tab);
+    }
     for closed_loop in [false, true] {
         let (med, max, starts) = drag_dashboard(closed_loop);
         println!(
@@ -106,6 +109,62 @@ fn drag_dashboard(closed_loop: bool) -> (f64, f64, usize) {
     }
     let (med, max) = median_max(times);
     (med, max, h.state().jobs.live.live_starts - starts0)
+}
+
+/// What one frame gives the GPU to draw (in the browser a software rasteriser pays for every
+/// triangle and every covered pixel): meshes, vertices, triangles, and the heaviest clip areas.
+fn paint_load(tab: Tab) {
+    let mut app = ResetLabApp::default();
+    app.load_preset("fig-fosre");
+    app.state.shared.tab = tab;
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    // Let the first live or background run finish and draw.
+    for _ in 0..40 {
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.step();
+    let out = h.output().clone();
+    let prims = h.ctx.tessellate(out.shapes, out.pixels_per_point);
+    let mut by_clip: Vec<(String, usize)> = Vec::new();
+    let (mut vertices, mut indices, mut area) = (0usize, 0usize, 0.0f64);
+    for p in &prims {
+        if let egui::epaint::Primitive::Mesh(m) = &p.primitive {
+            vertices += m.vertices.len();
+            indices += m.indices.len();
+            for t in m.indices.chunks_exact(3) {
+                let [a, b, c] = [t[0], t[1], t[2]].map(|i| m.vertices[i as usize].pos);
+                area += 0.5 * ((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs() as f64;
+            }
+            let r = p.clip_rect;
+            let key = format!(
+                "clip {:.0}×{:.0} at ({:.0},{:.0})",
+                r.width().min(9999.0),
+                r.height().min(9999.0),
+                r.min.x.max(-1.0),
+                r.min.y.max(-1.0)
+            );
+            match by_clip.iter_mut().find(|(k, _)| *k == key) {
+                Some((_, n)) => *n += m.indices.len() / 3,
+                None => by_clip.push((key, m.indices.len() / 3)),
+            }
+        }
+    }
+    by_clip.sort_by_key(|c| std::cmp::Reverse(c.1));
+    let top: Vec<String> = by_clip
+        .iter()
+        .take(4)
+        .map(|(k, n)| format!("{k}: {n}"))
+        .collect();
+    println!(
+        "paint load, tab {tab:?}, 1280×800: {} meshes, {vertices} vertices, {} triangles covering {:.2}× the window; heaviest: {}",
+        prims.len(),
+        indices / 3,
+        area / (1280.0 * 800.0),
+        top.join("; ")
+    );
 }
 
 /// Median and maximum of frame times (ms).
