@@ -5,7 +5,8 @@
 // requestAnimationFrame intervals (what the user sees). Prints per phase:
 //   frame-ms p50=X p95=Y max=Z
 //   raf-ms p50=X p95=Y max=Z
-// and fails if a drag restarted no live simulation (the drag missed its slider).
+// and fails if a drag restarted no live simulation (the drag missed its slider). Then opens 24
+// mutated links as the page's address: each draws, none panics.
 //
 // usage: node .ci/web-dashboard.js DIST_DIR SLIDERS.json [OUTDIR]
 // SLIDERS.json: the sliders' positions at 1280×800, written by
@@ -51,6 +52,39 @@ function serve() {
     });
   });
   return new Promise((resolve) => server.listen(0, '127.0.0.1', () => resolve(server)));
+}
+
+// Deterministic mutations of a `v1=<base64url(JSON)>` link.
+function mutatedLinks(link, count) {
+  let seed = 12345;
+  const rnd = (n) => { seed = (seed * 1103515245 + 12345) % 2147483648; return seed % n; };
+  const payload = link.slice(3);
+  const json = Buffer.from(payload, 'base64url').toString('utf8');
+  const numbers = [...json.matchAll(/-?\d+(\.\d+)?(e-?\d+)?/g)];
+  const extremes = ['1e-80', '1e300', '-7', '0', '1e9', '-1e-300', '3.5e12'];
+  const enc = (j) => 'v1=' + Buffer.from(j, 'utf8').toString('base64url');
+  const out = [];
+  for (let k = 0; k < count; k++) {
+    const kind = k % 4;
+    if (kind === 0) {
+      // One base64 character replaced.
+      const i = rnd(payload.length);
+      const c = 'A_-z09+/='[rnd(9)];
+      out.push('v1=' + payload.slice(0, i) + c + payload.slice(i + 1));
+    } else if (kind === 1) {
+      out.push('v1=' + payload.slice(0, rnd(payload.length)));
+    } else {
+      // One or two numbers of the state set to extreme values.
+      let j = json;
+      const picks = Array.from({ length: kind - 1 }, () => numbers[rnd(numbers.length)]);
+      // From the last to the first, so that earlier positions stay valid.
+      for (const m of [...new Set(picks)].sort((a, b) => b.index - a.index)) {
+        j = j.slice(0, m.index) + extremes[rnd(extremes.length)] + j.slice(m.index + m[0].length);
+      }
+      out.push(enc(j));
+    }
+  }
+  return out;
 }
 
 function stats(v) {
@@ -152,6 +186,28 @@ function stats(v) {
     if (restarts < 5) ok = false;
   }
   await page.screenshot({ path: path.join(outDir, 'dashboard.png') });
+
+  // Mutated links opened as the page's own address (a link is decoded and built in the first
+  // frame): damaged base64, truncations, and extreme numbers in the JSON. Each must draw a first
+  // frame within 20 s with no panic; a refused one says so in a notice.
+  const links = mutatedLinks(sliders.link, 24);
+  let refused = 0;
+  for (const [k, link] of links.entries()) {
+    const from = logs.length;
+    await page.goto(`${url}#${link}`);
+    await page.reload();
+    const t1 = Date.now();
+    while (!logs.slice(from).some((l) => l.includes('resetlab: first frame'))) {
+      if (Date.now() - t1 > 20000) fail(`mutated link ${k} drew no first frame in 20 s: #${link}`);
+      if (logs.slice(from).some((l) => /panicked|pageerror/.test(l))) fail(`mutated link ${k} panicked: #${link}`);
+      await page.waitForTimeout(50);
+    }
+    await page.waitForTimeout(300);
+    if (logs.slice(from).some((l) => /panicked|pageerror/.test(l))) fail(`mutated link ${k} panicked: #${link}`);
+    if (logs.slice(from).some((l) => /resetlab: notice: .*(link|range|build)/.test(l))) refused += 1;
+  }
+  console.log(`mutated links: ${links.length} opened as the address, ${refused} refused with a notice, no panic`);
+  if (refused === 0) fail('no mutated link was refused: the mutations did not reach the decoder');
   fs.writeFileSync(path.join(outDir, 'dashboard-console.log'), logs.join('\n'));
   await browser.close();
   server.close();

@@ -240,7 +240,8 @@ fn closed_loop_view_shows_the_papers_table_and_the_unreliable_band() {
 #[test]
 fn slider_positions_for_the_browser_test() {
     // The browser test drags the sliders by position (egui draws no DOM): the default app at the
-    // browser test's 1280×800 gives them, written where RESETLAB_SLIDERS_JSON says.
+    // browser test's 1280×800 gives them (and a link to mutate), written where RESETLAB_SLIDERS_JSON
+    // says.
     let app = ResetLabApp::default();
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 800.0))
@@ -264,6 +265,10 @@ fn slider_positions_for_the_browser_test() {
             r.width()
         ));
     }
+    // And the default state's link, which the browser test mutates and opens as the address.
+    let link = resetlab::share::encode(&h.state().state.shared);
+    assert!(resetlab::share::decode(&link).is_ok());
+    json.push(format!("\"link\":\"{link}\""));
     if let Ok(path) = std::env::var("RESETLAB_SLIDERS_JSON") {
         std::fs::write(&path, format!("{{{}}}\n", json.join(","))).expect("writes the positions");
     }
