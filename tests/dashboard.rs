@@ -273,3 +273,151 @@ fn slider_positions_for_the_browser_test() {
         std::fs::write(&path, format!("{{{}}}\n", json.join(","))).expect("writes the positions");
     }
 }
+
+/// The rect of a dashboard plot's data area (its accessible name), or of a splitter.
+fn plot(h: &Harness<'_, ResetLabApp>, name: &str) -> egui::Rect {
+    h.get_by_role_and_label(egui::accesskit::Role::Image, name)
+        .rect()
+}
+
+/// A splitter's rect; `grab(r)` is a point on it away from where the row splitter crosses the
+/// column splitter (its middle).
+fn splitter(h: &Harness<'_, ResetLabApp>, name: &str) -> egui::Rect {
+    h.get_by_role_and_label(egui::accesskit::Role::Splitter, name)
+        .rect()
+}
+
+fn grab(r: egui::Rect) -> egui::Pos2 {
+    if r.height() > r.width() {
+        egui::pos2(r.center().x, r.top() + 0.25 * r.height())
+    } else {
+        egui::pos2(r.left() + 0.25 * r.width(), r.center().y)
+    }
+}
+
+/// Press at `from`, move to `to` in two steps with the button held, release there.
+fn drag(h: &mut Harness<'_, ResetLabApp>, from: egui::Pos2, to: egui::Pos2) {
+    h.hover_at(from);
+    h.step();
+    h.drag_at(from);
+    h.step();
+    h.hover_at(from + 0.5 * (to - from));
+    h.step();
+    h.hover_at(to);
+    h.step();
+    h.drop_at(to);
+    h.run();
+}
+
+const PLOTS: [&str; 5] = [
+    "ψ plot",
+    "HOSIDF plot",
+    "e(t) plot",
+    "state plot",
+    "normalised harmonics plot",
+];
+
+#[test]
+fn dashboard_splitters_resize_the_plots_and_clamp_at_the_minimum() {
+    let app = ResetLabApp::default();
+    // Frames 1/60 s apart (a double-click is two clicks within 0.3 s; one event per frame).
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_step_dt(1.0 / 60.0)
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    let rects = |h: &Harness<'_, ResetLabApp>| PLOTS.map(|n| plot(h, n));
+    let r0 = rects(&h);
+    // By default (1280×800) every plot is on screen, the columns equal, rows 1 and 2 equal.
+    for (n, r) in PLOTS.iter().zip(&r0) {
+        assert!(
+            r.min.x >= 0.0 && r.max.x <= 1280.0 && r.max.y <= 800.0,
+            "{n}: {r:?}"
+        );
+        assert!(r.width() > 100.0 && r.height() > 90.0, "{n}: {r:?}");
+    }
+    let [psi, hos, e, x, norm] = r0;
+    assert!((psi.height() - e.height()).abs() < 0.5, "{psi:?} {e:?}");
+    let col = splitter(&h, "Resize the columns");
+    // Each column spans from its outer edge to the splitter (the y axis is on the left).
+    let row_left = h.get_by_label("Last row:").rect().left();
+    assert!(((col.left() - row_left) - (hos.right() - col.right())).abs() < 0.5);
+    assert!((psi.right() - col.left()).abs() < 0.5 && (e.right() - col.left()).abs() < 0.5);
+
+    // Drag the column splitter 60 points right: the left plots 60 wider, the right ones narrower.
+    let d = 60.0;
+    drag(&mut h, grab(col), grab(col) + egui::vec2(d, 0.0));
+    let r1 = rects(&h);
+    for (k, sign) in [(0, 1.0), (1, -1.0), (2, 1.0), (3, -1.0)] {
+        let grown = r1[k].width() - r0[k].width();
+        assert!((grown - sign * d).abs() < 1.0, "{}: {grown}", PLOTS[k]);
+        assert!(
+            (r1[k].height() - r0[k].height()).abs() < 0.5,
+            "{}",
+            PLOTS[k]
+        );
+    }
+    assert!((splitter(&h, "Resize the columns").center().x - col.center().x - d).abs() < 0.5);
+    // The split stays over the next frames (kept in memory), the pointer released.
+    h.run_steps(5);
+    assert_eq!(rects(&h), r1);
+
+    // Far beyond the right minimum: the right column stops at 120 points (plot and axis).
+    let col = splitter(&h, "Resize the columns");
+    drag(&mut h, grab(col), egui::pos2(1275.0, grab(col).y));
+    let col = splitter(&h, "Resize the columns");
+    let right_w = plot(&h, "HOSIDF plot").right() - col.right();
+    assert!((right_w - 120.0).abs() < 0.5, "right column {right_w}");
+    assert!((plot(&h, "state plot").right() - col.right() - 120.0).abs() < 0.5);
+    // And beyond the left one.
+    drag(&mut h, grab(col), egui::pos2(2.0, grab(col).y));
+    let col = splitter(&h, "Resize the columns");
+    assert!(
+        (col.left() - row_left - 120.0).abs() < 0.5,
+        "left column {col:?}"
+    );
+    // Double-click: the equal split again.
+    h.hover_at(grab(col));
+    h.step();
+    for pressed in [true, false, true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: grab(col),
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+    }
+    h.run();
+    assert_eq!(rects(&h), r0);
+
+    // Rows: 40 points down from the gap between rows 1 and 2: row 1 taller, row 2 lower, the
+    // last row (and the widths) as they were.
+    let gap_y = h.ctx.global_style().spacing.item_spacing.y;
+    let rows = splitter(&h, "Resize rows 1 and 2");
+    let d = 40.0;
+    drag(&mut h, grab(rows), grab(rows) + egui::vec2(0.0, d));
+    let r2 = rects(&h);
+    for (k, grown) in [(0, d), (1, d), (2, -d), (3, -d), (4, 0.0)] {
+        let dh = r2[k].height() - r0[k].height();
+        assert!((dh - grown).abs() < 1.0, "{}: {dh}", PLOTS[k]);
+        assert!((r2[k].width() - r0[k].width()).abs() < 0.5, "{}", PLOTS[k]);
+    }
+    assert!((r2[4].top() - norm.top()).abs() < 0.5);
+    h.run_steps(5);
+    assert_eq!(rects(&h), r2);
+    // Far up: row 1 stops at 120 points (plot and x axis; its data area starts at the top).
+    let rows = splitter(&h, "Resize rows 1 and 2");
+    drag(&mut h, grab(rows), egui::pos2(grab(rows).x, 5.0));
+    let rows = splitter(&h, "Resize rows 1 and 2");
+    let row1_h = rows.center().y - 0.5 * gap_y - plot(&h, "ψ plot").top();
+    assert!((row1_h - 120.0).abs() < 0.5, "row 1 {row1_h}");
+    // The lower splitter down to the window's bottom: the last row keeps 120 points, row 1 too.
+    let low = splitter(&h, "Resize row 2 and the last row");
+    drag(&mut h, grab(low), egui::pos2(grab(low).x, 798.0));
+    let rows = splitter(&h, "Resize rows 1 and 2");
+    let row1_h = rows.center().y - 0.5 * gap_y - plot(&h, "ψ plot").top();
+    assert!((row1_h - 120.0).abs() < 0.5, "row 1 {row1_h}");
+    let last = plot(&h, "normalised harmonics plot");
+    assert!(last.height() > 90.0 && last.bottom() <= 800.0, "{last:?}");
+    let _ = (x, hos);
+}

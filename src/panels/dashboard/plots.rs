@@ -7,6 +7,11 @@ use crate::panels::View;
 use crate::plots::{crossover_hz, freq_plot, YUnit};
 use crate::style::{self, Curve};
 
+/// A plot's accessible name (what a screen reader, and the UI tests, find it by).
+fn named(name: &str) -> egui::WidgetInfo {
+    egui::WidgetInfo::labeled(egui::Role::Image, true, name)
+}
+
 pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
     let a = view.freq;
     let curves = [Curve::new(
@@ -22,7 +27,9 @@ pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
         .show(ui, |p| {
             style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
             style::draw(p, &curves);
-        });
+        })
+        .response
+        .widget_info(|| named("ψ plot"));
 }
 
 pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
@@ -45,7 +52,9 @@ pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32)
     .show(ui, |p| {
         style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
         style::draw(p, &curves);
-    });
+    })
+    .response
+    .widget_info(|| named("HOSIDF plot"));
 }
 
 pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
@@ -79,7 +88,9 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
                     .radius(2.0)
                     .color(style::RESET_COLOR),
             );
-        });
+        })
+        .response
+        .widget_info(|| named("e(t) plot"));
 }
 
 pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, columns: usize) {
@@ -111,7 +122,9 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
                     .width(width),
                 );
             }
-        });
+        })
+        .response
+        .widget_info(|| named("state plot"));
 }
 
 pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
@@ -137,5 +150,7 @@ pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
             p.hline(egui_plot::HLine::new("-40 dB", -40.0).width(0.75 * width));
             style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
             style::draw(p, &curves);
-        });
+        })
+        .response
+        .widget_info(|| named("normalised harmonics plot"));
 }
