@@ -142,7 +142,8 @@ impl ResetLabApp {
         let notice = self.notice.as_deref();
         actions.extend(self.controls.panel(ui, &self.state, notice));
         let view = View::current(&self.state, &self.analysis, &self.jobs, dragging);
-        let central = egui::CentralPanel::default().show(ui, |ui| {
+        let frame = crate::style::central_frame(&ctx);
+        let central = egui::CentralPanel::default().frame(frame).show(ui, |ui| {
             crate::panels::central(ui, view.as_ref(), &self.state, &mut actions)
         });
         self.plot_rect = Some(central.inner);
@@ -270,13 +271,10 @@ impl ResetLabApp {
         let first = self.frames == 0;
         self.frames += 1;
         let fresh = !self.analysis.time_stale() && !self.jobs.sim.running();
-        let time = match self.analysis.time() {
-            Some(Ok(t)) if fresh => Some(&t.closed),
-            _ => None,
-        };
+        let time = (self.analysis.time()).and_then(|t| t.as_ref().ok().filter(|_| fresh));
+        let time = time.map(|t| &t.closed);
         let checks = &mut self.lesson_checks;
-        let asked = crate::lessons::strip(ui, &mut self.state, first, time, checks, actions);
-        match asked {
+        match crate::lessons::strip(ui, &mut self.state, first, time, checks, actions) {
             Some(crate::lessons::LessonAction::Open(i)) => self.open_lesson(i),
             Some(crate::lessons::LessonAction::Close) => self.state.lesson = None,
             None => {}
@@ -290,6 +288,10 @@ impl eframe::App for ResetLabApp {
             self.jobs.live.log_frame(_frame.info().cpu_usage);
         }
         self.show(ui);
+    }
+
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32() // the central panel's fill: see style
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

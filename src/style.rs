@@ -45,6 +45,13 @@ pub const RESET_COLOR: Color32 = Color32::RED;
 pub const REALISED_COLOR: Color32 = Color32::from_rgb(77, 190, 238);
 pub const BAND_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 60, 0, 40);
 
+/// The central panel without its fill: the window is cleared to the panel colour (the app's
+/// `clear_color`), and painting it again is a window's worth of pixels per frame that a software
+/// rasteriser (headless or GPU-less browsers) pays for.
+pub fn central_frame(ctx: &egui::Context) -> egui::Frame {
+    egui::Frame::central_panel(&ctx.global_style()).fill(Color32::TRANSPARENT)
+}
+
 /// Where the teaching strip leaves the plot line width of this frame (presentation: thick lines).
 const LINE_WIDTH_ID: &str = "plot-line-width";
 
