@@ -59,6 +59,7 @@ pub struct SimulateOutput {
     pub u: Vec<f64>,
     pub y: Vec<f64>,
     pub x_reset: Vec<f64>,
+    pub u_r: Vec<f64>,
     pub resets_s: Vec<f64>,
     pub reset_law: String,
     pub stopped: Option<String>,
@@ -130,6 +131,7 @@ pub fn run(a: SimulateArgs) -> Result<SimulateOutput, Fail> {
         u: res.u,
         y: res.y,
         x_reset: res.x_reset,
+        u_r: res.u_r,
         resets_s: res.resets_s,
         reset_law: res.law,
         stopped: res.stopped,
@@ -152,6 +154,10 @@ pub const DOC: Doc = Doc {
         (
             "x_reset",
             "the element's resetting state (empty without one)",
+        ),
+        (
+            "u_r",
+            "the reset element's output C_R x_R + D_R e, with its jumps (open loop: = u; empty without an element)",
         ),
         ("resets_s", "every reset instant (s)"),
         ("reset_law", "the law used, in the CLI form"),

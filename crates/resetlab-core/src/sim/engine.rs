@@ -42,6 +42,8 @@ pub struct Hybrid {
     pub u_row: RowDVector<f64>,
     pub y_row: RowDVector<f64>,
     pub x_reset_row: Option<RowDVector<f64>>,
+    /// The reset element's output u_R = C_R x_R + D_R e (None without an element).
+    pub u_r_row: Option<RowDVector<f64>>,
     /// A_ρ acting on z[0..n_elem].
     pub a_rho: DMatrix<f64>,
     pub z0: DVector<f64>,
@@ -114,12 +116,15 @@ impl Hybrid {
             ),
             None => (DMatrix::zeros(0, 0), None),
         };
+        // c_u is e itself without an element: no u_R row then.
+        let u_r_row = element.map(|_| row(&cl.c_u, cl.d_u, &h));
         Ok(Self {
             q_e: row(&cl.c_e, cl.d_e, &h),
             r_row: row(&RowDVector::zeros(n), 1.0, &h),
             u_row: row(&cl.c_p, cl.d_p, &h),
             y_row: row(&cl.c_y, cl.d_y, &h),
             x_reset_row,
+            u_r_row,
             a_rho,
             z0,
             n_x: n,
@@ -140,6 +145,7 @@ impl Hybrid {
             q_e: row(&RowDVector::zeros(n), 1.0, &h),
             r_row: row(&RowDVector::zeros(n), 1.0, &h),
             y_row: u_row.clone(),
+            u_r_row: Some(u_row.clone()),
             u_row,
             x_reset_row: el.reset_state.map(|r| {
                 let mut v = RowDVector::zeros(m.nrows());
@@ -167,6 +173,7 @@ pub struct HybridRun {
     pub u: Vec<f64>,
     pub y: Vec<f64>,
     pub x_reset: Vec<f64>,
+    pub u_r: Vec<f64>,
     pub resets: Vec<f64>,
     pub stopped: Option<String>,
     pub two_reset: Option<TwoResetReport>,
@@ -198,9 +205,10 @@ pub(crate) struct Kit {
     /// [e^{MΔ}; q e^{MΔ}; qM e^{MΔ}] and the same with the full-step integral rows below.
     outer: Stack,
     inner: Option<Stack>,
-    /// Uniform output rows r, e, u, y (and x_reset).
+    /// Uniform output rows r, e, u, y (then x_reset and u_R where there are).
     outputs: Stack,
     has_x_reset: bool,
+    has_u_r: bool,
     /// √(wᵢΔ) of the Gauss–Legendre rows (to read e from them).
     gl_scale: [f64; 8],
     pub out: Vec<f64>,
@@ -234,6 +242,11 @@ impl Kit {
         if let Some(x) = &h.x_reset_row {
             out_rows.push(x.iter().copied().collect());
         }
+        // Rows below the others: each row of the stack is its own sum, so r, e, u, y and x_reset
+        // are unchanged by it.
+        if let Some(x) = &h.u_r_row {
+            out_rows.push(x.iter().copied().collect());
+        }
         let outputs = Stack::from_rows(n, out_rows.iter().map(|r| r.as_slice()));
         let mut gl_scale = [0.0; 8];
         for (s, &(_, w)) in gl_scale.iter_mut().zip(&GL8) {
@@ -250,6 +263,7 @@ impl Kit {
             outer,
             inner: None,
             has_x_reset: h.x_reset_row.is_some(),
+            has_u_r: h.u_r_row.is_some(),
             outv: vec![0.0; outputs.ld],
             outputs,
             gl_scale,
@@ -315,6 +329,9 @@ impl Kit {
         res.y.push(self.outv[3]);
         if self.has_x_reset {
             res.x_reset.push(self.outv[4]);
+        }
+        if self.has_u_r {
+            res.u_r.push(self.outv[4 + usize::from(self.has_x_reset)]);
         }
     }
 
@@ -903,6 +920,7 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
         u: res.u,
         y: res.y,
         x_reset: res.x_reset,
+        u_r: res.u_r,
         resets: res.resets_s,
         stopped: run.stopped,
         two_reset: None,

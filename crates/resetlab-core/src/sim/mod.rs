@@ -230,7 +230,8 @@ pub struct TwoResetReport {
 }
 
 /// Result of a simulation: uniform samples of r, e, u (plant input in closed loop, element output
-/// in open loop), y, the resetting state, every reset instant, and the steady-state metrics.
+/// in open loop), y, the resetting state, the reset element's output, every reset instant, and the
+/// steady-state metrics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SimResult {
     pub t: Vec<f64>,
@@ -240,6 +241,10 @@ pub struct SimResult {
     pub y: Vec<f64>,
     /// The element's resetting state x₂ (empty without one).
     pub x_reset: Vec<f64>,
+    /// The reset element's output u_R = C_R x_R + D_R e, the signal with the jumps (open loop: the
+    /// same as u); empty without a reset element. Absent in results saved before it existed.
+    #[serde(default)]
+    pub u_r: Vec<f64>,
     pub resets_s: Vec<f64>,
     /// Exact steady-state metrics; `None` for a stopped run, a step, or a run shorter than one
     /// period.
@@ -267,6 +272,7 @@ impl SimResult {
             u: Vec::new(),
             y: Vec::new(),
             x_reset: Vec::new(),
+            u_r: Vec::new(),
             resets_s: Vec::new(),
             steady_state: None,
             stopped: None,
@@ -295,5 +301,7 @@ pub fn simulate_open_loop(element: &ResetElement, opts: &SimOptions) -> Result<S
     SimJob::open_loop(element, opts)?.finish()
 }
 
+#[cfg(test)]
+mod element_output_tests;
 #[cfg(test)]
 mod tests;
