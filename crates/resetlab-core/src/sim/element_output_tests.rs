@@ -61,6 +61,7 @@ fn closed_loop_u_r_is_c_x_plus_d_e_of_the_recorded_state_and_error() {
         assert!(!r.resets_s.is_empty(), "{law:?}: no resets");
         assert_eq!(r.u_r.len(), r.t.len());
         assert_eq!(r.x_reset.len(), r.t.len());
+        assert_eq!(r.u_r_at_resets.len(), r.resets_s.len());
         let scale = r.u_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(scale > 0.0, "{law:?}: u_R ≡ 0");
         // e = r − y is a difference of O(|r|) terms: rounded to ~ε|r|, and D e with it.
@@ -115,6 +116,20 @@ fn u_r_jumps_by_c_times_a_rho_minus_one_times_the_state_before_each_reset() {
             let x_minus = before(&r.x_reset);
             let jump = after(&r.u_r) - before(&r.u_r);
             let want = el.sys.c[0] * (gamma - 1.0) * x_minus;
+            // The values the run records on both sides of the instant.
+            let [a, b] = r.u_r_at_resets[k];
+            assert!(
+                (a - before(&r.u_r)).abs() <= 1e-4 * want.abs()
+                    && (b - after(&r.u_r)).abs() <= 1e-4 * want.abs(),
+                "reset {k}: recorded u_R {a:e} → {b:e}, samples give {:e} → {:e}",
+                before(&r.u_r),
+                after(&r.u_r)
+            );
+            assert!(
+                (b - a - want).abs() <= 1e-4 * want.abs(),
+                "reset {k}: recorded jump {:e}, C (γ − 1) x⁻ = {want:e}",
+                b - a
+            );
             assert!(
                 want.abs() > 0.05 * u_max,
                 "reset {k}: no jump to see ({want:e})"
@@ -145,6 +160,7 @@ fn open_loop_clegg_output_is_the_reset_integral_of_the_sine() {
     let r = simulate_open_loop(&el, &opts).unwrap();
     assert_eq!(r.u_r, r.u, "open loop: u is the element's output");
     assert_eq!(r.resets_s.len(), 5);
+    assert_eq!(r.u_r_at_resets.len(), 5);
     for (k, tr) in r.resets_s.iter().enumerate() {
         let want = (k + 1) as f64 * PI / w;
         assert!((tr - want).abs() < 1e-12, "reset {k} at {tr}, want {want}");
@@ -168,6 +184,19 @@ fn open_loop_clegg_output_is_the_reset_integral_of_the_sine() {
         n += 1;
     }
     assert!(n > 4900);
+    // Across reset k: from x⁻ (1/ω, then ±2/ω) to γ x⁻ = 0.
+    for (k, &[a, b]) in (1..).zip(&r.u_r_at_resets) {
+        let x_minus = if k == 1 {
+            1.0 / w
+        } else {
+            2.0 * (-1f64).powi(k - 1) / w
+        };
+        assert!(
+            (a - x_minus).abs() < 1e-12,
+            "reset {k}: u_R(t⁻) {a} vs {x_minus}"
+        );
+        assert!(b.abs() < 1e-12, "reset {k}: u_R(t⁺) {b}");
+    }
 }
 
 #[test]
@@ -180,4 +209,5 @@ fn a_loop_without_reset_element_has_no_u_r() {
     );
     let r = simulate_closed_loop(&b, &opts).unwrap();
     assert!(!r.t.is_empty() && r.u_r.is_empty() && r.x_reset.is_empty());
+    assert!(r.u_r_at_resets.is_empty());
 }

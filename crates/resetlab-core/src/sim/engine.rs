@@ -209,6 +209,8 @@ pub(crate) struct Kit {
     outputs: Stack,
     has_x_reset: bool,
     has_u_r: bool,
+    /// The u_R row alone (for its values on both sides of a reset).
+    u_r_row: Option<Vec<f64>>,
     /// √(wᵢΔ) of the Gauss–Legendre rows (to read e from them).
     gl_scale: [f64; 8],
     pub out: Vec<f64>,
@@ -264,6 +266,7 @@ impl Kit {
             inner: None,
             has_x_reset: h.x_reset_row.is_some(),
             has_u_r: h.u_r_row.is_some(),
+            u_r_row: h.u_r_row.as_ref().map(|r| r.iter().copied().collect()),
             outv: vec![0.0; outputs.ld],
             outputs,
             gl_scale,
@@ -337,6 +340,11 @@ impl Kit {
 
     pub fn e(&self, z: &[f64]) -> f64 {
         dot(&self.q, &z[..self.n])
+    }
+
+    /// u_R in state z (None without a reset element).
+    pub fn u_r(&self, z: &[f64]) -> Option<f64> {
+        self.u_r_row.as_ref().map(|r| dot(r, &z[..self.n]))
     }
 
     pub fn de(&self, z: &[f64]) -> f64 {
@@ -822,8 +830,12 @@ impl FlowRun {
                     _ => true,
                 };
                 if allowed {
+                    let before = self.kit.u_r(&self.zc);
                     self.apply_reset();
                     res.resets_s.push(tc);
+                    if let (Some(a), Some(b)) = (before, self.kit.u_r(&self.zc)) {
+                        res.u_r_at_resets.push([a, b]);
+                    }
                     self.close_resets = if tc - self.last_reset < 1e-9 {
                         self.close_resets + 1
                     } else {

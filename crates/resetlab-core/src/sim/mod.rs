@@ -246,6 +246,10 @@ pub struct SimResult {
     #[serde(default)]
     pub u_r: Vec<f64>,
     pub resets_s: Vec<f64>,
+    /// u_R just before and just after each reset of `resets_s` (its jump exactly at the instant,
+    /// which the uniform samples straddle); empty without a reset element.
+    #[serde(default)]
+    pub u_r_at_resets: Vec<[f64; 2]>,
     /// Exact steady-state metrics; `None` for a stopped run, a step, or a run shorter than one
     /// period.
     pub steady_state: Option<SteadyState>,
@@ -274,6 +278,7 @@ impl SimResult {
             x_reset: Vec::new(),
             u_r: Vec::new(),
             resets_s: Vec::new(),
+            u_r_at_resets: Vec::new(),
             steady_state: None,
             stopped: None,
             two_reset: None,

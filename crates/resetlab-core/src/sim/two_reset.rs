@@ -383,9 +383,16 @@ impl TwoResetRun {
     }
 
     fn resets(&self, res: &mut SimResult) {
-        let Some((t1, _, _)) = &self.chosen else {
+        let Some((t1, z1, _)) = &self.chosen else {
             return;
         };
+        // u_R on both sides of the reset at t₁ + kT/2: (−1)^k times its values in the state
+        // −e^{MT/2} z₁ just before t₁ and z₁ just after (u_R is linear in the state).
+        let kit = &self.kit_half;
+        let (mut before, mut tmp) = (kit.flow.buffer(), kit.flow.buffer());
+        kit.flow
+            .advance(z1, self.period / 2.0, &mut before, &mut tmp);
+        let sides = kit.u_r(&before).zip(kit.u_r(z1)).map(|(a, b)| [-a, b]);
         let mut k = 0.0;
         loop {
             let t = t1 + k * self.period / 2.0;
@@ -393,6 +400,14 @@ impl TwoResetRun {
                 break;
             }
             res.resets_s.push(t);
+            if let Some([a, b]) = sides {
+                let s = if (k as i64).rem_euclid(2) == 0 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                res.u_r_at_resets.push([s * a, s * b]);
+            }
             k += 1.0;
         }
     }
