@@ -149,6 +149,26 @@ pub fn value_after(t: &[f64], y: &[f64], t0: f64) -> f64 {
     y.get(i).copied().unwrap_or(0.0)
 }
 
+/// The samples of a signal with its jumps put in at their instants: each reset `resets_s[k]` adds
+/// the points (t_k, before) and (t_k, after) of `sides[k]` between the samples that straddle it, so
+/// the line jumps vertically at the reset instead of slanting across a sample interval.
+pub fn with_jumps(t: &[f64], y: &[f64], resets_s: &[f64], sides: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let n = t.len().min(y.len());
+    let mut out = Vec::with_capacity(n + 2 * sides.len());
+    let mut k = 0;
+    for i in 0..n {
+        // A sample at or after a reset instant follows it (the simulation emits it after).
+        while k < resets_s.len().min(sides.len()) && resets_s[k] <= t[i] {
+            out.push([resets_s[k], sides[k][0]]);
+            out.push([resets_s[k], sides[k][1]]);
+            k += 1;
+        }
+        out.push([t[i], y[i]]);
+    }
+    out.retain(|p| p[1].is_finite());
+    out
+}
+
 /// What the controls leave for the plots of this frame.
 pub struct Frame {
     pub cursor: Cursor,
@@ -358,6 +378,26 @@ mod tests {
         assert_eq!(m.speed, 1.0);
         let (a, b) = m.window.unwrap();
         assert!((a - 0.15).abs() < 1e-15 && (b - 0.35).abs() < 1e-15);
+    }
+
+    #[test]
+    fn jumps_go_in_at_their_instants_between_the_samples() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let y = [0.0, 1.0, 0.5, 1.5];
+        let pts = with_jumps(&t, &y, &[1.5, 3.0], &[[1.2, 0.2], [1.4, 0.4]]);
+        let want = [
+            [0.0, 0.0],
+            [1.0, 1.0],
+            [1.5, 1.2],
+            [1.5, 0.2],
+            [2.0, 0.5],
+            [3.0, 1.4],
+            [3.0, 0.4],
+            [3.0, 1.5],
+        ];
+        assert_eq!(pts, want);
+        // Without recorded sides (no element) the samples alone.
+        assert_eq!(with_jumps(&t, &y, &[1.5], &[]).len(), 4);
     }
 
     #[test]

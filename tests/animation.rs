@@ -171,3 +171,75 @@ fn the_controls_are_reachable_by_label() {
     }
     h.get_by_label("▶ Play");
 }
+
+/// The number after `key` in `text` (up to the next space).
+fn number_after(text: &str, key: &str) -> f64 {
+    let rest = &text[text
+        .find(key)
+        .unwrap_or_else(|| panic!("no {key:?} in {text:?}"))
+        + key.len()..];
+    rest.split_whitespace().next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn u_r_jumps_at_a_simulated_reset_by_what_the_reset_matrix_predicts() {
+    // The FORE preset (1/(s/ω_rα + 1), x⁺ = γ x, u_R = x) under a dwell time (isolated resets).
+    let mut app = ResetLabApp::default();
+    app.load_preset("fore");
+    app.state.shared.tab = Tab::Time;
+    app.state.shared.sim = resetlab::state::SimSettings {
+        law: ResetLaw::Dwell { tau_s: 0.01 },
+        ..Default::default()
+    };
+    let built = app.state.shared.design.build().unwrap();
+    let el = built.element.clone().unwrap();
+    assert_eq!((el.sys.c[0], el.sys.d, el.a_rho.nrows()), (1.0, 0.0, 1));
+    let gamma = el.a_rho[(0, 0)];
+    let reference = Reference::sine(1.0, hz_to_rad_s(2.0)).unwrap();
+    let mut opts = SimOptions::new(reference, 3.0, ResetLaw::Dwell { tau_s: 0.01 });
+    opts.samples = 3000;
+    opts.max_resets = 50_000;
+    let core = simulate_closed_loop(&built, &opts).unwrap();
+    let resets = core.resets_s.clone();
+    assert!(resets.len() >= 10, "{} resets", resets.len());
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1400.0, 1000.0))
+        .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
+    h.run();
+    let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
+    assert_eq!(shown.resets_s, resets, "the view animates another run");
+    for k in [3, resets.len() / 2, resets.len()] {
+        let r = resets[k - 1];
+        set(&mut h, CURSOR, r - 1e-7);
+        // (The reset before may still flash: the resets are closer than the flash.)
+        let key = format!("at reset {k} (");
+        assert!(
+            !shows(&h, &key),
+            "reset {k}: its jump named before the instant"
+        );
+        set(&mut h, CURSOR, r + 1e-7);
+        let node = h
+            .query_by_label_contains(&key)
+            .unwrap_or_else(|| panic!("reset {k}: no u_R jump named"));
+        let n = node.accesskit_node();
+        let text = n.label().or_else(|| n.value()).unwrap_or_default();
+        let before = number_after(&text, "u_R jumps ");
+        let after = number_after(&text, "→ ");
+        // The state just before, from the core's own samples: u_R = x is continuous up to the
+        // reset, so the last sample before it is within one sample interval's change.
+        let j = core.t.partition_point(|&t| t < r);
+        let x_prev = core.x_reset[j - 1];
+        assert!(
+            (before - x_prev).abs() <= 0.5 * x_prev.abs(),
+            "reset {k}: u_R(t⁻) {before:e}, x at the sample before {x_prev:e}"
+        );
+        // The jump C (A_ρ − I) x⁻ = (γ − 1) u_R(t⁻), to the six digits shown.
+        let want = (gamma - 1.0) * before;
+        assert!(
+            (after - before - want).abs() <= 2e-6 * (before.abs() + after.abs()),
+            "reset {k}: u_R {before:e} → {after:e}, jump {:e}, (γ − 1) x⁻ = {want:e}",
+            after - before
+        );
+        assert!(want.abs() > 0.0);
+    }
+}

@@ -23,7 +23,7 @@ impl Panel for TimePanel {
     }
 
     fn explain(&self) -> &'static str {
-        "Exact hybrid simulation: between resets the loop is linear (matrix exponentials); resets at the zero crossings of e (red dots).\nThe reset law decides the result: 'exact' chatters on the paper's loops, 'two-reset' is the ideal orbit.\nAnimation: play or scrub the cursor through e(t) (the element's input) and the resetting state; each reset flashes as the cursor passes it; 'slow around reset k' slows the cursor (by the slow-motion factor) near one reset; the phase portrait (e against the resetting state) shows the resets as vertical jumps at e = 0.\nTry: SOSRE set 1 at 2 Hz (its w_lb): exactly two resets per period."
+        "Exact hybrid simulation: between resets the loop is linear (matrix exponentials); resets at the zero crossings of e (red dots).\nThe reset law decides the result: 'exact' chatters on the paper's loops, 'two-reset' is the ideal orbit.\nAnimation: play or scrub the cursor through e(t) (the element's input), u_R (its output, with the jumps at the resets) and the resetting state; each reset flashes as the cursor passes it; 'slow around reset k' slows the cursor (by the slow-motion factor) near one reset; the phase portrait (e against the resetting state) shows the resets as vertical jumps at e = 0.\nTry: SOSRE set 1 at 2 Hz (its w_lb): exactly two resets per period."
     }
 
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {

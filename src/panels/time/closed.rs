@@ -1,6 +1,7 @@
 //! The closed-loop run animated: a cursor (the shared animation cursor) through e(t), the reset
-//! element's input, and its resetting state, each reset flashing as the cursor passes it, slow
-//! motion around a chosen reset, and the phase portrait e against the resetting state.
+//! element's input, its output u_R with the jumps drawn at the reset instants, and its resetting
+//! state, each reset flashing as the cursor passes it, slow motion around a chosen reset, and the
+//! phase portrait e against the resetting state.
 
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 use resetlab_core::sim::SimResult;
@@ -13,8 +14,8 @@ use crate::style::RESET_COLOR;
 /// The cursor's memory key in this view.
 const CURSOR_ID: &str = "time-cursor";
 
-/// The controls, e(t) with its resets, and (with an element) its resetting state beside the
-/// phase portrait; the cursor's frame for the plots below.
+/// The controls, e(t) with its resets, and (with an element) its output u_R beside it, its
+/// resetting state beside the phase portrait; the cursor's frame for the plots below.
 pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
     let lw = crate::style::line_width(ui.ctx());
     let t_end = c.t.last().copied().unwrap_or(period_s);
@@ -26,25 +27,73 @@ pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
             c.resets_s.len()
         ));
     }
-    Plot::new("closed-e")
-        .height(h)
-        .legend(Legend::default())
-        .label_formatter(time_label(""))
-        .y_axis_label("e")
-        .show(ui, |p| {
-            p.line(time_line("e (tracking error = the element's input)", &c.t, &c.e).width(lw));
-            p.points(
-                Points::new(format!("resets ({drawn} of {})", c.resets_s.len()), marks)
-                    .radius(2.0)
-                    .color(RESET_COLOR),
-            );
-            animation::marks(p, &frame, &c.resets_s, lw, |_| 0.0);
-        });
+    let has_u_r = !c.u_r.is_empty();
+    let half = (ui.available_width() / 2.0 - 8.0).max(100.0);
+    let e_width = if has_u_r { half } else { ui.available_width() };
+    // One line either way, so the plots below do not move when a reset flashes.
+    let flashing_sides =
+        (frame.flashing.clone().last()).and_then(|k| Some((k, *c.u_r_at_resets.get(k)?)));
+    if let Some((k, [a, b])) = flashing_sides {
+        ui.colored_label(
+            RESET_COLOR,
+            format!(
+                "u_R jumps {a:.6e} → {b:.6e} at reset {} (Δ = {:.6e})",
+                k + 1,
+                b - a
+            ),
+        );
+    } else if has_u_r {
+        ui.label(format!(
+            "u_R = {:.6e} at the cursor",
+            sample_at(&c.t, &c.u_r, frame.cursor.t)
+        ));
+    }
+    ui.horizontal(|ui| {
+        Plot::new("closed-e")
+            .width(e_width)
+            .height(h)
+            .legend(Legend::default())
+            .label_formatter(time_label(""))
+            .y_axis_label("e")
+            .show(ui, |p| {
+                p.line(time_line("e (tracking error = the element's input)", &c.t, &c.e).width(lw));
+                p.points(
+                    Points::new(format!("resets ({drawn} of {})", c.resets_s.len()), marks)
+                        .radius(2.0)
+                        .color(RESET_COLOR),
+                );
+                animation::marks(p, &frame, &c.resets_s, lw, |_| 0.0);
+            });
+        if has_u_r {
+            Plot::new("closed-ur")
+                .width(half)
+                .height(h)
+                .legend(Legend::default())
+                .label_formatter(time_label(""))
+                .y_axis_label("u_R")
+                .show(ui, |p| {
+                    let pts = animation::with_jumps(&c.t, &c.u_r, &c.resets_s, &c.u_r_at_resets);
+                    p.line(
+                        Line::new(
+                            "u_R (the element's output, jumps at the resets)",
+                            PlotPoints::from(pts),
+                        )
+                        .width(lw),
+                    );
+                    animation::marks(p, &frame, &c.resets_s, lw, |tr| {
+                        let k = c.resets_s.partition_point(|&r| r < tr);
+                        match c.u_r_at_resets.get(k) {
+                            Some(&[_, after]) => after,
+                            None => value_after(&c.t, &c.u_r, tr),
+                        }
+                    });
+                });
+        }
+    });
     if c.x_reset.is_empty() {
         ui.label("No reset element: no resetting state to draw.");
         return frame;
     }
-    let half = (ui.available_width() / 2.0 - 8.0).max(100.0);
     let flash = !frame.flashing.is_empty();
     let x_after = |tr: f64| value_after(&c.t, &c.x_reset, tr);
     ui.horizontal(|ui| {
