@@ -130,13 +130,22 @@ impl Crone {
 
     /// The approximation at s, evaluated as the product formula.
     pub fn eval(&self, s: Complex64) -> Complex64 {
+        // The corners are geometric: z_m = ω_l r^(2m−1−λ), p_m = ω_l r^(2m−1+λ) with
+        // r = (ω_h/ω_l)^(1/2N). Three powers and products instead of 2N powers and two vectors
+        // per call (sweeps call this for every harmonic at every frequency).
         let one = Complex64::new(1.0, 0.0);
-        self.zeros()
-            .into_iter()
-            .zip(self.poles())
-            .map(|(z, p)| (one + s / z) / (one + s / p))
-            .product::<Complex64>()
-            * self.gain()
+        let r2 = (self.w_h / self.w_l).powf(1.0 / self.n as f64);
+        let (mut z, mut p) = (
+            self.corner(1.0 - self.lambda),
+            self.corner(1.0 + self.lambda),
+        );
+        let mut acc = one;
+        for _ in 0..self.n {
+            acc *= (one + s / z) / (one + s / p);
+            z *= r2;
+            p *= r2;
+        }
+        acc * self.gain()
     }
 
     /// The exact fractional operator (jω/ω_l + 1)^λ the approximation stands for.

@@ -160,10 +160,21 @@ pub fn orbit_samples(
         x_reset_linear: Vec::with_capacity(count),
         resets_s: vec![0.0, h],
     };
+    // One exponential per step, applied sample after sample (an exponential per sample cost the
+    // live dashboard most of its frame in the browser); each half period restarts from its
+    // exact start, so the error is that of at most `count` products.
+    let step = (&m * dt).exp();
+    let mut seg_now = usize::MAX;
+    let mut z = starts[0].clone();
     for k in 0..count {
         let t = k as f64 * dt;
         let (seg, tau) = if t < h { (0, t) } else { (1, t - h) };
-        let z = (&m * tau).exp() * &starts[seg];
+        if seg != seg_now {
+            seg_now = seg;
+            z = (&m * tau).exp() * &starts[seg];
+        } else {
+            z = &step * &z;
+        }
         let e = (w * t).sin();
         let x = z.rows(0, n);
         s.t.push(t);
