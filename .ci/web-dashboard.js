@@ -133,6 +133,7 @@ function stats(v) {
   // Frame times and live restarts logged during a phase.
   function frameLog(from) {
     const ms = [];
+    const show = [];
     let starts = [];
     for (const l of logs.slice(from)) {
       const m = l.match(/resetlab: frame-ms ([0-9. ]+)\| live-starts (\d+)/);
@@ -140,8 +141,10 @@ function stats(v) {
         ms.push(...m[1].trim().split(/\s+/).map(Number));
         starts.push(Number(m[2]));
       }
+      const sm = l.match(/\| show-ms ([0-9. ]+)/);
+      if (sm) show.push(...sm[1].trim().split(/\s+/).map(Number));
     }
-    return { ms, starts };
+    return { ms, starts, show };
   }
 
   async function phase(name, body) {
@@ -151,11 +154,13 @@ function stats(v) {
     // The last batch of frame times is logged every 10 frames: wait for one more line.
     await page.waitForTimeout(600);
     const raf = (await page.evaluate(() => window.__raf)).slice(1);
-    const { ms, starts } = frameLog(from);
+    const { ms, starts, show } = frameLog(from);
     const earlier = frameLog(0).starts.slice(0, frameLog(0).starts.length - starts.length);
     const before = earlier.length ? earlier[earlier.length - 1] : 0;
     console.log(`${name}: frame-ms ${stats(ms)}`);
     console.log(`${name}: raf-ms ${stats(raf)}`);
+    // The app's own part of frame-ms (layout and computation; the rest is tessellation and paint).
+    console.log(`${name}: show-ms ${stats(show)}`);
     return { ms, raf, starts, before };
   }
 

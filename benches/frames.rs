@@ -134,9 +134,21 @@ fn paint_load(tab: Tab) {
         if let egui::epaint::Primitive::Mesh(m) = &p.primitive {
             vertices += m.vertices.len();
             indices += m.indices.len();
+            let mut mesh_area = 0.0;
             for t in m.indices.chunks_exact(3) {
                 let [a, b, c] = [t[0], t[1], t[2]].map(|i| m.vertices[i as usize].pos);
-                area += 0.5 * ((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs() as f64;
+                mesh_area += 0.5 * ((b - a).x * (c - a).y - (b - a).y * (c - a).x).abs() as f64;
+            }
+            area += mesh_area;
+            if std::env::var_os("RESETLAB_PAINT_DETAIL").is_some() {
+                let bbox =
+                    egui::Rect::from_points(&m.vertices.iter().map(|v| v.pos).collect::<Vec<_>>());
+                println!(
+                    "  mesh in {:?} (vertices in {bbox:?}): {} triangles, {:.3}× the window",
+                    p.clip_rect,
+                    m.indices.len() / 3,
+                    mesh_area / (1280.0 * 800.0)
+                );
             }
             let r = p.clip_rect;
             let key = format!(

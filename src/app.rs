@@ -284,10 +284,9 @@ impl ResetLabApp {
 
 impl eframe::App for ResetLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        if cfg!(target_arch = "wasm32") {
-            self.jobs.live.log_frame(_frame.info().cpu_usage);
-        }
+        let t0 = crate::platform::now_s();
         self.show(ui);
+        self.jobs.live.log_frame(_frame.info().cpu_usage, t0);
     }
 
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {

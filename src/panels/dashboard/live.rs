@@ -147,7 +147,7 @@ pub struct Live {
     live_last: Option<Arc<LiveData>>,
     /// How many live runs were started (each newer one cancels the older).
     pub live_starts: usize,
-    frame_ms: Vec<f32>,
+    frame_ms: Vec<(f32, f64)>,
 }
 
 impl Default for Live {
@@ -307,15 +307,29 @@ impl Live {
     /// Keep the CPU time of the last frame (eframe's measure: logic, tessellation and paint);
     /// every [`FRAMES_PER_LOG`] frames one console line `resetlab: frame-ms a b c …` for the
     /// browser test (one line, not one per frame: logging costs too).
-    pub fn log_frame(&mut self, cpu_s: Option<f32>) {
-        let Some(s) = cpu_s else { return };
-        self.frame_ms.push(s * 1e3);
+    /// The app's own part of it (layout and computation since `show_start_s`, before
+    /// tessellation) is logged after the restarts as `| show-ms …`: the rest is egui's and the
+    /// painter's. In the browser only (the native app has no console to read).
+    pub fn log_frame(&mut self, cpu_s: Option<f32>, show_start_s: f64) {
+        let show_s = crate::platform::now_s() - show_start_s;
+        let Some(s) = cpu_s.filter(|_| cfg!(target_arch = "wasm32")) else {
+            return;
+        };
+        self.frame_ms.push((s * 1e3, show_s * 1e3));
         if self.frame_ms.len() >= FRAMES_PER_LOG {
-            let line: Vec<String> = self.frame_ms.iter().map(|v| format!("{v:.2}")).collect();
+            let ms = |f: fn(&(f32, f64)) -> f64| -> String {
+                let v: Vec<String> = self
+                    .frame_ms
+                    .iter()
+                    .map(|x| format!("{:.2}", f(x)))
+                    .collect();
+                v.join(" ")
+            };
             log::info!(
-                "resetlab: frame-ms {} | live-starts {}",
-                line.join(" "),
-                self.live_starts
+                "resetlab: frame-ms {} | live-starts {} | show-ms {}",
+                ms(|x| f64::from(x.0)),
+                self.live_starts,
+                ms(|x| x.1)
             );
             self.frame_ms.clear();
         }
