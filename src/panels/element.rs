@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+use egui_plot::{Legend, Plot, Points};
 use resetlab_core::element::ResetElement;
 use resetlab_core::hosidf::harmonics_at;
 use resetlab_core::sim::{simulate_open_loop, Reference, ResetLaw, SimOptions, SimResult};
@@ -171,33 +171,11 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                         animation::value_after(&c.t, &c.x_reset, tr)
                     });
                 });
-            Plot::new("element-portrait")
-                .width(half)
-                .height(h)
-                .legend(Legend::default())
-                .x_axis_label("e")
-                .y_axis_label("resetting state")
-                .show(ui, |p| {
-                    let pts: Vec<[f64; 2]> = (c.e.iter().zip(&c.x_reset))
-                        .map(|(e, x)| [*e, *x])
-                        .collect();
-                    p.line(Line::new("with reset", PlotPoints::from(pts)).width(lw));
-                    p.points(Points::new("now", vec![[e_now, x_now]]).radius(6.0).color(
-                        if flash {
-                            egui::Color32::RED
-                        } else {
-                            egui::Color32::YELLOW
-                        },
-                    ));
-                    let lin: Vec<[f64; 2]> = (r.linear.e.iter().zip(&r.linear.x_reset))
-                        .map(|(e, x)| [*e, *x])
-                        .collect();
-                    p.line(
-                        Line::new("base-linear", PlotPoints::from(lin))
-                            .width(lw)
-                            .style(egui_plot::LineStyle::dashed_loose()),
-                    );
-                });
+            let size = egui::vec2(half, h);
+            let ex = (&c.e[..], &c.x_reset[..]);
+            let twin = Some((&r.linear.e[..], &r.linear.x_reset[..]));
+            let now = [e_now, x_now];
+            animation::portrait(ui, "element-portrait", size, ex, twin, now, flash, lw);
         });
     }
 

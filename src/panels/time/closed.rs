@@ -116,32 +116,13 @@ pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
                 );
                 animation::marks(p, &frame, &c.resets_s, lw, x_after);
             });
-        Plot::new("closed-portrait")
-            .width(half)
-            .height(h)
-            .legend(Legend::default())
-            .x_axis_label("e")
-            .y_axis_label("resetting state")
-            .show(ui, |p| {
-                let pts: Vec<[f64; 2]> = (c.e.iter().zip(&c.x_reset))
-                    .map(|(e, x)| [*e, *x])
-                    .collect();
-                p.line(Line::new("e against the resetting state", PlotPoints::from(pts)).width(lw));
-                let now = [
-                    sample_at(&c.t, &c.e, frame.cursor.t),
-                    sample_at(&c.t, &c.x_reset, frame.cursor.t),
-                ];
-                let color = if flash {
-                    RESET_COLOR
-                } else {
-                    egui::Color32::YELLOW
-                };
-                p.points(
-                    Points::new("cursor", vec![now])
-                        .radius(3.0 + 2.0 * lw)
-                        .color(color),
-                );
-            });
+        let now = [
+            sample_at(&c.t, &c.e, frame.cursor.t),
+            sample_at(&c.t, &c.x_reset, frame.cursor.t),
+        ];
+        let size = egui::vec2(half, h);
+        let ex = (&c.e[..], &c.x_reset[..]);
+        animation::portrait(ui, "closed-portrait", size, ex, None, now, flash, lw);
     });
     frame
 }
