@@ -304,6 +304,50 @@ pub fn marks(
     }
 }
 
+/// The phase portrait of e against the resetting state (the jumps are vertical segments), with
+/// the cursor's point (red while a reset flashes) and, if given, the base-linear twin dashed.
+#[allow(clippy::too_many_arguments)]
+pub fn portrait(
+    ui: &mut egui::Ui,
+    id: &str,
+    size: egui::Vec2,
+    (e, x): (&[f64], &[f64]),
+    twin: Option<(&[f64], &[f64])>,
+    now: [f64; 2],
+    flash: bool,
+    lw: f32,
+) {
+    let pairs = |e: &[f64], x: &[f64]| -> Vec<[f64; 2]> {
+        e.iter().zip(x).map(|(e, x)| [*e, *x]).collect()
+    };
+    Plot::new(id)
+        .width(size.x)
+        .height(size.y)
+        .legend(Legend::default())
+        .x_axis_label("e")
+        .y_axis_label("resetting state")
+        .show(ui, |p| {
+            p.line(Line::new("with reset", PlotPoints::from(pairs(e, x))).width(lw));
+            if let Some((e, x)) = twin {
+                p.line(
+                    Line::new("base-linear", PlotPoints::from(pairs(e, x)))
+                        .width(lw)
+                        .style(LineStyle::dashed_loose()),
+                );
+            }
+            let color = if flash {
+                crate::style::RESET_COLOR
+            } else {
+                egui::Color32::YELLOW
+            };
+            p.points(
+                Points::new("cursor", vec![now])
+                    .radius(3.0 + 2.0 * lw)
+                    .color(color),
+            );
+        });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -410,48 +454,4 @@ mod tests {
         assert_eq!(sample_at(&t, &y, -1.0), 0.0);
         assert_eq!(sample_at(&[], &[], 1.0), 0.0);
     }
-}
-
-/// The phase portrait of e against the resetting state (the jumps are vertical segments), with
-/// the cursor's point (red while a reset flashes) and, if given, the base-linear twin dashed.
-#[allow(clippy::too_many_arguments)]
-pub fn portrait(
-    ui: &mut egui::Ui,
-    id: &str,
-    size: egui::Vec2,
-    (e, x): (&[f64], &[f64]),
-    twin: Option<(&[f64], &[f64])>,
-    now: [f64; 2],
-    flash: bool,
-    lw: f32,
-) {
-    let pairs = |e: &[f64], x: &[f64]| -> Vec<[f64; 2]> {
-        e.iter().zip(x).map(|(e, x)| [*e, *x]).collect()
-    };
-    Plot::new(id)
-        .width(size.x)
-        .height(size.y)
-        .legend(Legend::default())
-        .x_axis_label("e")
-        .y_axis_label("resetting state")
-        .show(ui, |p| {
-            p.line(Line::new("with reset", PlotPoints::from(pairs(e, x))).width(lw));
-            if let Some((e, x)) = twin {
-                p.line(
-                    Line::new("base-linear", PlotPoints::from(pairs(e, x)))
-                        .width(lw)
-                        .style(LineStyle::dashed_loose()),
-                );
-            }
-            let color = if flash {
-                crate::style::RESET_COLOR
-            } else {
-                egui::Color32::YELLOW
-            };
-            p.points(
-                Points::new("cursor", vec![now])
-                    .radius(3.0 + 2.0 * lw)
-                    .color(color),
-            );
-        });
 }
