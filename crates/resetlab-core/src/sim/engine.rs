@@ -23,6 +23,8 @@ use crate::lti::resolvent_apply;
 /// for a loop of up to [`STEP_BUDGET_ORDER`] states; a larger loop gets proportionally fewer
 /// (a product costs n²). With the reset and sample caps this bounds every run to seconds.
 pub const MAX_STEPS: f64 = 1e7;
+/// What locating one crossing costs in steps (a bisection applies the 45 dyadic exponentials).
+pub const LOCATE_COST: f64 = 48.0;
 /// The loop order the step budget is stated for (the paper's FOSRE loops have 18 states).
 pub const STEP_BUDGET_ORDER: f64 = 20.0;
 /// A state that grows beyond this multiple of its initial size means an unstable loop.
@@ -496,6 +498,11 @@ pub(crate) struct FlowRun {
     last_reset: f64,
     close_resets: usize,
     crossings: usize,
+    /// Work done in step-equivalents (a located crossing costs [`LOCATE_COST`]) and its limit,
+    /// the step budget: crossings ignored by the dwell law are located too, and a chattering
+    /// loop of many states could otherwise spend minutes within the step count.
+    work: f64,
+    work_limit: f64,
     growth_limit: f64,
     pub stopped: Option<String>,
     pub done: bool,
@@ -585,6 +592,8 @@ impl FlowRun {
             last_reset: f64::NEG_INFINITY,
             close_resets: 0,
             crossings: 0,
+            work: 0.0,
+            work_limit: limit,
             growth_limit,
             stopped: None,
             done: false,
@@ -620,6 +629,7 @@ impl FlowRun {
     /// its offset, with the state there in `self.zc`.
     fn locate(&mut self, poly: &mut Option<Cheb>, a: f64, level: usize) -> f64 {
         self.stats.located += 1;
+        self.work += LOCATE_COST;
         let b = a + self.step / 2f64.powi(level as i32);
         let p = *poly.get_or_insert_with(|| self.kit.poly(&self.z));
         let s = f64::from(self.s_prev);
@@ -715,6 +725,17 @@ impl FlowRun {
             return false;
         }
         self.stats.steps += 1;
+        self.work += 1.0;
+        if self.work > self.work_limit {
+            self.stopped = Some(format!(
+                "work budget: {} step-equivalents by t = {} s (a located crossing costs {LOCATE_COST}; limit {}); run stopped",
+                crate::error::Num(self.work),
+                crate::error::Num(t0),
+                crate::error::Num(self.work_limit)
+            ));
+            self.done = true;
+            return false;
+        }
         let in_window = self.acc.as_ref().is_some_and(|a| a.overlaps(t0, t0 + step));
         self.kit.step(&self.z, in_window);
         let (e_b, d_b) = (self.kit.out[n], self.kit.out[n + 1]);

@@ -737,3 +737,29 @@ fn a_zero_reference_into_a_zero_gain_stays_at_rest() {
     let ss = r.steady_state.expect("a resting loop is periodic");
     assert_eq!((ss.rms, ss.max_abs, ss.iae_per_period), (0.0, 0.0, 0.0));
 }
+
+#[test]
+fn located_crossings_count_against_the_step_budget() {
+    // A CRONE element of order 64 in the loop (≈ 70 states) under the dwell law: crossings inside
+    // the dwell time reset nothing but are located all the same, each at the cost of a bisection.
+    // Counted in the budget, the run stops with a message instead of spending many seconds.
+    let mut d = preset("set1-fosre").unwrap();
+    if let Some(crate::design::ElementSpec::Fosre { crone_n, .. }) = &mut d.element {
+        *crone_n = Some(64);
+    }
+    let b = d.build().unwrap();
+    let mut opts = SimOptions::new(
+        Reference::step(6.349540388096111).unwrap(),
+        1.164558256336057,
+        ResetLaw::Dwell {
+            tau_s: 0.010387847108210337,
+        },
+    );
+    opts.samples = 50;
+    opts.max_resets = 2000;
+    let r = simulate_closed_loop(&b, &opts).unwrap();
+    let why = r.stopped.as_deref().unwrap_or("");
+    assert!(why.starts_with("work budget"), "{why}");
+    assert!(r.steady_state.is_none());
+    assert!(r.t.iter().chain(&r.e).all(|v| v.is_finite()));
+}
