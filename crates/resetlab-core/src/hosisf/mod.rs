@@ -21,12 +21,15 @@
 
 mod lure;
 mod periodic;
+#[cfg(test)]
+mod periodic_tests;
+mod signal;
 mod simulated;
 #[cfg(test)]
 mod tests;
 
 pub use lure::{Chain, LureAt, LureForm, Resolvent};
-pub use periodic::PeriodicSignal;
+pub use signal::PeriodicSignal;
 pub use simulated::{
     SimulatedOptions, SimulatedPoint, SimulatedResponse, SimulatedSweep,
     DEFAULT_MAX_RESETS_PER_PERIOD, MAX_SIMULATED_FREQUENCIES, MIN_WINDOW_PERIODS, SETTLE_FACTOR,

@@ -10,24 +10,24 @@ use crate::lti::StateSpace;
 use crate::presets::preset;
 use crate::units::hz_to_rad_s;
 
-fn built(name: &str) -> BuiltDesign {
+pub(super) fn built(name: &str) -> BuiltDesign {
     preset(name).unwrap().build().unwrap()
 }
 
-fn built_with(name: &str, o: Override) -> BuiltDesign {
+pub(super) fn built_with(name: &str, o: Override) -> BuiltDesign {
     let mut d = preset(name).unwrap();
     d.apply(o).unwrap();
     d.build().unwrap()
 }
 
-fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+pub(super) fn log_grid_hz(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|k| hz_to_rad_s(lo * (hi / lo).powf(k as f64 / (n - 1) as f64)))
         .collect()
 }
 
 /// Σ|c| sin(nθ + ∠c) with the library sine, one term at a time (not the code under test).
-fn direct(orders: &[usize], coeffs: &[Complex64], th: f64) -> f64 {
+pub(super) fn direct(orders: &[usize], coeffs: &[Complex64], th: f64) -> f64 {
     orders
         .iter()
         .zip(coeffs)
@@ -38,7 +38,7 @@ fn direct(orders: &[usize], coeffs: &[Complex64], th: f64) -> f64 {
 /// max|v| by 10⁵ uniform samples, then 10³ samples over the two cells around each of the three
 /// largest samples (the zoom removes the sampling error h²|v″|/8, which exceeds 1e-9 relative
 /// where the harmonics are strong). Returns (plain dense maximum, zoomed maximum).
-fn dense_max(orders: &[usize], coeffs: &[Complex64]) -> (f64, f64) {
+pub(super) fn dense_max(orders: &[usize], coeffs: &[Complex64]) -> (f64, f64) {
     let m = 100_000;
     let h = 2.0 * PI / m as f64;
     let vals: Vec<f64> = (0..m)
@@ -58,7 +58,7 @@ fn dense_max(orders: &[usize], coeffs: &[Complex64]) -> (f64, f64) {
 }
 
 /// Sign changes of v on 10⁵ uniform samples.
-fn dense_crossings(orders: &[usize], coeffs: &[Complex64]) -> usize {
+pub(super) fn dense_crossings(orders: &[usize], coeffs: &[Complex64]) -> usize {
     let m = 100_000;
     let pos: Vec<bool> = (0..m)
         .map(|i| direct(orders, coeffs, 2.0 * PI * i as f64 / m as f64) > 0.0)
@@ -66,7 +66,7 @@ fn dense_crossings(orders: &[usize], coeffs: &[Complex64]) -> usize {
     (0..m).filter(|&i| pos[i] != pos[(i + 1) % m]).count()
 }
 
-fn rel(a: f64, b: f64) -> f64 {
+pub(super) fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
 }
 
@@ -139,72 +139,6 @@ fn sosre_at_its_w_lb_has_no_harmonics() {
             let ratio = r.hosisf[1].values[k].norm() / r.df_sensitivity_abs[k];
             assert!(ratio > 1e-4, "{name} k={k}: |S₃|/|S₁| = {ratio:e}");
         }
-    }
-}
-
-#[test]
-fn pseudo_sensitivity_by_root_finding_equals_the_dense_maximum() {
-    let mut cases = 0;
-    for name in [
-        "set1-fosre",
-        "set2-fosre",
-        "set1-sosre",
-        "fig-fosre",
-        "clegg",
-        "gci",
-        "fore",
-        "sore",
-    ] {
-        let w = log_grid_hz(0.1, 1000.0, 9);
-        let r = built(name).closed_loop_hosisf(&w, 15).unwrap();
-        for k in 0..w.len() {
-            let e = r.predicted_error(k).unwrap();
-            let (plain, zoom) = dense_max(&e.orders, &e.coefficients);
-            let rf = r.pseudo_sensitivity[k];
-            // Never below a sampled value (up to rounding), and equal to the refined maximum.
-            assert!(rf >= plain * (1.0 - 1e-14), "{name} k={k}: {rf} < {plain}");
-            assert!(rel(rf, zoom) < 1e-9, "{name} k={k}: {rf} vs {zoom}");
-            if rel(rf, plain) < 1e-9 {
-                cases += 1;
-            }
-        }
-    }
-    // Where the first harmonic dominates the plain 10⁵-point maximum is within 1e-9 already.
-    assert!(cases > 40, "{cases}");
-    // Shapes that defeat a coarse grid: a square wave's Gibbs overshoot, two nearly equal peaks,
-    // and pseudo-random phases.
-    let orders: Vec<usize> = (1..=15).step_by(2).collect();
-    let square: Vec<Complex64> = orders
-        .iter()
-        .map(|&n| Complex64::new(1.0 / n as f64, 0.0))
-        .collect();
-    let twin = vec![
-        Complex64::new(1.0, 0.0),
-        Complex64::new(0.0, 0.0),
-        Complex64::new(0.0, 0.0),
-        Complex64::new(0.0, 0.0),
-        Complex64::new(0.0, 0.0),
-        Complex64::new(0.0, 0.0),
-        Complex64::new(0.0, 0.0),
-        Complex64::from_polar(1e-3, 0.3),
-    ];
-    let mut seed = 12345u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let random: Vec<Complex64> = orders
-        .iter()
-        .map(|_| Complex64::from_polar(rnd(), 2.0 * PI * rnd()))
-        .collect();
-    for coeffs in [square, twin, random] {
-        let sig = PeriodicSignal::new(1.0, orders.clone(), coeffs.clone()).unwrap();
-        let (plain, zoom) = dense_max(&orders, &coeffs);
-        let rf = sig.max_abs();
-        assert!(rf >= plain * (1.0 - 1e-14), "{rf} < {plain}");
-        assert!(rel(rf, zoom) < 1e-9, "{rf} vs {zoom}");
     }
 }
 
@@ -367,70 +301,6 @@ fn prepared_blocks_evaluate_their_transfer_functions() {
             );
         }
     }
-}
-
-#[test]
-fn periodic_signals_have_their_analytic_maximum_and_crossings() {
-    // v = sin θ + a sin 3θ = sin θ (1 + 3a − 4a sin²θ): besides sin θ = 0 it vanishes where
-    // sin²θ = (1 + 3a)/(4a), which has solutions for a > 1 or a < −1/3 (four more crossings).
-    // Shifted in time by φ, which changes neither the maximum nor the crossings.
-    let phi = 0.7;
-    let sig = |a: f64| {
-        PeriodicSignal::new(
-            3.0,
-            vec![1, 3],
-            vec![
-                Complex64::from_polar(1.0, phi),
-                Complex64::from_polar(a, 3.0 * phi),
-            ],
-        )
-        .unwrap()
-    };
-    for (a, crossings) in [
-        (0.9, 2),
-        (-0.3, 2),
-        (0.5, 2),
-        (0.05, 2),
-        (1.1, 6),
-        (-0.4, 6),
-        (2.0, 6),
-    ] {
-        assert_eq!(sig(a).zero_crossings(), crossings, "a = {a}");
-    }
-    // max |(1 + 3a)s − 4a s³| over s ∈ [−1, 1]: interior at s² = (1 + 3a)/(12a) when a ≥ 1/9,
-    // else |1 − a| at s = 1.
-    for a in [0.05f64, 0.5, 2.0] {
-        let expect = if a >= 1.0 / 9.0 {
-            let s = ((1.0 + 3.0 * a) / (12.0 * a)).sqrt();
-            (1.0 + 3.0 * a) * s - 4.0 * a * s * s * s
-        } else {
-            1.0 - a
-        };
-        assert!(rel(sig(a).max_abs(), expect) < 1e-14, "a = {a}");
-    }
-    assert!(rel(sig(0.5).rms(), (1.25f64 / 2.0).sqrt()) < 1e-15);
-    let s = sig(0.5);
-    assert!((s.value(0.3) - direct(&s.orders, &s.coefficients, 0.9)).abs() < 1e-15);
-    assert_eq!(s.sample(8).len(), 8);
-    assert!((s.period() - 2.0 * PI / 3.0).abs() < 1e-15);
-}
-
-#[test]
-fn predicted_crossings_equal_a_dense_count() {
-    // The paper's loops have frequencies where the prediction is not self-consistent (more than
-    // two crossings of the reset input): the count must be exact there too.
-    let mut over_two = 0;
-    for name in ["set1-fosre", "set2-sosre", "clegg"] {
-        let w = log_grid_hz(5.0, 80.0, 12);
-        let r = built(name).closed_loop_hosisf(&w, 15).unwrap();
-        for k in 0..w.len() {
-            let y = r.predicted_reset_input(k).unwrap();
-            let dense = dense_crossings(&y.orders, &y.coefficients);
-            assert_eq!(r.predicted_crossings_per_period[k], dense, "{name} k={k}");
-            over_two += usize::from(dense > 2);
-        }
-    }
-    assert!(over_two >= 5, "{over_two}");
 }
 
 #[test]
