@@ -1,6 +1,6 @@
 //! The CLI contract (docs/cli.md): JSON on stdout, exit 2 and a one-line message on bad input.
-
-use std::f64::consts::PI;
+//! Here: presets, design files and overrides, crone and check, tune, figures, and bad input and
+//! failed writes; `hosidf` and `simulate`/`table` have their own files.
 
 use serde_json::Value;
 
@@ -39,33 +39,6 @@ fn presets_lists_every_contract_name() {
         let (code, d, _) = run(&["preset", n]);
         assert_eq!(code, 0);
         assert!(d["controller"]["w_c_hz"].as_f64().is_some());
-    }
-}
-
-#[test]
-fn clegg_hosidf_through_the_cli() {
-    let (code, v, _) = run(&[
-        "hosidf",
-        "--preset",
-        "clegg",
-        "--freq-hz",
-        "0.5,2",
-        "--harmonics",
-        "1,3,5",
-    ]);
-    assert_eq!(code, 0);
-    let f = nums(&v["freq_hz"]);
-    for h in v["harmonics"].as_array().unwrap() {
-        let n = h["n"].as_u64().unwrap() as f64;
-        let (re, im) = (nums(&h["re"]), nums(&h["im"]));
-        for k in 0..f.len() {
-            let w = 2.0 * PI * f[k];
-            if n == 1.0 {
-                assert!((re[k] - 4.0 / (PI * w)).abs() < 1e-12 && (im[k] + 1.0 / w).abs() < 1e-12);
-            } else {
-                assert!((re[k] - 4.0 / (n * PI * w)).abs() < 1e-12 && im[k].abs() < 1e-12);
-            }
-        }
     }
 }
 
@@ -193,107 +166,6 @@ fn crone_corners_and_check_keys() {
         let verdict = v["h_beta"]["verdict"].as_str().unwrap();
         assert!(["holds", "fails", "not_checked"].contains(&verdict));
         assert_eq!(v["h_beta"]["holds"], Value::Bool(verdict == "holds"));
-    }
-}
-
-#[test]
-fn simulate_and_table_follow_the_contract() {
-    let (code, v, _) = run(&[
-        "simulate",
-        "--preset",
-        "set1-sosre",
-        "--input",
-        "sine",
-        "--freq-hz",
-        "2",
-        "--t-end",
-        "2",
-        "--samples",
-        "200",
-    ]);
-    assert_eq!(code, 0);
-    for key in ["t", "r", "e", "u", "y", "resets_s"] {
-        assert!(v[key].is_array(), "{key}");
-    }
-    assert_eq!(v["steady_state"]["resets_per_period"].as_f64(), Some(2.0));
-    assert_eq!(v["steady_state"]["periodic"], Value::Bool(true));
-    let (code, v, _) = run(&[
-        "simulate",
-        "--preset",
-        "set1-pid",
-        "--input",
-        "step",
-        "--samples",
-        "500",
-    ]);
-    assert_eq!(code, 0);
-    assert!(v["step"]["overshoot_percent"].as_f64().unwrap() > 0.0);
-    let (code, v, _) = run(&[
-        "simulate",
-        "--preset",
-        "fosre",
-        "--input",
-        "sine",
-        "--freq-hz",
-        "1",
-        "--open-loop",
-        "--samples",
-        "100",
-    ]);
-    assert_eq!(code, 0);
-    // Open loop: e is the reference itself.
-    assert_eq!(nums(&v["e"]), nums(&v["r"]));
-    for bad in [
-        &["simulate", "--preset", "set1-pid", "--input", "sine"][..],
-        &[
-            "simulate",
-            "--preset",
-            "set1-pid",
-            "--input",
-            "sine",
-            "--freq-hz",
-            "1",
-            "--t-end",
-            "-1",
-        ],
-        &[
-            "simulate",
-            "--preset",
-            "set1-fosre",
-            "--input",
-            "sine",
-            "--freq-hz",
-            "1",
-            "--reset-law",
-            "dwell:-2",
-        ],
-        &["table", "--set", "3"],
-    ] {
-        let (code, _, err) = run(bad);
-        assert_eq!(code, 2, "{bad:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{bad:?}: {err}");
-    }
-    let (code, v, _) = run(&["table", "--set", "1"]);
-    assert_eq!(code, 0);
-    let rows = v["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 12);
-    for r in rows {
-        for key in [
-            "controller",
-            "freq_hz",
-            "rms",
-            "iae",
-            "resets_per_period",
-            "paper_rms",
-            "paper_iae",
-        ] {
-            assert!(!r[key].is_null(), "{key}");
-        }
-        // Under the default two-reset law every reset row carries the orbit's report.
-        if r["controller"] != "PID" {
-            assert_eq!(r["two_reset"]["valid"], r["valid"], "{r}");
-            assert!(r["two_reset"]["roots"].as_u64().unwrap() >= 1, "{r}");
-        }
     }
 }
 
@@ -489,106 +361,4 @@ fn a_failed_write_is_an_internal_failure() {
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("writing the output"), "{err}");
-}
-
-#[test]
-fn element_hosidf_needs_only_the_element() {
-    // A controller the core refuses does not stop the element's own HOSIDF (nothing else is
-    // built), but it does stop the open loop's.
-    let (_, mut d, _) = run(&["preset", "fig-fosre"]);
-    d["controller"]["w_c_hz"] = serde_json::json!(-1.0);
-    let path = std::env::temp_dir().join(format!("resetlab-broken-{}.json", std::process::id()));
-    std::fs::write(&path, d.to_string()).unwrap();
-    let p = path.to_str().unwrap();
-    let (code, el, err) = run(&["hosidf", "--design", p, "--freq-hz", "1,10"]);
-    assert_eq!(code, 0, "{err}");
-    let (_, good, _) = run(&["hosidf", "--preset", "fig-fosre", "--freq-hz", "1,10"]);
-    assert_eq!(el, good);
-    let (code, _, err) = run(&[
-        "hosidf",
-        "--design",
-        p,
-        "--freq-hz",
-        "1,10",
-        "--of",
-        "open-loop",
-    ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("ω_c"), "{err}");
-    std::fs::remove_file(path).ok();
-}
-
-#[test]
-fn a_long_sweep_equals_its_halves() {
-    // Very long lists are swept on two threads; the result must be the one-pass result, bit for
-    // bit: two other pieces of the list (each short enough for one thread) joined.
-    let f: Vec<String> = (0..5000)
-        .map(|k| format!("{:.6e}", 0.05 * 10f64.powf(k as f64 / 1000.0)))
-        .collect();
-    let sweep = |list: &[String]| {
-        let (code, v, err) = run(&[
-            "hosidf",
-            "--preset",
-            "set1-fosre",
-            "--freq-hz",
-            &list.join(","),
-            "--harmonics",
-            "1,3,5",
-        ]);
-        assert_eq!(code, 0, "{err}");
-        v
-    };
-    let whole = sweep(&f);
-    let (a, b) = (sweep(&f[..1500]), sweep(&f[1500..]));
-    for (k, h) in whole["harmonics"].as_array().unwrap().iter().enumerate() {
-        for part in ["re", "im"] {
-            let mut joined = nums(&a["harmonics"][k][part]);
-            joined.extend(nums(&b["harmonics"][k][part]));
-            assert_eq!(nums(&h[part]), joined, "harmonic {k} {part}");
-        }
-    }
-}
-
-#[test]
-fn simulate_reports_steady_state_null_and_the_two_reset_choice() {
-    let (code, v, _) = run(&[
-        "simulate",
-        "--preset",
-        "set1-pid",
-        "--input",
-        "step",
-        "--samples",
-        "100",
-    ]);
-    assert_eq!(code, 0);
-    assert!(v["steady_state"].is_null());
-    assert!(v.get("two_reset").is_none());
-    let (code, v, err) = run(&[
-        "simulate",
-        "--preset",
-        "set1-sosre",
-        "--input",
-        "sine",
-        "--freq-hz",
-        "2",
-        "--reset-law",
-        "two-reset",
-        "--samples",
-        "200",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let tr = &v["two_reset"];
-    let roots = tr["roots"].as_u64().unwrap();
-    assert!(roots >= 1);
-    assert_eq!(tr["roots_s"].as_array().unwrap().len() as u64, roots);
-    // The chosen t₁ is one of the roots, and validity agrees with the older key.
-    let t1 = tr["chosen_t1_s"].as_f64().unwrap();
-    assert!(nums(&tr["roots_s"]).iter().any(|r| (r - t1).abs() < 1e-12));
-    assert_eq!(tr["valid"], v["two_reset_valid"]);
-    // Two resets per period, the first at t₁ (mod the half period).
-    let resets = nums(&v["resets_s"]);
-    let half = 0.25;
-    assert!(resets
-        .iter()
-        .any(|r| ((r - t1) / half - ((r - t1) / half).round()).abs() < 1e-9));
 }
