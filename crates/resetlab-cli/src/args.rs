@@ -10,7 +10,9 @@ use resetlab_core::sim::ResetLaw;
 
 use crate::fail::Fail;
 
-/// Choosing a design (docs/cli.md): `--preset NAME` or `--design FILE.json`, then overrides.
+// Choosing a design (docs/cli.md): `--preset NAME` or `--design FILE.json`, then overrides.
+// A plain comment, not a doc comment: the subcommands' arguments are built deferred, after their
+// own about text, which clap would replace with this struct's doc.
 #[derive(Args, Debug, Clone)]
 pub struct DesignArgs {
     /// A named preset (see `resetlab presets`).

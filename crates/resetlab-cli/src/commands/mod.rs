@@ -31,7 +31,10 @@ pub struct Cli {
     pub command: Command,
 }
 
+/// Each subcommand's arguments are built only when it is the one invoked (`defer`): a script
+/// calling `resetlab hosidf` does not pay for the definitions of the other eleven.
 #[derive(Subcommand, Debug)]
+#[command(defer = true)]
 pub enum Command {
     /// List the presets with a description.
     Presets(presets::PresetsArgs),

@@ -202,6 +202,12 @@ fn finite_harmonic(g: Complex64, n: usize, w: f64) -> Result<Complex64> {
     }
 }
 
+fn singular_delta_r(w: f64) -> Error {
+    Error::Infeasible(format!(
+        "Δ_r = I + A_ρ e^(πA/ω) is singular at ω = {w} rad/s: no periodic steady state (Lemma 1)"
+    ))
+}
+
 fn pole_error(w: f64) -> Error {
     Error::Infeasible(format!(
         "the base-linear element has a pole on the imaginary axis at ω = {w} rad/s"
@@ -293,8 +299,39 @@ pub struct Modal {
     rho: DMatrix<Complex64>,
     /// Ã_ρ − I = u vᵀ when one state resets (every single-state reset element): then Δ_r is a
     /// rank-one update of the diagonal I + E and each frequency costs O(n), not an LU.
-    rank_one: Option<(Vec<Complex64>, Vec<Complex64>)>,
+    rank_one: Option<Box<RankOne>>,
     d: f64,
+}
+
+/// Ã_ρ − I = u vᵀ, with the products a frequency needs formed once: vᵢuᵢ (Sherman–Morrison's
+/// denominator), vᵢB̃ᵢ (the right-hand side), C̃ᵢuᵢ and C̃ᵢB̃ᵢ (the output sums).
+#[derive(Debug, Clone)]
+struct RankOne {
+    vu: Vec<Complex64>,
+    vb: Vec<Complex64>,
+    cu: Vec<Complex64>,
+    cb: Vec<Complex64>,
+}
+
+impl RankOne {
+    fn new(u: &[Complex64], v: &[Complex64], b: &[Complex64], c: &[Complex64]) -> Self {
+        let prod = |x: &[Complex64], y: &[Complex64]| x.iter().zip(y).map(|(p, q)| p * q).collect();
+        Self {
+            vu: prod(v, u),
+            vb: prod(v, b),
+            cu: prod(c, u),
+            cb: prod(c, b),
+        }
+    }
+}
+
+/// e^{μt} for t > 0, without the sine and cosine when μ is real (the CRONE and first-order modes).
+fn exp_mode(mu: Complex64, t: f64) -> Complex64 {
+    if mu.im == 0.0 {
+        Complex64::new((mu.re * t).exp(), 0.0)
+    } else {
+        (mu * t).exp()
+    }
 }
 
 impl Modal {
@@ -338,9 +375,11 @@ impl Modal {
         let bc = elem.sys.b.map(|x| Complex64::new(x, 0.0));
         let cc = elem.sys.c.map(|x| Complex64::new(x, 0.0));
         let rho = &vinv * elem.a_rho.map(|x| Complex64::new(x, 0.0)) * &v;
+        let b: Vec<Complex64> = (&vinv * bc).iter().copied().collect();
+        let c: Vec<Complex64> = (cc * &v).iter().copied().collect();
         let rank_one = rank_one(&elem.a_rho).map(|(a, k, by_column)| {
             let a = a.map(|x| Complex64::new(x, 0.0));
-            if by_column {
+            let (u, vt): (Vec<Complex64>, Vec<Complex64>) = if by_column {
                 // (A_ρ − I) = a e_kᵀ: u = V⁻¹a, vᵀ = e_kᵀV.
                 let u = &vinv * a;
                 (
@@ -354,45 +393,25 @@ impl Modal {
                     vinv.column(k).iter().copied().collect(),
                     vt.iter().copied().collect(),
                 )
-            }
+            };
+            Box::new(RankOne::new(&u, &vt, &b, &c))
         });
         Some(Self {
             mu,
-            b: (&vinv * bc).iter().copied().collect(),
-            c: (cc * &v).iter().copied().collect(),
+            b,
+            c,
             rho,
             rank_one,
             d: elem.sys.d,
         })
     }
 
-    /// Θ̃_D B̃ (modal) at ω from e = e^{(π/ω)μ} and ŵ = ω²Λ⁻¹B̃: −(2/π)(I + E) Δ_r⁻¹ (Ã_ρ − I) ŵ.
+    /// Θ̃_D B̃ (modal) at ω from e = e^{(π/ω)μ} and ŵ = ω²Λ⁻¹B̃: −(2/π)(I + E) Δ_r⁻¹ (Ã_ρ − I) ŵ,
+    /// by an LU of Δ_r (more than one resetting state).
     fn theta(&self, w: f64, e: &[Complex64], lam_b: &[Complex64]) -> Result<Vec<Complex64>> {
         let n = self.mu.len();
         let one = Complex64::new(1.0, 0.0);
-        let singular = || {
-            Error::Infeasible(format!(
-                "Δ_r = I + A_ρ e^(πA/ω) is singular at ω = {w} rad/s: no periodic steady state (Lemma 1)"
-            ))
-        };
-        if let Some((u, v)) = &self.rank_one {
-            // Δ_r = (I + E) + u (Ev)ᵀ and the right-hand side is u (v·ŵ): by Sherman–Morrison
-            // Δ_r⁻¹u = (I + E)⁻¹u / (1 + Σ v_j e_j u_j/(1 + e_j)), and (I + E) cancels in Θ.
-            let mut sigma = one;
-            for j in 0..n {
-                let dj = one + e[j];
-                if dj == Complex64::new(0.0, 0.0) {
-                    return Err(singular());
-                }
-                sigma += v[j] * e[j] * u[j] / dj;
-            }
-            if sigma == Complex64::new(0.0, 0.0) {
-                return Err(singular());
-            }
-            let alpha: Complex64 = v.iter().zip(lam_b).map(|(a, b)| a * b).sum();
-            let f = alpha / sigma * (-2.0 / PI);
-            return Ok(u.iter().map(|ui| ui * f).collect());
-        }
+        let singular = || singular_delta_r(w);
         // ω²Λ⁻¹B̃, diagonal; then Δ_r y = (Ã_ρ − I) ŵ with Δ_r = I + Ã_ρ diag(e).
         let mut delta_r = DMatrix::<Complex64>::from_fn(n, n, |i, j| self.rho[(i, j)] * e[j]);
         let mut rhs = DVector::<Complex64>::zeros(n);
@@ -411,6 +430,9 @@ impl Modal {
 
     /// G_n(ω) for the listed orders into `out`.
     pub fn harmonics(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+        if let Some(r) = &self.rank_one {
+            return self.harmonics_rank_one(r, w, ns, out);
+        }
         let n = self.mu.len();
         let jw = Complex64::new(0.0, w);
         let e: Vec<Complex64> = self.mu.iter().map(|m| (m * (PI / w)).exp()).collect();
@@ -437,6 +459,59 @@ impl Modal {
                     .sum::<Complex64>()
             };
             *slot = finite_harmonic(*slot, order, w)?;
+        }
+        Ok(())
+    }
+
+    /// The rank-one case in one pass per frequency, nothing allocated. Δ_r = (I + E) + u (Ev)ᵀ and
+    /// the right-hand side is u (v·ŵ), so by Sherman–Morrison Θ̃_D B̃ = u f with
+    /// f = −(2/π) (v·ŵ) / (1 + Σ vⱼuⱼ eⱼ/(1 + eⱼ)) ((I + E) cancels), and then
+    /// G₁ = Σ C̃ᵢ(B̃ᵢ + j uᵢ f)/(jω − μᵢ) + D,  G_n = j f Σ C̃ᵢuᵢ/(jnω − μᵢ).
+    fn harmonics_rank_one(
+        &self,
+        r: &RankOne,
+        w: f64,
+        ns: &[usize],
+        out: &mut [Complex64],
+    ) -> Result<()> {
+        let zero = Complex64::new(0.0, 0.0);
+        let one = Complex64::new(1.0, 0.0);
+        let (mut sigma, mut alpha) = (one, zero);
+        for (j, &m) in self.mu.iter().enumerate() {
+            let e = exp_mode(m, PI / w);
+            let dj = one + e;
+            if dj == zero {
+                return Err(singular_delta_r(w));
+            }
+            sigma += r.vu[j] * e / dj;
+            // vⱼ ŵⱼ with ŵ = ω²Λ⁻¹B̃ diagonal: ω²/(μⱼ² + ω²).
+            alpha += r.vb[j] * (w * w) / (m * m + w * w);
+        }
+        if sigma == zero {
+            return Err(singular_delta_r(w));
+        }
+        let jf = Complex64::new(0.0, 1.0) * (alpha / sigma * (-2.0 / PI));
+        for (slot, &order) in out.iter_mut().zip(ns) {
+            let g = if order.is_multiple_of(2) {
+                zero
+            } else {
+                let s = Complex64::new(0.0, order as f64 * w);
+                let mut g = zero;
+                for (i, &m) in self.mu.iter().enumerate() {
+                    let num = if order == 1 {
+                        r.cb[i] + jf * r.cu[i]
+                    } else {
+                        jf * r.cu[i]
+                    };
+                    g += num / (s - m);
+                }
+                if order == 1 {
+                    g + self.d
+                } else {
+                    g
+                }
+            };
+            *slot = finite_harmonic(g, order, w)?;
         }
         Ok(())
     }
