@@ -33,6 +33,7 @@ pub struct ResetLabApp {
     lesson_checks: crate::lessons::CheckCache,
     /// Frames drawn (the first applies the remembered zoom).
     frames: u64,
+    frame_start_s: f64, // when this frame began (s): the browser's live run gets what is left
 }
 
 impl ResetLabApp {
@@ -131,8 +132,8 @@ impl ResetLabApp {
         // The checks cost more than all the plots: Results only, never while dragging.
         let checks = tab == Tab::Results && !dragging;
         self.analysis.update(&self.state, checks);
-        let exec = self.jobs.exec;
-        (self.jobs.live).frame(&self.state, &mut self.analysis, exec, dragging, &ctx);
+        let (live, exec, t0) = (&mut self.jobs.live, self.jobs.exec, self.frame_start_s);
+        live.frame(&self.state, &mut self.analysis, exec, dragging, t0, &ctx);
         let wants_time = matches!(tab, Tab::Time | Tab::Results);
         if wants_time && !dragging && self.analysis.needs_time(self.jobs.sim.running()) {
             self.start_simulation(&ctx);
@@ -284,9 +285,9 @@ impl ResetLabApp {
 
 impl eframe::App for ResetLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        let t0 = crate::platform::now_s();
+        self.frame_start_s = crate::platform::now_s();
         self.show(ui);
-        self.jobs.live.log_frame(_frame.info().cpu_usage, t0);
+        (self.jobs.live).log_frame(_frame.info().cpu_usage, self.frame_start_s);
     }
 
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {

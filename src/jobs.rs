@@ -175,6 +175,14 @@ impl<W: Work> Lane<W> {
         }
     }
 
+    /// Change the per-frame budget of sliced work in progress (it runs at least one piece per
+    /// frame whatever the budget); nothing for work on a thread.
+    pub fn set_slice_budget(&mut self, budget_s: f64) {
+        if let Some((_, b, _)) = self.current.as_mut().and_then(|c| c.here.as_mut()) {
+            *b = budget_s;
+        }
+    }
+
     /// Whether a request is in progress.
     pub fn running(&self) -> bool {
         self.current.is_some()

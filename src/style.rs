@@ -113,6 +113,31 @@ pub fn thin_points(points: &[[f64; 2]], width: f64) -> Vec<[f64; 2]> {
     thin_by(n, |i| points[i], width)
 }
 
+/// Instants marked on one horizontal line (the resets under e(t)), at most one per column of
+/// `columns` across [t0, t1]: markers closer than a column overlap exactly, so the plot looks the
+/// same with a fraction of the shapes (a chattering run has thousands of resets, each marker a
+/// tessellated circle). Instants outside [t0, t1] or non-finite are dropped.
+pub fn thin_instants(ts: &[f64], t0: f64, t1: f64, columns: usize) -> Vec<f64> {
+    let width = (t1 - t0) / columns.max(1) as f64;
+    let mut out = Vec::new();
+    let mut last = None;
+    for &t in ts {
+        if !(t.is_finite() && t >= t0 && t <= t1) {
+            continue;
+        }
+        let col = if width > 0.0 {
+            ((t - t0) / width).floor() as i64
+        } else {
+            0
+        };
+        if last != Some(col) {
+            out.push(t);
+            last = Some(col);
+        }
+    }
+    out
+}
+
 fn whole(n: usize, at: impl Fn(usize) -> [f64; 2]) -> Vec<[f64; 2]> {
     (0..n)
         .map(at)
@@ -282,6 +307,28 @@ pub fn log_points(f_hz: &[f64], y: &[f64]) -> Vec<[f64; 2]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thinned_instants_cover_the_same_columns() {
+        // 5000 resets over 1 s (chattering), 300 columns: every column that had a reset keeps
+        // exactly one, the first of its own; empty columns stay empty.
+        let ts: Vec<f64> = (0..5000).map(|k| (k as f64 / 5000.0).powf(1.7)).collect();
+        let thin = thin_instants(&ts, 0.0, 1.0, 300);
+        let col = |t: f64| ((t / (1.0 / 300.0)).floor()) as i64;
+        let mut all: Vec<i64> = ts.iter().map(|&t| col(t)).collect();
+        all.dedup();
+        let kept: Vec<i64> = thin.iter().map(|&t| col(t)).collect();
+        assert_eq!(kept, all);
+        assert!(
+            thin.len() <= 301 && thin.len() < ts.len() / 10,
+            "{}",
+            thin.len()
+        );
+        for t in &thin {
+            let first = ts.iter().find(|&&x| col(x) == col(*t));
+            assert_eq!(first, Some(t));
+        }
+    }
 
     #[test]
     fn thinning_keeps_the_extremes_and_the_ends() {

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::crone::fractional;
 use crate::element::{ElementKind, ResetElement};
 use crate::error::{frequencies, frequency, lambda as check_lambda, Error, Result};
+use crate::hosidf::Modal;
 use crate::lti::resolvent_apply;
 
 /// Which realisation of the fractional operator ψ is evaluated with.
@@ -65,10 +66,47 @@ pub fn transfer_to_reset_state(
     Ok(x[r])
 }
 
+/// X₂/E at many frequencies: the fractional formula where `Exact` asks for it, otherwise the
+/// element's modal form (O(n) per frequency: ψ's grid and its root scan evaluate it thousands of
+/// times per design, a dense complex LU each before), or the resolvent when A is not safely
+/// diagonalisable.
+struct Transfer<'a> {
+    elem: &'a ResetElement,
+    method: PsiMethod,
+    modal: Option<Modal>,
+}
+
+impl<'a> Transfer<'a> {
+    fn new(elem: &'a ResetElement, method: PsiMethod) -> Self {
+        let fractional = method == PsiMethod::Exact && elem.kind == ElementKind::Fosre;
+        let modal = if fractional || elem.reset_state.is_none() {
+            None
+        } else {
+            Modal::new(elem)
+        };
+        Self {
+            elem,
+            method,
+            modal,
+        }
+    }
+
+    fn at(&self, w: f64) -> Result<Complex64> {
+        match self.modal.as_ref().and_then(|m| m.reset_state_transfer(w)) {
+            Some(h) => Ok(h),
+            None => transfer_to_reset_state(self.elem, w, self.method),
+        }
+    }
+}
+
 /// ψ(ω) in radians.
 pub fn psi(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<f64> {
     frequency("ω", w)?;
-    let h = transfer_to_reset_state(elem, w, method)?;
+    psi_of(transfer_to_reset_state(elem, w, method)?, w)
+}
+
+/// ψ from X₂/E at ω, or why it has none.
+fn psi_of(h: Complex64, w: f64) -> Result<f64> {
     if h.re.is_finite() && h.im.is_finite() && h.norm() > 0.0 {
         Ok(h.arg())
     } else {
@@ -82,11 +120,12 @@ pub fn psi(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<f64> {
 /// ψ over `freqs` (rad/s) and all roots in [`ROOT_RANGE`].
 pub fn psi_response(elem: &ResetElement, freqs: &[f64], method: PsiMethod) -> Result<PsiResponse> {
     frequencies("frequency list", freqs)?;
+    let f = Transfer::new(elem, method);
     let psi = freqs
         .iter()
-        .map(|&w| psi(elem, w, method))
+        .map(|&w| psi_of(f.at(w)?, w))
         .collect::<Result<Vec<_>>>()?;
-    let w_lb = w_lb_roots(elem, method, ROOT_RANGE.0, ROOT_RANGE.1)?;
+    let w_lb = roots(&f, ROOT_RANGE.0, ROOT_RANGE.1)?;
     Ok(PsiResponse {
         freq: freqs.to_vec(),
         psi,
@@ -108,7 +147,11 @@ pub fn w_lb_roots(
     if w_max <= w_min {
         return Err(Error::Empty("ω_lb search range"));
     }
-    let f = |w: f64| transfer_to_reset_state(elem, w, method);
+    roots(&Transfer::new(elem, method), w_min, w_max)
+}
+
+fn roots(t: &Transfer<'_>, w_min: f64, w_max: f64) -> Result<Vec<f64>> {
+    let f = |w: f64| t.at(w);
     let decades = (w_max / w_min).log10();
     let steps = ((decades * 200.0).ceil() as usize).max(2);
     let mut roots = Vec::new();
@@ -230,6 +273,48 @@ mod tests {
                 r[0] / HZ
             );
         }
+    }
+
+    #[test]
+    fn modal_sweep_equals_the_resolvent_and_finds_the_same_roots() {
+        // The modal form must give X₂/E of the state space itself: against a dense LU per
+        // frequency (the resolvent), for every preset's element, over the whole root range.
+        use crate::presets::{names, preset};
+        let mut compared = 0;
+        for name in names() {
+            let Some(el) = preset(name).unwrap().build().unwrap().element else {
+                continue;
+            };
+            if el.reset_state.is_none() {
+                continue;
+            }
+            let fast = Transfer::new(&el, PsiMethod::Crone);
+            if fast.modal.is_none() {
+                continue;
+            }
+            compared += 1;
+            let lu = Transfer {
+                modal: None,
+                ..Transfer::new(&el, PsiMethod::Crone)
+            };
+            for k in 0..=400 {
+                let w = ROOT_RANGE.0 * (ROOT_RANGE.1 / ROOT_RANGE.0).powf(k as f64 / 400.0);
+                let (a, b) = (fast.at(w).unwrap(), lu.at(w).unwrap());
+                assert!(
+                    (a - b).norm() <= 1e-11 * b.norm(),
+                    "{name} ω={w}: {a} vs {b}"
+                );
+            }
+            let (ra, rb) = (
+                roots(&fast, ROOT_RANGE.0, ROOT_RANGE.1).unwrap(),
+                roots(&lu, ROOT_RANGE.0, ROOT_RANGE.1).unwrap(),
+            );
+            assert_eq!(ra.len(), rb.len(), "{name}");
+            for (a, b) in ra.iter().zip(&rb) {
+                assert!((a - b).abs() <= 1e-9 * b, "{name}: ω_lb {a} vs {b}");
+            }
+        }
+        assert!(compared >= 5, "modal ψ compared on {compared} presets");
     }
 
     #[test]

@@ -16,14 +16,20 @@ use crate::jobs::{Exec, Lane, Step, Work};
 use crate::panels::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
 use crate::state::{AppState, SimSettings, Tab};
 
-/// Flow steps per piece of the live run (a piece is well under a millisecond natively).
-const STEPS_PER_PIECE: u64 = 250;
+/// Flow steps per piece of the live run (a piece is a fraction of a millisecond in the browser:
+/// the budget below is kept to about that).
+const STEPS_PER_PIECE: u64 = 100;
 /// The browser's budget per frame for the live run: the rest of the frame is drawing.
 const LIVE_BUDGET_S: f64 = 0.004;
+/// The browser's frame (16 ms at 60 Hz) less what the drawing after the live run takes
+/// (layout, tessellation, paint: ≈ 5 ms of a dashboard frame in headless Chromium): the live
+/// run gets what the analyses before it left of this, at most [`LIVE_BUDGET_S`], at least one
+/// piece.
+const FRAME_WORK_S: f64 = 0.010;
 /// Samples of the live run (the plot thins them to its pixels).
 const LIVE_SAMPLES: usize = 2000;
 /// Frames per logged line of frame times.
-const FRAMES_PER_LOG: usize = 10;
+const FRAMES_PER_LOG: usize = 30;
 
 /// What the live run has so far.
 #[derive(Default)]
@@ -181,6 +187,7 @@ impl Live {
         analysis: &mut Analysis,
         exec: Exec,
         dragging: bool,
+        frame_start_s: f64,
         ctx: &egui::Context,
     ) {
         let tab = state.shared.tab;
@@ -246,6 +253,10 @@ impl Live {
         }
         if let Some(done) = self.points.poll(ctx) {
             self.points_done = Some(done);
+        }
+        if let Exec::Sliced { budget_s } = exec {
+            let left = FRAME_WORK_S - (crate::platform::now_s() - frame_start_s);
+            (self.live).set_slice_budget(left.clamp(0.0, budget_s.min(LIVE_BUDGET_S)));
         }
         if let Some(done) = self.live.poll(ctx) {
             self.live_last = Some(done);

@@ -64,7 +64,10 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
     };
     let pts = style::thin(&d.t, &d.e, columns);
     let width = style::line_width(ui.ctx());
-    let resets: Vec<[f64; 2]> = d.resets_s.iter().take(2000).map(|&t| [t, 0.0]).collect();
+    let resets: Vec<[f64; 2]> = style::thin_instants(&d.resets_s, 0.0, d.t_end, columns)
+        .into_iter()
+        .map(|t| [t, 0.0])
+        .collect();
     let title = match (&d.stopped, d.done) {
         (Some(s), _) => format!("e(t): {} resets, {s}", d.resets_s.len()),
         (None, true) => format!("e(t): {} resets", d.resets_s.len()),

@@ -164,13 +164,49 @@ pub(crate) struct Flow {
     pub m_norm: f64,
 }
 
+/// Highest Taylor degree [`expm_small`] uses before it hands over to Padé.
+const TAYLOR_MAX_DEGREE: usize = 6;
+
+/// e^X: by its Taylor series when ‖X‖₁ is so small that degree ≤ [`TAYLOR_MAX_DEGREE`] leaves a
+/// remainder below 2⁻⁶⁰ (rigorously: ‖Σ_{k>d} X^k/k!‖ ≤ ‖X‖^{d+1}/(d+1)! / (1 − ‖X‖/(d+2))),
+/// else nalgebra's Padé scaling and squaring. The radix levels below the first two have such
+/// norms (‖MΔ‖/16^k): d − 1 products each instead of Padé's powers, norm estimates and LU,
+/// which made up most of restarting a run (a Flow per parameter set while a slider moves).
+fn expm_small(x: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = x.nrows();
+    let norm = (0..n)
+        .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    let tol = 2f64.powi(-60);
+    let mut degree = None;
+    let mut term = norm; // ‖X‖^d/d!
+    for d in 1..=TAYLOR_MAX_DEGREE {
+        let next = term * norm / (d + 1) as f64;
+        if next / (1.0 - norm / (d + 2) as f64) <= tol {
+            degree = Some(d);
+            break;
+        }
+        term = next;
+    }
+    let Some(d) = degree.filter(|_| norm.is_finite() && norm < 1.0) else {
+        return x.exp();
+    };
+    // Horner: I + X(I + X/2(I + … (I + X/d))).
+    let eye = DMatrix::<f64>::identity(n, n);
+    let mut acc = &eye + x / d as f64;
+    for k in (1..d).rev() {
+        acc = &eye + (x * &acc) / k as f64;
+    }
+    acc
+}
+
 impl Flow {
     pub fn new(m: &DMatrix<f64>, step: f64) -> Self {
         let n = m.nrows();
         // e^{Mt} = D e^{D⁻¹MD t} D⁻¹ on the balanced matrix (as lti::expm_balanced, balanced once).
         let (mb, d) = crate::lti::balancing(m, n);
         let expm = |t: f64| -> DMatrix<f64> {
-            let e = (&mb * t).exp();
+            let e = expm_small(&(&mb * t));
             DMatrix::from_fn(n, n, |i, j| d[i] * e[(i, j)] / d[j])
         };
         let p0 = Stack::from_matrix(&expm(step));
@@ -429,4 +465,52 @@ pub(crate) fn refine(g: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, re
         }
     }
     x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taylor_exponential_equals_pade_below_and_hands_over_above() {
+        // A stiff, non-normal 14×14 matrix (poles spread over four decades, strong coupling)
+        // scaled to norms from 1e-14 to 3: wherever the series is used it must equal the Padé
+        // exponential to rounding, and e^X e^{−X} = I checks both independently.
+        let n = 14;
+        let m = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -(10f64.powf(4.0 * i as f64 / (n - 1) as f64))
+            } else if j == i + 1 {
+                50.0 * (1.0 + i as f64)
+            } else {
+                ((i * 7 + j * 3) % 5) as f64 - 2.0
+            }
+        });
+        let norm1 = |x: &DMatrix<f64>| {
+            (0..n)
+                .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
+                .fold(0.0, f64::max)
+        };
+        let base = &m / norm1(&m);
+        let mut used_series = 0;
+        for k in 0..=30 {
+            let s = 3.0 * 10f64.powf(-(k as f64) * 14.0 / 30.0);
+            let x = &base * s;
+            let fast = expm_small(&x);
+            let pade = x.exp();
+            let scale = norm1(&pade);
+            assert!(
+                norm1(&(&fast - &pade)) <= 1e-15 * scale,
+                "‖X‖ = {s}: {:e}",
+                norm1(&(&fast - &pade)) / scale
+            );
+            let inv = expm_small(&(-&x));
+            let eye = DMatrix::<f64>::identity(n, n);
+            assert!(norm1(&(&fast * &inv - &eye)) <= 1e-14, "‖X‖ = {s}");
+            if s < 0.01 {
+                used_series += 1;
+            }
+        }
+        assert!(used_series >= 20);
+    }
 }

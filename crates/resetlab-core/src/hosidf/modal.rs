@@ -1,0 +1,275 @@
+//! The element in modal coordinates, where the HOSIDF costs O(n) per frequency and harmonic:
+//! Λ = ω²I + A² is diagonal there, and one resetting state makes Ã_ρ − I rank one.
+
+use std::f64::consts::PI;
+
+use nalgebra::{DMatrix, DVector};
+use num_complex::Complex64;
+
+use super::{finite_harmonic, singular_delta_r};
+use crate::element::ResetElement;
+use crate::error::Result;
+
+/// The element in modal coordinates x = V ξ: A = V diag(μ) V⁻¹, B̃ = V⁻¹B, C̃ = CV, Ã_ρ = V⁻¹A_ρV.
+/// In these coordinates Λ = ω²I + A² is diagonal (ω² + μᵢ²), so Θ_D B needs no inverse of Λ either.
+#[derive(Debug, Clone)]
+pub struct Modal {
+    mu: Vec<Complex64>,
+    b: Vec<Complex64>,
+    c: Vec<Complex64>,
+    rho: DMatrix<Complex64>,
+    /// Ã_ρ − I = u vᵀ when one state resets (every single-state reset element): then Δ_r is a
+    /// rank-one update of the diagonal I + E and each frequency costs O(n), not an LU.
+    pub(super) rank_one: Option<Box<RankOne>>,
+    /// V_{rᵢ} B̃ᵢ for the resetting state r: X_r/E of the base-linear element is
+    /// Σᵢ V_{rᵢ}B̃ᵢ/(jω − μᵢ) (ψ).
+    reset_residues: Option<Vec<Complex64>>,
+    d: f64,
+}
+
+/// Ã_ρ − I = u vᵀ, with the products a frequency needs formed once: vᵢuᵢ (Sherman–Morrison's
+/// denominator), vᵢB̃ᵢ (the right-hand side), C̃ᵢuᵢ and C̃ᵢB̃ᵢ (the output sums).
+#[derive(Debug, Clone)]
+pub(super) struct RankOne {
+    vu: Vec<Complex64>,
+    vb: Vec<Complex64>,
+    cu: Vec<Complex64>,
+    cb: Vec<Complex64>,
+}
+
+impl RankOne {
+    fn new(u: &[Complex64], v: &[Complex64], b: &[Complex64], c: &[Complex64]) -> Self {
+        let prod = |x: &[Complex64], y: &[Complex64]| x.iter().zip(y).map(|(p, q)| p * q).collect();
+        Self {
+            vu: prod(v, u),
+            vb: prod(v, b),
+            cu: prod(c, u),
+            cb: prod(c, b),
+        }
+    }
+}
+
+/// e^{μt} for t > 0, without the sine and cosine when μ is real (the CRONE and first-order modes).
+fn exp_mode(mu: Complex64, t: f64) -> Complex64 {
+    if mu.im == 0.0 {
+        Complex64::new((mu.re * t).exp(), 0.0)
+    } else {
+        (mu * t).exp()
+    }
+}
+
+impl Modal {
+    /// `None` when A is not safely diagonalisable (repeated or clustered eigenvalues: cond(V) > 10⁶,
+    /// or an eigen-residual above 10⁻¹²‖A‖).
+    pub fn new(elem: &ResetElement) -> Option<Self> {
+        let a = &elem.sys.a;
+        let n = a.nrows();
+        let mu = crate::lti::eigenvalues(a).ok()?;
+        let ac = a.map(|x| Complex64::new(x, 0.0));
+        let norm_a = a.norm().max(1e-300);
+        let mut v = DMatrix::<Complex64>::zeros(n, n);
+        for (k, &m) in mu.iter().enumerate() {
+            // Inverse iteration with a shift just off the eigenvalue.
+            let shift = m + Complex64::new(1e-10 * norm_a, 1e-10 * norm_a);
+            let mut sh = ac.clone();
+            for i in 0..n {
+                sh[(i, i)] -= shift;
+            }
+            let lu = sh.lu();
+            let mut x =
+                DVector::<Complex64>::from_fn(n, |i, _| Complex64::new(1.0 + 0.1 * i as f64, 0.3));
+            for _ in 0..3 {
+                x = lu.solve(&x)?;
+                let nx = x.norm();
+                if !(nx.is_finite() && nx > 0.0) {
+                    return None;
+                }
+                x /= Complex64::new(nx, 0.0);
+            }
+            let resid = (&ac * &x - &x * m).norm();
+            if resid > 1e-12 * norm_a {
+                return None;
+            }
+            v.set_column(k, &x);
+        }
+        let vinv = v.clone().try_inverse()?;
+        if v.norm() * vinv.norm() > 1e6 {
+            return None;
+        }
+        let bc = elem.sys.b.map(|x| Complex64::new(x, 0.0));
+        let cc = elem.sys.c.map(|x| Complex64::new(x, 0.0));
+        let rho = &vinv * elem.a_rho.map(|x| Complex64::new(x, 0.0)) * &v;
+        let b: Vec<Complex64> = (&vinv * bc).iter().copied().collect();
+        let c: Vec<Complex64> = (cc * &v).iter().copied().collect();
+        let rank_one = rank_one(&elem.a_rho).map(|(a, k, by_column)| {
+            let a = a.map(|x| Complex64::new(x, 0.0));
+            let (u, vt): (Vec<Complex64>, Vec<Complex64>) = if by_column {
+                // (A_ρ − I) = a e_kᵀ: u = V⁻¹a, vᵀ = e_kᵀV.
+                let u = &vinv * a;
+                (
+                    u.iter().copied().collect(),
+                    v.row(k).iter().copied().collect(),
+                )
+            } else {
+                // (A_ρ − I) = e_k aᵀ: u = V⁻¹e_k, vᵀ = aᵀV.
+                let vt = a.transpose() * &v;
+                (
+                    vinv.column(k).iter().copied().collect(),
+                    vt.iter().copied().collect(),
+                )
+            };
+            Box::new(RankOne::new(&u, &vt, &b, &c))
+        });
+        let reset_residues = elem
+            .reset_state
+            .map(|r| v.row(r).iter().zip(&b).map(|(vr, bi)| vr * bi).collect());
+        Some(Self {
+            mu,
+            b,
+            c,
+            rho,
+            rank_one,
+            reset_residues,
+            d: elem.sys.d,
+        })
+    }
+
+    /// X_r(jω)/E(jω) of the base-linear element (A_ρ = I) for its resetting state r, at O(n)
+    /// without an LU: what ψ's sweeps and root scans evaluate thousands of times per design.
+    /// `None` without a single resetting state.
+    pub fn reset_state_transfer(&self, w: f64) -> Option<Complex64> {
+        let k = self.reset_residues.as_ref()?;
+        let jw = Complex64::new(0.0, w);
+        Some(k.iter().zip(&self.mu).map(|(k, m)| k / (jw - m)).sum())
+    }
+
+    /// Θ̃_D B̃ (modal) at ω from e = e^{(π/ω)μ} and ŵ = ω²Λ⁻¹B̃: −(2/π)(I + E) Δ_r⁻¹ (Ã_ρ − I) ŵ,
+    /// by an LU of Δ_r (more than one resetting state).
+    fn theta(&self, w: f64, e: &[Complex64], lam_b: &[Complex64]) -> Result<Vec<Complex64>> {
+        let n = self.mu.len();
+        let one = Complex64::new(1.0, 0.0);
+        let singular = || singular_delta_r(w);
+        // ω²Λ⁻¹B̃, diagonal; then Δ_r y = (Ã_ρ − I) ŵ with Δ_r = I + Ã_ρ diag(e).
+        let mut delta_r = DMatrix::<Complex64>::from_fn(n, n, |i, j| self.rho[(i, j)] * e[j]);
+        let mut rhs = DVector::<Complex64>::zeros(n);
+        for i in 0..n {
+            delta_r[(i, i)] += one;
+            rhs[i] = -lam_b[i]
+                + lam_b
+                    .iter()
+                    .enumerate()
+                    .map(|(j, l)| self.rho[(i, j)] * l)
+                    .sum::<Complex64>();
+        }
+        let y = delta_r.lu().solve(&rhs).ok_or_else(singular)?;
+        Ok((0..n).map(|i| (one + e[i]) * y[i] * (-2.0 / PI)).collect())
+    }
+
+    /// G_n(ω) for the listed orders into `out`.
+    pub fn harmonics(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+        if let Some(r) = &self.rank_one {
+            return self.harmonics_rank_one(r, w, ns, out);
+        }
+        let n = self.mu.len();
+        let jw = Complex64::new(0.0, w);
+        let e: Vec<Complex64> = self.mu.iter().map(|m| (m * (PI / w)).exp()).collect();
+        let lam_b: Vec<Complex64> = self
+            .mu
+            .iter()
+            .zip(&self.b)
+            .map(|(m, b)| b * (w * w) / (m * m + w * w))
+            .collect();
+        let theta = self.theta(w, &e, &lam_b)?;
+        let j = Complex64::new(0.0, 1.0);
+        for (slot, &order) in out.iter_mut().zip(ns) {
+            *slot = if order == 1 {
+                (0..n)
+                    .map(|i| self.c[i] * (self.b[i] + j * theta[i]) / (jw - self.mu[i]))
+                    .sum::<Complex64>()
+                    + self.d
+            } else if order.is_multiple_of(2) {
+                Complex64::new(0.0, 0.0)
+            } else {
+                let s = Complex64::new(0.0, order as f64 * w);
+                (0..n)
+                    .map(|i| self.c[i] * j * theta[i] / (s - self.mu[i]))
+                    .sum::<Complex64>()
+            };
+            *slot = finite_harmonic(*slot, order, w)?;
+        }
+        Ok(())
+    }
+
+    /// The rank-one case in one pass per frequency, nothing allocated. Δ_r = (I + E) + u (Ev)ᵀ and
+    /// the right-hand side is u (v·ŵ), so by Sherman–Morrison Θ̃_D B̃ = u f with
+    /// f = −(2/π) (v·ŵ) / (1 + Σ vⱼuⱼ eⱼ/(1 + eⱼ)) ((I + E) cancels), and then
+    /// G₁ = Σ C̃ᵢ(B̃ᵢ + j uᵢ f)/(jω − μᵢ) + D,  G_n = j f Σ C̃ᵢuᵢ/(jnω − μᵢ).
+    fn harmonics_rank_one(
+        &self,
+        r: &RankOne,
+        w: f64,
+        ns: &[usize],
+        out: &mut [Complex64],
+    ) -> Result<()> {
+        let zero = Complex64::new(0.0, 0.0);
+        let one = Complex64::new(1.0, 0.0);
+        let (mut sigma, mut alpha) = (one, zero);
+        for (j, &m) in self.mu.iter().enumerate() {
+            let e = exp_mode(m, PI / w);
+            let dj = one + e;
+            if dj == zero {
+                return Err(singular_delta_r(w));
+            }
+            sigma += r.vu[j] * e / dj;
+            // vⱼ ŵⱼ with ŵ = ω²Λ⁻¹B̃ diagonal: ω²/(μⱼ² + ω²).
+            alpha += r.vb[j] * (w * w) / (m * m + w * w);
+        }
+        if sigma == zero {
+            return Err(singular_delta_r(w));
+        }
+        let jf = Complex64::new(0.0, 1.0) * (alpha / sigma * (-2.0 / PI));
+        for (slot, &order) in out.iter_mut().zip(ns) {
+            let g = if order.is_multiple_of(2) {
+                zero
+            } else {
+                let s = Complex64::new(0.0, order as f64 * w);
+                let mut g = zero;
+                for (i, &m) in self.mu.iter().enumerate() {
+                    let num = if order == 1 {
+                        r.cb[i] + jf * r.cu[i]
+                    } else {
+                        jf * r.cu[i]
+                    };
+                    g += num / (s - m);
+                }
+                if order == 1 {
+                    g + self.d
+                } else {
+                    g
+                }
+            };
+            *slot = finite_harmonic(g, order, w)?;
+        }
+        Ok(())
+    }
+}
+
+/// A_ρ − I as one column (`true`) or one row (`false`) k with entries `a`, if it has that form:
+/// one resetting state, as in every single-state reset element.
+fn rank_one(a_rho: &DMatrix<f64>) -> Option<(DVector<f64>, usize, bool)> {
+    let n = a_rho.nrows();
+    let m = a_rho - DMatrix::<f64>::identity(n, n);
+    let cols: Vec<usize> = (0..n)
+        .filter(|&j| m.column(j).iter().any(|&x| x != 0.0))
+        .collect();
+    if let [k] = cols[..] {
+        return Some((m.column(k).into_owned(), k, true));
+    }
+    let rows: Vec<usize> = (0..n)
+        .filter(|&i| m.row(i).iter().any(|&x| x != 0.0))
+        .collect();
+    if let [k] = rows[..] {
+        return Some((m.row(k).transpose(), k, false));
+    }
+    None
+}
