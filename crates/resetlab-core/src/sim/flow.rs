@@ -164,35 +164,42 @@ pub(crate) struct Flow {
     pub m_norm: f64,
 }
 
-/// Highest Taylor degree [`expm_small`] uses before it hands over to Padé.
-const TAYLOR_MAX_DEGREE: usize = 6;
+/// Highest Taylor degree used before Padé takes over.
+const TAYLOR_MAX_DEGREE: usize = 8;
 
-/// e^X: by its Taylor series when ‖X‖₁ is so small that degree ≤ [`TAYLOR_MAX_DEGREE`] leaves a
-/// remainder below 2⁻⁶⁰ (rigorously: ‖Σ_{k>d} X^k/k!‖ ≤ ‖X‖^{d+1}/(d+1)! / (1 − ‖X‖/(d+2))),
-/// else nalgebra's Padé scaling and squaring. The radix levels below the first two have such
-/// norms (‖MΔ‖/16^k): d − 1 products each instead of Padé's powers, norm estimates and LU,
-/// which made up most of restarting a run (a Flow per parameter set while a slider moves).
-fn expm_small(x: &DMatrix<f64>) -> DMatrix<f64> {
-    let n = x.nrows();
-    let norm = (0..n)
+/// ‖X‖₁.
+fn norm1(x: &DMatrix<f64>) -> f64 {
+    (0..x.ncols())
         .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
-        .fold(0.0, f64::max);
-    let tol = 2f64.powi(-60);
-    let mut degree = None;
+        .fold(0.0, f64::max)
+}
+
+/// The lowest Taylor degree d ≤ [`TAYLOR_MAX_DEGREE`] whose remainder for e^X is below 2⁻⁶⁰ when
+/// ‖X‖₁ ≤ `norm` (rigorously: ‖Σ_{k>d} X^k/k!‖ ≤ ‖X‖^{d+1}/(d+1)! / (1 − ‖X‖/(d+2))); `None` if
+/// there is none.
+fn taylor_degree(norm: f64) -> Option<usize> {
+    if !(norm.is_finite() && norm < 1.0) {
+        return None;
+    }
     let mut term = norm; // ‖X‖^d/d!
     for d in 1..=TAYLOR_MAX_DEGREE {
         let next = term * norm / (d + 1) as f64;
-        if next / (1.0 - norm / (d + 2) as f64) <= tol {
-            degree = Some(d);
-            break;
+        if next / (1.0 - norm / (d + 2) as f64) <= 2f64.powi(-60) {
+            return Some(d);
         }
         term = next;
     }
-    let Some(d) = degree.filter(|_| norm.is_finite() && norm < 1.0) else {
+    None
+}
+
+/// e^X by its Taylor series where [`taylor_degree`] allows it (Horner, d − 1 products instead of
+/// Padé's powers, norm estimates and LU), else nalgebra's Padé scaling and squaring.
+fn expm_small(x: &DMatrix<f64>) -> DMatrix<f64> {
+    let Some(d) = taylor_degree(norm1(x)) else {
         return x.exp();
     };
-    // Horner: I + X(I + X/2(I + … (I + X/d))).
-    let eye = DMatrix::<f64>::identity(n, n);
+    // I + X(I + X/2(I + … (I + X/d))).
+    let eye = DMatrix::<f64>::identity(x.nrows(), x.ncols());
     let mut acc = &eye + x / d as f64;
     for k in (1..d).rev() {
         acc = &eye + (x * &acc) / k as f64;
@@ -200,37 +207,64 @@ fn expm_small(x: &DMatrix<f64>) -> DMatrix<f64> {
     acc
 }
 
+/// The 15 digits e^{dX}, d = 1 … 15, of one radix level. When the series of e^{15X} is short
+/// (every level below the first two or three) all of them come from the same powers
+/// X, X², …, X^D: e^{dX} = I + Σ_k d^k X^k/k!, D − 1 products for the whole level. Otherwise the
+/// binary digits are exponentials and the rest products of two of them (11 products).
+fn level_digits(x: &DMatrix<f64>) -> Vec<DMatrix<f64>> {
+    let n = x.nrows();
+    if let Some(deg) = taylor_degree(15.0 * norm1(x)) {
+        let mut powers = vec![x.clone()];
+        for _ in 1..deg {
+            let next = x * &powers[powers.len() - 1];
+            powers.push(next);
+        }
+        return (1..16usize)
+            .map(|dgt| {
+                // The smallest terms first.
+                let coef: Vec<f64> = (1..=deg)
+                    .scan(1.0, |c, k| {
+                        *c *= dgt as f64 / k as f64;
+                        Some(*c)
+                    })
+                    .collect();
+                let mut e = DMatrix::<f64>::zeros(n, n);
+                for (p, c) in powers.iter().zip(&coef).rev() {
+                    e += p * *c;
+                }
+                e + DMatrix::<f64>::identity(n, n)
+            })
+            .collect();
+    }
+    let mut level: Vec<Option<DMatrix<f64>>> = vec![None; 16];
+    for b in [1usize, 2, 4, 8] {
+        level[b] = Some(expm_small(&(x * b as f64)));
+    }
+    for dgt in 1..16usize {
+        if level[dgt].is_none() {
+            let hi = 1usize << (usize::BITS - 1 - dgt.leading_zeros());
+            if let (Some(a), Some(b)) = (&level[hi], &level[dgt - hi]) {
+                level[dgt] = Some(a * b);
+            }
+        }
+    }
+    level.into_iter().skip(1).flatten().collect()
+}
+
 impl Flow {
     pub fn new(m: &DMatrix<f64>, step: f64) -> Self {
         let n = m.nrows();
         // e^{Mt} = D e^{D⁻¹MD t} D⁻¹ on the balanced matrix (as lti::expm_balanced, balanced once).
         let (mb, d) = crate::lti::balancing(m, n);
-        let expm = |t: f64| -> DMatrix<f64> {
-            let e = expm_small(&(&mb * t));
-            DMatrix::from_fn(n, n, |i, j| d[i] * e[(i, j)] / d[j])
+        // Everything in the balanced coordinates, back to z's once per matrix kept.
+        let unbalance = |e: &DMatrix<f64>| {
+            Stack::from_matrix(&DMatrix::from_fn(n, n, |i, j| d[i] * e[(i, j)] / d[j]))
         };
-        let p0 = Stack::from_matrix(&expm(step));
+        let p0 = unbalance(&expm_small(&(&mb * step)));
         let mut digits = Vec::with_capacity(RADIX_LEVELS * 15);
         for k in 1..=RADIX_LEVELS {
-            // The binary digits directly (the dyadic exponentials e^{MΔ/2^j}), the rest as
-            // products of two of them.
             let h = step / 16f64.powi(k as i32);
-            let mut level: Vec<Option<DMatrix<f64>>> = vec![None; 16];
-            for b in [1usize, 2, 4, 8] {
-                level[b] = Some(expm(h * b as f64));
-            }
-            for dgt in 1..16usize {
-                if level[dgt].is_none() {
-                    let hi = 1usize << (usize::BITS - 1 - dgt.leading_zeros());
-                    let (a, b) = (&level[hi], &level[dgt - hi]);
-                    if let (Some(a), Some(b)) = (a, b) {
-                        level[dgt] = Some(a * b);
-                    }
-                }
-            }
-            for m in level.into_iter().skip(1).flatten() {
-                digits.push(Stack::from_matrix(&m));
-            }
+            digits.extend(level_digits(&(&mb * h)).iter().map(unbalance));
         }
         let m_norm = (0..n)
             .map(|i| (0..n).map(|j| mb[(i, j)].abs()).sum::<f64>())
@@ -512,5 +546,36 @@ mod tests {
             }
         }
         assert!(used_series >= 20);
+    }
+
+    #[test]
+    fn every_radix_digit_equals_its_exponential() {
+        // e^{dX}, d = 1 … 15, of a level from the shared powers (short series) or from binary
+        // exponentials and products (long series), against a Padé exponential of dX itself.
+        let n = 14;
+        let m = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -(10f64.powf(4.0 * i as f64 / (n - 1) as f64))
+            } else if j == i + 1 {
+                50.0 * (1.0 + i as f64)
+            } else {
+                ((i * 7 + j * 3) % 5) as f64 - 2.0
+            }
+        });
+        let base = &m / norm1(&m);
+        let (mut series, mut products) = (0, 0);
+        for k in 0..=12 {
+            let x = &base * (0.3 * 16f64.powi(-k));
+            match taylor_degree(15.0 * norm1(&x)) {
+                Some(_) => series += 1,
+                None => products += 1,
+            }
+            for (i, e) in level_digits(&x).iter().enumerate() {
+                let pade = (&x * (i + 1) as f64).exp();
+                let err = norm1(&(e - &pade)) / norm1(&pade);
+                assert!(err <= 2e-15, "level {k}, digit {}: {err:e}", i + 1);
+            }
+        }
+        assert!(series >= 10 && products >= 1, "{series} {products}");
     }
 }

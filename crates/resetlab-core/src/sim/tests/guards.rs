@@ -86,26 +86,37 @@ fn bad_simulation_input_is_an_error() {
 
 #[test]
 fn located_crossings_count_against_the_step_budget() {
-    // A CRONE element of order 64 in the loop (≈ 70 states) under the dwell law: crossings inside
-    // the dwell time reset nothing but are located all the same, each at the cost of a bisection.
-    // Counted in the budget, the run stops with a message instead of spending many seconds.
+    // A CRONE element of order 64 in the loop (138 states: the step budget scales down with the
+    // order) under the dwell law with a dwell far longer than the run: after the first reset every
+    // crossing of e is ignored, but located all the same, each at the cost of a bisection. A
+    // 100 Hz sine makes e cross zero twice a period; the run's steps alone are 90 % of the budget,
+    // its crossings (48 step-equivalents each) take it over, so it stops with a message instead of
+    // spending seconds beyond the budget (a run like it once located 40 000 such crossings).
+    use crate::sim::engine::{MAX_STEPS, STEP_BUDGET_ORDER};
     let mut d = preset("set1-fosre").unwrap();
     if let Some(crate::design::ElementSpec::Fosre { crone_n, .. }) = &mut d.element {
         *crone_n = Some(64);
     }
     let b = d.build().unwrap();
+    let reference = Reference::sine(1.0, HZ * 100.0).unwrap();
+    let cl = b.closed_loop().unwrap();
+    let order = Hybrid::closed_loop(&cl, b.element.as_ref(), &reference)
+        .unwrap()
+        .m
+        .nrows() as f64;
+    let limit = MAX_STEPS * (STEP_BUDGET_ORDER / order.max(STEP_BUDGET_ORDER)).powi(2);
+    let step = 2.5e-5; // the 100 Hz period / 400
     let mut opts = SimOptions::new(
-        Reference::step(6.349540388096111).unwrap(),
-        1.164558256336057,
-        ResetLaw::Dwell {
-            tau_s: 0.010387847108210337,
-        },
+        reference,
+        0.9 * limit * step,
+        ResetLaw::Dwell { tau_s: 1e3 },
     );
+    opts.max_step = Some(step);
     opts.samples = 50;
-    opts.max_resets = 2000;
     let r = simulate_closed_loop(&b, &opts).unwrap();
     let why = r.stopped.as_deref().unwrap_or("");
     assert!(why.starts_with("work budget"), "{why}");
+    assert_eq!(r.resets_s.len(), 1, "the dwell allows the first reset only");
     assert!(r.steady_state.is_none());
     assert!(r.t.iter().chain(&r.e).all(|v| v.is_finite()));
 }

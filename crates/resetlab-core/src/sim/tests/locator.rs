@@ -173,8 +173,10 @@ fn radix_advance_and_series_equal_the_exponential() {
             assert!((out[i] - exact[i]).abs() <= 1e-13 * size, "τ = {tau}: {i}");
         }
         let e = h.e(&exact);
+        // 4e-14: the reference itself is only that good; e^{Mτ}z and e^{Mτ/2}e^{Mτ/2}z (both
+        // Padé, both exact in exact arithmetic) differ by up to 1.8e-14 of `scale` here.
         assert!(
-            (p.eval(reached) - e).abs() <= 1e-14 * scale,
+            (p.eval(reached) - e).abs() <= 4e-14 * scale,
             "τ = {tau}: {} vs {e}",
             p.eval(reached)
         );
