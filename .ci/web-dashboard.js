@@ -1,8 +1,9 @@
 // Browser measurement of the dashboard (playwright-core driving Debian's Chromium): hover over
 // an empty part of the page for 3 s (the baseline), then drag the λ and the ω_rα slider for 3 s
 // each with the mouse held. The app logs the CPU time of its frames (eframe's measure: update,
-// tessellation, paint) as "resetlab: frame-ms a b c … | live-starts N"; the page records its
-// requestAnimationFrame intervals (what the user sees). Prints per phase:
+// tessellation, paint), its own part of it and its live restarts into window.__resetlabFrames
+// while that array exists; the page records its requestAnimationFrame intervals (what the user
+// sees). Prints per phase:
 //   frame-ms p50=X p95=Y max=Z
 //   raf-ms p50=X p95=Y max=Z
 // and fails if a drag restarted no live simulation (the drag missed its slider). Then opens 24
@@ -130,33 +131,19 @@ function stats(v) {
     requestAnimationFrame(tick);
   });
 
-  // Frame times and live restarts logged during a phase.
-  function frameLog(from) {
-    const ms = [];
-    const show = [];
-    let starts = [];
-    for (const l of logs.slice(from)) {
-      const m = l.match(/resetlab: frame-ms ([0-9. ]+)\| live-starts (\d+)/);
-      if (m) {
-        ms.push(...m[1].trim().split(/\s+/).map(Number));
-        starts.push(Number(m[2]));
-      }
-      const sm = l.match(/\| show-ms ([0-9. ]+)/);
-      if (sm) show.push(...sm[1].trim().split(/\s+/).map(Number));
-    }
-    return { ms, starts, show };
-  }
-
+  // Frame times and live restarts of a phase: the app appends [frame-ms, show-ms, live-starts]
+  // per frame to window.__resetlabFrames while that array exists (created here per phase).
   async function phase(name, body) {
-    await page.evaluate(() => { window.__raf = []; });
-    const from = logs.length;
+    await page.evaluate(() => { window.__raf = []; window.__resetlabFrames = []; });
     await body();
-    // The last batch of frame times is logged every 10 frames: wait for one more line.
-    await page.waitForTimeout(600);
+    await page.waitForTimeout(200);
     const raf = (await page.evaluate(() => window.__raf)).slice(1);
-    const { ms, starts, show } = frameLog(from);
-    const earlier = frameLog(0).starts.slice(0, frameLog(0).starts.length - starts.length);
-    const before = earlier.length ? earlier[earlier.length - 1] : 0;
+    // The first row is the frame before the phase (eframe reports the previous frame's time).
+    const rows = (await page.evaluate(() => { const r = window.__resetlabFrames; window.__resetlabFrames = undefined; return r; })).slice(1);
+    const ms = rows.map((r) => r[0]);
+    const show = rows.map((r) => r[1]);
+    const starts = rows.map((r) => r[2]);
+    const before = starts.length ? starts[0] : 0;
     console.log(`${name}: frame-ms ${stats(ms)}`);
     console.log(`${name}: raf-ms ${stats(raf)}`);
     // The app's own part of frame-ms (layout and computation; the rest is tessellation and paint).

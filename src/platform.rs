@@ -85,6 +85,30 @@ pub fn read_dropped(
     }
 }
 
+/// Append one frame's figures to the page's `window.__resetlabFrames` if a page script created
+/// that array (the browser test does, per phase; nothing is kept otherwise). Nothing natively.
+pub fn record_frame(_figures: &[f64]) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let Some(w) = web_sys::window() else {
+            return;
+        };
+        let key = wasm_bindgen::JsValue::from_str("__resetlabFrames");
+        let Ok(v) = js_sys::Reflect::get(&w, &key) else {
+            return;
+        };
+        // `dyn_into`, not `Array::from`: that is JavaScript's Array.from, a copy.
+        use wasm_bindgen::JsCast as _;
+        if let Ok(frames) = v.dyn_into::<js_sys::Array>() {
+            let row: js_sys::Array = _figures
+                .iter()
+                .map(|&x| wasm_bindgen::JsValue::from_f64(x))
+                .collect();
+            frames.push(&row);
+        }
+    }
+}
+
 /// Seconds from an arbitrary origin.
 pub fn now_s() -> f64 {
     #[cfg(target_arch = "wasm32")]

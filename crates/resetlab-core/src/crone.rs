@@ -131,13 +131,16 @@ impl Crone {
     /// The approximation at s, evaluated as the product formula.
     pub fn eval(&self, s: Complex64) -> Complex64 {
         // The corners are geometric: z_m = ω_l r^(2m−1−λ), p_m = ω_l r^(2m−1+λ) with
-        // r = (ω_h/ω_l)^(1/2N). Three powers and products instead of 2N powers and two vectors
-        // per call (sweeps call this for every harmonic at every frequency).
+        // r = (ω_h/ω_l)^(1/2N), so products instead of 2N powers and two vectors per call (sweeps
+        // call this for every harmonic at every frequency). With L = ln r: r² = e^{2L},
+        // z₁ = ω_l e^{(1−λ)L}, p₁ = ω_l e^{(1+λ)L}: one logarithm and three exponentials (a power
+        // is both, and costs more in the browser).
         let one = Complex64::new(1.0, 0.0);
-        let r2 = (self.w_h / self.w_l).powf(1.0 / self.n as f64);
+        let l = (self.w_h / self.w_l).ln() / (2.0 * self.n as f64);
+        let r2 = (2.0 * l).exp();
         let (mut z, mut p) = (
-            self.corner(1.0 - self.lambda),
-            self.corner(1.0 + self.lambda),
+            self.w_l * ((1.0 - self.lambda) * l).exp(),
+            self.w_l * ((1.0 + self.lambda) * l).exp(),
         );
         let mut acc = one;
         for _ in 0..self.n {

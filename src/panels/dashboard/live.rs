@@ -20,16 +20,16 @@ use crate::state::{AppState, SimSettings, Tab};
 /// the budget below is kept to about that).
 const STEPS_PER_PIECE: u64 = 100;
 /// The browser's budget per frame for the live run: the rest of the frame is drawing.
-const LIVE_BUDGET_S: f64 = 0.004;
+const LIVE_BUDGET_S: f64 = 0.003;
 /// The browser's frame (16 ms at 60 Hz) less what the drawing after the live run takes
-/// (layout, tessellation, paint: ≈ 5 ms of a dashboard frame in headless Chromium): the live
+/// (layout, tessellation, paint: 5–7 ms of a dashboard frame in headless Chromium): the live
 /// run gets what the analyses before it left of this, at most [`LIVE_BUDGET_S`], at least one
 /// piece.
-const FRAME_WORK_S: f64 = 0.010;
+const FRAME_WORK_S: f64 = 0.009;
 /// Samples of the live run (the plot thins them to its pixels).
 const LIVE_SAMPLES: usize = 2000;
 /// Frames per logged line of frame times.
-const FRAMES_PER_LOG: usize = 30;
+const FRAMES_PER_LOG: usize = 60;
 
 /// What the live run has so far.
 #[derive(Default)]
@@ -315,17 +315,19 @@ impl Live {
         self.live.running()
     }
 
-    /// Keep the CPU time of the last frame (eframe's measure: logic, tessellation and paint);
-    /// every [`FRAMES_PER_LOG`] frames one console line `resetlab: frame-ms a b c …` for the
-    /// browser test (one line, not one per frame: logging costs too).
-    /// The app's own part of it (layout and computation since `show_start_s`, before
-    /// tessellation) is logged after the restarts as `| show-ms …`: the rest is egui's and the
-    /// painter's. In the browser only (the native app has no console to read).
+    /// The CPU time of the last frame (eframe's measure: logic, tessellation and paint) and the
+    /// app's own part of it (layout and computation since `show_start_s`, before tessellation),
+    /// with the live restarts so far, for the browser test: every frame into the page's
+    /// `window.__resetlabFrames` when the test asks for it (`platform::record_frame`, a few
+    /// microseconds), and every [`FRAMES_PER_LOG`] frames one console line
+    /// `resetlab: frame-ms a b c … | live-starts N | show-ms …` for a person watching (a console
+    /// line costs a millisecond or two with the test listening). In the browser only.
     pub fn log_frame(&mut self, cpu_s: Option<f32>, show_start_s: f64) {
         let show_s = crate::platform::now_s() - show_start_s;
         let Some(s) = cpu_s.filter(|_| cfg!(target_arch = "wasm32")) else {
             return;
         };
+        crate::platform::record_frame(&[f64::from(s) * 1e3, show_s * 1e3, self.live_starts as f64]);
         self.frame_ms.push((s * 1e3, show_s * 1e3));
         if self.frame_ms.len() >= FRAMES_PER_LOG {
             let ms = |f: fn(&(f32, f64)) -> f64| -> String {

@@ -173,14 +173,19 @@ impl Flow {
         // e^{Mt} = D e^{D⁻¹MD t} D⁻¹ on the balanced matrix (as lti::expm_balanced, balanced once).
         let (mb, d) = crate::lti::balancing(m, n);
         // Everything in the balanced coordinates, back to z's once per matrix kept.
-        let unbalance = |e: &DMatrix<f64>| {
-            Stack::from_matrix(&DMatrix::from_fn(n, n, |i, j| d[i] * e[(i, j)] / d[j]))
+        let unbalance = |mut e: DMatrix<f64>| {
+            for j in 0..n {
+                for i in 0..n {
+                    e[(i, j)] *= d[i] / d[j];
+                }
+            }
+            Stack::from_matrix(&e)
         };
-        let p0 = unbalance(&expm_small(&(&mb * step)));
+        let p0 = unbalance(expm_small(&(&mb * step)));
         let mut digits = Vec::with_capacity(RADIX_LEVELS * 15);
         for k in 1..=RADIX_LEVELS {
             let h = step / 16f64.powi(k as i32);
-            digits.extend(level_digits(&(&mb * h)).iter().map(unbalance));
+            digits.extend(level_digits(&(&mb * h)).into_iter().map(unbalance));
         }
         let m_norm = (0..n)
             .map(|i| (0..n).map(|j| mb[(i, j)].abs()).sum::<f64>())

@@ -70,9 +70,12 @@ pub(super) fn level_digits(x: &DMatrix<f64>) -> Vec<DMatrix<f64>> {
                     .collect();
                 let mut e = DMatrix::<f64>::zeros(n, n);
                 for (p, c) in powers.iter().zip(&coef).rev() {
-                    e += p * *c;
+                    e.zip_apply(p, |a, b| *a += c * b);
                 }
-                e + DMatrix::<f64>::identity(n, n)
+                for i in 0..n {
+                    e[(i, i)] += 1.0;
+                }
+                e
             })
             .collect();
     }
