@@ -37,7 +37,11 @@ pub fn design_style(k: usize) -> LineStyle {
 /// Colours of the curves that are not harmonics.
 pub const LINEAR_COLOR: Color32 = Color32::from_rgb(119, 172, 48);
 pub const PID_COLOR: Color32 = Color32::from_gray(110);
-pub const PSEUDO_COLOR: Color32 = Color32::from_rgb(20, 20, 20);
+/// ψ and the pseudo-sensitivity: the strongest text colour of the theme (near black on the
+/// light theme, as in the paper's figures; near white on the dark one, where black would vanish).
+pub fn pseudo_color(ctx: &egui::Context) -> Color32 {
+    ctx.global_style().visuals.strong_text_color()
+}
 pub const SIM_COLOR: Color32 = Color32::from_rgb(200, 30, 30);
 pub const PAPER_COLOR: Color32 = Color32::from_rgb(0, 150, 150);
 pub const RESET_COLOR: Color32 = Color32::RED;

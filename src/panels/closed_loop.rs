@@ -134,7 +134,7 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
     curves.push((
         "|S_∞| (pseudo-sensitivity)".into(),
         style::log_points(&pred.f_hz, &pred.pseudo_db),
-        style::PSEUDO_COLOR,
+        style::pseudo_color(ui.ctx()),
         egui_plot::LineStyle::Solid,
     ));
     curves.push((

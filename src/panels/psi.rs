@@ -54,7 +54,7 @@ impl Panel for PsiPanel {
                     format!("{prefix}{EXACT}"),
                     &fa.f_hz,
                     &fa.psi_exact_deg,
-                    style::PSEUDO_COLOR,
+                    style::pseudo_color(ui.ctx()),
                 )
                 .style(line),
             );

@@ -18,11 +18,12 @@ pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
         "ψ",
         &a.f_hz,
         &a.psi_exact_deg,
-        style::PSEUDO_COLOR,
+        style::pseudo_color(ui.ctx()),
     )];
     freq_plot("dash-psi", YUnit::Deg, "ψ (deg)")
         .width(w)
         .height(h)
+        .show_background(false)
         .label_formatter(style::curves_readout(&curves, "°"))
         .show(ui, |p| {
             style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
@@ -47,6 +48,7 @@ pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32)
     )
     .width(w)
     .height(h)
+    .show_background(false)
     .legend(Legend::default())
     .label_formatter(style::curves_readout(&curves, "dB"))
     .show(ui, |p| {
@@ -76,6 +78,7 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
     Plot::new("dash-e")
         .width(w)
         .height(h)
+        .show_background(false)
         .include_x(0.0)
         .include_x(d.t_end)
         .label_formatter(crate::plots::time_label(""))
@@ -102,6 +105,7 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
     Plot::new("dash-x")
         .width(w)
         .height(h)
+        .show_background(false)
         .legend(Legend::default())
         .label_formatter(crate::plots::time_label(""))
         .y_axis_label("x_reset, element alone")
@@ -147,6 +151,7 @@ pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
     let width = style::line_width(ui.ctx());
     freq_plot("dash-normalised", YUnit::Db, "|G_n|/|G_1| (dB)")
         .height(h)
+        .show_background(false)
         .legend(Legend::default())
         .label_formatter(style::curves_readout(&curves, "dB"))
         .show(ui, |p| {
