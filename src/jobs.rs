@@ -175,6 +175,15 @@ impl<W: Work> Lane<W> {
         }
     }
 
+    /// Run no piece of sliced work in this frame (the next poll of this frame collects only a
+    /// worker's messages); it resumes in the next frame.
+    pub fn hold(&mut self, ctx: &egui::Context) {
+        if let Some((_, _, last_frame)) = self.current.as_mut().and_then(|c| c.here.as_mut()) {
+            *last_frame = Some(ctx.cumulative_frame_nr());
+            ctx.request_repaint();
+        }
+    }
+
     /// Change the per-frame budget of sliced work in progress (it runs at least one piece per
     /// frame whatever the budget); nothing for work on a thread.
     pub fn set_slice_budget(&mut self, budget_s: f64) {

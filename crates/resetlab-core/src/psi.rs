@@ -157,8 +157,11 @@ fn roots(t: &Transfer<'_>, w_min: f64, w_max: f64) -> Result<Vec<f64>> {
     let mut roots = Vec::new();
     let mut w0 = w_min;
     let mut h0 = f(w0)?;
+    // The scan's points by one ratio (no power per point: this runs for every edit of a design);
+    // the drift over the scan is a few hundred ulps, and the last point is w_max itself.
+    let ratio = (w_max / w_min).powf(1.0 / steps as f64);
     for k in 1..=steps {
-        let w1 = w_min * (w_max / w_min).powf(k as f64 / steps as f64);
+        let w1 = if k == steps { w_max } else { w0 * ratio };
         let h1 = f(w1)?;
         if h0.im == 0.0 && h0.re > 0.0 {
             roots.push(w0);

@@ -20,12 +20,12 @@ use crate::state::{AppState, SimSettings, Tab};
 /// the budget below is kept to about that).
 const STEPS_PER_PIECE: u64 = 100;
 /// The browser's budget per frame for the live run: the rest of the frame is drawing.
-const LIVE_BUDGET_S: f64 = 0.003;
-/// The browser's frame (16 ms at 60 Hz) less what the drawing after the live run takes
-/// (layout, tessellation, paint: 5–7 ms of a dashboard frame in headless Chromium): the live
-/// run gets what the analyses before it left of this, at most [`LIVE_BUDGET_S`], at least one
-/// piece.
-const FRAME_WORK_S: f64 = 0.009;
+const LIVE_BUDGET_S: f64 = 0.002;
+/// The browser's frame (16 ms at 60 Hz) less what the drawing after the live run takes and a
+/// margin (layout, tessellation, paint: 5–7 ms of a dashboard frame in headless Chromium): the
+/// live run gets what the analyses before it left of this, at most [`LIVE_BUDGET_S`]; one piece
+/// when nothing is left, none when the analyses overran (never two frames in a row).
+const FRAME_WORK_S: f64 = 0.008;
 /// Samples of the live run (the plot thins them to its pixels).
 const LIVE_SAMPLES: usize = 2000;
 /// Frames per logged line of frame times.
@@ -153,6 +153,8 @@ pub struct Live {
     live_last: Option<Arc<LiveData>>,
     /// How many live runs were started (each newer one cancels the older).
     pub live_starts: usize,
+    /// The last frame ran no piece of the live run (its analyses took the frame's work).
+    live_held: bool,
     frame_ms: Vec<(f32, f64)>,
 }
 
@@ -170,6 +172,7 @@ impl Default for Live {
             live_for: None,
             live_last: None,
             live_starts: 0,
+            live_held: false,
             frame_ms: Vec::with_capacity(FRAMES_PER_LOG),
         }
     }
@@ -256,7 +259,15 @@ impl Live {
         }
         if let Exec::Sliced { budget_s } = exec {
             let left = FRAME_WORK_S - (crate::platform::now_s() - frame_start_s);
-            (self.live).set_slice_budget(left.clamp(0.0, budget_s.min(LIVE_BUDGET_S)));
+            // A frame whose analyses already took all of it runs no piece (a restart's first
+            // piece sets the run up, milliseconds in the browser), but never two in a row.
+            if left <= 0.0 && !self.live_held {
+                self.live.hold(ctx);
+                self.live_held = true;
+            } else {
+                self.live_held = false;
+                (self.live).set_slice_budget(left.clamp(0.0, budget_s.min(LIVE_BUDGET_S)));
+            }
         }
         if let Some(done) = self.live.poll(ctx) {
             self.live_last = Some(done);
