@@ -98,11 +98,9 @@ pub(super) fn level_digits(x: &DMatrix<f64>) -> Vec<DMatrix<f64>> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn taylor_exponential_equals_pade_below_and_hands_over_above() {
-        // A stiff, non-normal 14×14 matrix (poles spread over four decades, strong coupling)
-        // scaled to norms from 1e-14 to 3: wherever the series is used it must equal the Padé
-        // exponential to rounding, and e^X e^{−X} = I checks both independently.
+    /// A stiff, non-normal 14×14 matrix of unit 1-norm: poles spread over four decades, strong
+    /// coupling above the diagonal.
+    fn stiff() -> DMatrix<f64> {
         let n = 14;
         let m = DMatrix::from_fn(n, n, |i, j| {
             if i == j {
@@ -113,12 +111,15 @@ mod tests {
                 ((i * 7 + j * 3) % 5) as f64 - 2.0
             }
         });
-        let norm1 = |x: &DMatrix<f64>| {
-            (0..n)
-                .map(|j| x.column(j).iter().map(|v| v.abs()).sum::<f64>())
-                .fold(0.0, f64::max)
-        };
-        let base = &m / norm1(&m);
+        &m / norm1(&m)
+    }
+
+    #[test]
+    fn taylor_exponential_equals_pade_below_and_hands_over_above() {
+        // The stiff matrix scaled to norms from 1e-14 to 3: wherever the series is used it must equal the Padé
+        // exponential to rounding, and e^X e^{−X} = I checks both independently.
+        let base = stiff();
+        let n = base.nrows();
         let mut used_series = 0;
         for k in 0..=30 {
             let s = 3.0 * 10f64.powf(-(k as f64) * 14.0 / 30.0);
@@ -145,17 +146,7 @@ mod tests {
     fn every_radix_digit_equals_its_exponential() {
         // e^{dX}, d = 1 … 15, of a level from the shared powers (short series) or from binary
         // exponentials and products (long series), against a Padé exponential of dX itself.
-        let n = 14;
-        let m = DMatrix::from_fn(n, n, |i, j| {
-            if i == j {
-                -(10f64.powf(4.0 * i as f64 / (n - 1) as f64))
-            } else if j == i + 1 {
-                50.0 * (1.0 + i as f64)
-            } else {
-                ((i * 7 + j * 3) % 5) as f64 - 2.0
-            }
-        });
-        let base = &m / norm1(&m);
+        let base = stiff();
         let (mut series, mut products) = (0, 0);
         for k in 0..=12 {
             let x = &base * (0.3 * 16f64.powi(-k));
