@@ -28,6 +28,12 @@ const LIVE_BUDGET_S: f64 = 0.002;
 const FRAME_WORK_S: f64 = 0.008;
 /// Samples of the live run (the plot thins them to its pixels).
 const LIVE_SAMPLES: usize = 2000;
+/// Idle frames after the start in which the browser runs what a slider drag runs (a build, the
+/// analyses, a live run's set-up and first piece; results dropped): V8 first compiles WebAssembly
+/// with its baseline compiler and optimises a function only once it has run enough, so the first
+/// second of the first drag ran at half speed (frames of 17–30 ms where the same drag later
+/// takes 8–12). Each warm-up frame costs a few milliseconds while nothing else happens.
+const WARM_UP_FRAMES: u8 = 8;
 /// Frames per logged line of frame times.
 const FRAMES_PER_LOG: usize = 60;
 
@@ -155,6 +161,8 @@ pub struct Live {
     pub live_starts: usize,
     /// The last frame ran no piece of the live run (its analyses took the frame's work).
     live_held: bool,
+    /// Warm-up frames done (browser only).
+    warmed: u8,
     frame_ms: Vec<(f32, f64)>,
 }
 
@@ -173,6 +181,7 @@ impl Default for Live {
             live_last: None,
             live_starts: 0,
             live_held: false,
+            warmed: 0,
             frame_ms: Vec::with_capacity(FRAMES_PER_LOG),
         }
     }
@@ -267,6 +276,15 @@ impl Live {
             } else {
                 self.live_held = false;
                 (self.live).set_slice_budget(left.clamp(0.0, budget_s.min(LIVE_BUDGET_S)));
+            }
+        }
+        let idle = !dragging && !self.live.running();
+        if let (Exec::Sliced { .. }, true, Some(b)) = (exec, idle, &self.built) {
+            if tab == Tab::Dashboard && self.warmed < WARM_UP_FRAMES {
+                self.warmed += 1;
+                crate::analysis::warm_up(&state.shared.design, b, &state.shared);
+                let _ = LiveWork::new(b.clone(), state.shared.sim.clone()).step();
+                ctx.request_repaint();
             }
         }
         if let Some(done) = self.live.poll(ctx) {
