@@ -31,7 +31,6 @@ pub fn displayable(msg: &str) -> String {
     msg.replace('ᴿ', "^R")
 }
 
-/// The curves of `design` from its build, or from its element alone when the build failed.
 /// The analyses of a design whose build is given, results dropped: the browser's warm-up of the
 /// code a slider drag runs (see `panels::dashboard::live`).
 pub fn warm_up(design: &Design, built: &Arc<BuiltDesign>, shared: &crate::state::SharedState) {
@@ -39,6 +38,7 @@ pub fn warm_up(design: &Design, built: &Arc<BuiltDesign>, shared: &crate::state:
     let _ = analyse_design(design, Ok(built.clone()), shared);
 }
 
+/// The curves of `design` from its build, or from its element alone when the build failed.
 fn analyse_design(
     design: &Design,
     built: Result<Arc<BuiltDesign>, String>,

@@ -116,8 +116,9 @@ mod tests {
 
     #[test]
     fn taylor_exponential_equals_pade_below_and_hands_over_above() {
-        // The stiff matrix scaled to norms from 1e-14 to 3: wherever the series is used it must equal the Padé
-        // exponential to rounding, and e^X e^{−X} = I checks both independently.
+        // The stiff matrix scaled to norms from 1e-14 to 3: wherever the series is used it must
+        // equal the Padé exponential to rounding, and e^X e^{−X} = I checks both independently;
+        // the series must serve the small norms and Padé the large ones.
         let base = stiff();
         let n = base.nrows();
         let mut used_series = 0;
@@ -135,11 +136,14 @@ mod tests {
             let inv = expm_small(&(-&x));
             let eye = DMatrix::<f64>::identity(n, n);
             assert!(norm1(&(&fast * &inv - &eye)) <= 1e-14, "‖X‖ = {s}");
-            if s < 0.01 {
+            if taylor_degree(norm1(&x)).is_some() {
                 used_series += 1;
             }
         }
-        assert!(used_series >= 20);
+        assert!(
+            (20..31).contains(&used_series),
+            "series used at {used_series} of 31 scales"
+        );
     }
 
     #[test]
