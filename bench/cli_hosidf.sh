@@ -18,3 +18,5 @@ per_run() { # median of 5 batches, ms per process
 }
 echo "resetlab hosidf, 1000 frequencies × 5 harmonics: $(per_run "$bin" hosidf --preset fig-fosre --freq-hz "$freqs" --harmonics 1,3,5,7,9) ms per process"
 echo "/bin/true: $(per_run /bin/true) ms per process"
+# build.rs links the binary statically where it can; say which this run measured.
+echo "binary: $(ldd "$bin" 2>&1 | head -1 | sed 's/^[[:space:]]*//')"

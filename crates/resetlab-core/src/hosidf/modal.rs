@@ -58,6 +58,14 @@ fn exp_mode(mu: Complex64, t: f64) -> Complex64 {
     }
 }
 
+/// 1/z by one real division (num-complex's `z⁻¹` and `a / z` divide twice): the sweep's inner loop
+/// is these reciprocals. Overflows where `a / z` does (|z|² out of range), and 1/0 is not finite,
+/// which `finite_harmonic` reports.
+fn recip(z: Complex64) -> Complex64 {
+    let q = 1.0 / z.norm_sqr();
+    Complex64::new(z.re * q, -z.im * q)
+}
+
 impl Modal {
     /// `None` when A is not safely diagonalisable (repeated or clustered eigenvalues: cond(V) > 10⁶,
     /// or an eigen-residual above 10⁻¹²‖A‖).
@@ -220,9 +228,9 @@ impl Modal {
             if dj == zero {
                 return Err(singular_delta_r(w));
             }
-            sigma += r.vu[j] * e / dj;
+            sigma += r.vu[j] * e * recip(dj);
             // vⱼ ŵⱼ with ŵ = ω²Λ⁻¹B̃ diagonal: ω²/(μⱼ² + ω²).
-            alpha += r.vb[j] * (w * w) / (m * m + w * w);
+            alpha += r.vb[j] * (w * w) * recip(m * m + w * w);
         }
         if sigma == zero {
             return Err(singular_delta_r(w));
@@ -233,19 +241,19 @@ impl Modal {
                 zero
             } else {
                 let s = Complex64::new(0.0, order as f64 * w);
-                let mut g = zero;
+                // Σ C̃ᵢuᵢ/(s − μᵢ) and, for the first harmonic, Σ C̃ᵢB̃ᵢ/(s − μᵢ).
+                let (mut gu, mut gb) = (zero, zero);
                 for (i, &m) in self.mu.iter().enumerate() {
-                    let num = if order == 1 {
-                        r.cb[i] + jf * r.cu[i]
-                    } else {
-                        jf * r.cu[i]
-                    };
-                    g += num / (s - m);
+                    let q = recip(s - m);
+                    gu += r.cu[i] * q;
+                    if order == 1 {
+                        gb += r.cb[i] * q;
+                    }
                 }
                 if order == 1 {
-                    g + self.d
+                    gb + jf * gu + self.d
                 } else {
-                    g
+                    jf * gu
                 }
             };
             *slot = finite_harmonic(g, order, w)?;

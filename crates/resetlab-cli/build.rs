@@ -1,0 +1,93 @@
+//! Links the `resetlab` binary statically on Linux with glibc, when the C library's static
+//! archives are installed (Debian: libc6-dev, which a C toolchain brings).
+//!
+//! Why: a script pays for the whole process, and loading shared libraries is most of what a short
+//! call costs. A dynamic Rust binary spends ≈ 0.3 ms in the dynamic loader before `main` (mapping
+//! libc, libm and libgcc_s, binding their symbols; libgcc_s's start-up also queries the CPU, which
+//! is slow in a virtual machine); a static one starts faster than `/bin/true`
+//! (`bench/cli_hosidf.sh`).
+//!
+//! How: the result is what `-C target-feature=+crt-static` gives (a static-pie over the same
+//! standard library), for this binary only. That flag cannot be given to one package: set in a
+//! Cargo config it reaches the desktop app (which loads its graphics libraries at run time) and,
+//! without `--target`, the proc-macros, which cannot be static. rustc links every binary with
+//! `-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc`; a directory of linker scripts under `OUT_DIR`,
+//! searched first and only by this binary, names the static archive for each, and `-static-pie`
+//! makes the C driver start the program without the dynamic loader.
+//!
+//! When an archive is missing, the target is not linux-gnu, the build is a cross build, or
+//! `RESETLAB_CLI_DYNAMIC` is set, the binary is linked as any Rust binary is: the same program, a
+//! little slower to start.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::{env, fs};
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-env-changed=RESETLAB_CLI_DYNAMIC");
+    println!("cargo:rerun-if-env-changed=CC");
+    let var = |k: &str| env::var(k).unwrap_or_default();
+    let static_already = var("CARGO_CFG_TARGET_FEATURE")
+        .split(',')
+        .any(|f| f == "crt-static");
+    if var("CARGO_CFG_TARGET_OS") != "linux"
+        || var("CARGO_CFG_TARGET_ENV") != "gnu"
+        || static_already
+        // The host's C compiler finds the host's archives: not for a cross build.
+        || var("HOST") != var("TARGET")
+        || env::var_os("RESETLAB_CLI_DYNAMIC").is_some()
+    {
+        return;
+    }
+    let Some(out) = env::var_os("OUT_DIR").map(PathBuf::from) else {
+        return;
+    };
+    let cc = env::var("CC").unwrap_or_else(|_| "cc".into());
+    match write_scripts(&cc, &out.join("static-libs")) {
+        Some(dir) => {
+            println!("cargo:rustc-link-arg-bin=resetlab=-L{}", dir.display());
+            println!("cargo:rustc-link-arg-bin=resetlab=-static-pie");
+            // For the test that checks the link took (tests/linking.rs).
+            println!("cargo:rustc-env=RESETLAB_CLI_LINK=static");
+        }
+        None => println!(
+            "cargo:warning=static C archives not found ({cc} -print-file-name=libc.a): \
+             resetlab is linked dynamically"
+        ),
+    }
+}
+
+/// The archive `lib<name>.a` as the C compiler finds it, if installed.
+fn archive(cc: &str, name: &str) -> Option<PathBuf> {
+    let out = Command::new(cc)
+        .arg(format!("-print-file-name=lib{name}.a"))
+        .output()
+        .ok()?;
+    let path = PathBuf::from(String::from_utf8(out.stdout).ok()?.trim());
+    // Not found, the driver echoes the bare name back.
+    (out.status.success() && path.is_absolute() && path.is_file()).then_some(path)
+}
+
+/// One linker script per library rustc names, each pointing at the static archive(s); `None` if
+/// any archive is missing.
+fn write_scripts(cc: &str, dir: &Path) -> Option<PathBuf> {
+    // Quoted: a path may hold spaces.
+    let find = |name: &str| archive(cc, name).map(|p| format!("\"{}\"", p.display()));
+    let (c, gcc, gcc_eh) = (find("c")?, find("gcc")?, find("gcc_eh")?);
+    let mut scripts = vec![
+        // The unwinder, statically, as crt-static links it.
+        ("gcc_s", format!("INPUT({gcc_eh})")),
+        // glibc's static archive needs libgcc's helpers and unwinder, resolved as one group
+        // (what the C driver does for `-static`).
+        ("c", format!("GROUP({c} {gcc} {gcc_eh})")),
+    ];
+    for name in ["m", "pthread", "rt", "dl", "util"] {
+        scripts.push((name, format!("INPUT({})", find(name)?)));
+    }
+    fs::create_dir_all(dir).ok()?;
+    for (name, text) in scripts {
+        fs::write(dir.join(format!("lib{name}.a")), text + "\n").ok()?;
+    }
+    Some(dir.to_path_buf())
+}
