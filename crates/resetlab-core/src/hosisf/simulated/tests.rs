@@ -57,8 +57,9 @@ fn pid_loop_steady_state_is_the_linear_sensitivity() {
                 );
             }
             assert_eq!(st.resets_per_period, 0.0);
-            // (`periodic` is not asserted: the simulation's boundary-state check reports
-            // false for this linear loop at 150 and 700 Hz although every metric is exact.)
+            // Periodic at every frequency, also at 150 and 700 Hz where the run is long (a
+            // boundary that fell between two pieces, rounded apart, was once left unrecorded).
+            assert!(st.periodic, "{name} {w}");
             assert!(p.stopped.is_none(), "{name} {w}");
         }
     }

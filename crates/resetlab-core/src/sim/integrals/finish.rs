@@ -17,22 +17,27 @@ impl Integrals {
         {
             return;
         }
-        let first = ((a - t0) / period).ceil().max(0.0) as usize;
-        let mut k = first;
+        // From the next unrecorded boundary on, every one this piece reaches. One that fell between
+        // the previous piece's end and this piece's start (the two are the same instant, rounded
+        // apart on a long run) is this piece's start.
+        let mut k = self.next_boundary;
         while k < self.boundary.len() {
             let tk = t0 + k as f64 * period;
             if tk > b {
                 break;
             }
-            if tk >= a && self.boundary[k].is_none() {
-                let mut zk = flow.buffer();
-                flow.advance(z, tk - a, &mut zk, &mut sc.d);
-                zk.truncate(self.n);
-                self.boundary[k] = Some(zk);
-                self.next_boundary = self.next_boundary.max(k + 1);
-            }
+            // Earlier than this piece only by rounding: every piece passes through here.
+            debug_assert!(
+                a - tk <= 1e-9 * period.max(a.abs()),
+                "boundary {tk} before {a}"
+            );
+            let mut zk = flow.buffer();
+            flow.advance(z, (tk - a).max(0.0), &mut zk, &mut sc.d);
+            zk.truncate(self.n);
+            self.boundary[k] = Some(zk);
             k += 1;
         }
+        self.next_boundary = k;
     }
 
     /// The metrics, given every reset instant of the run.
