@@ -30,17 +30,33 @@ pub fn freq_csv(f_hz: &[f64], head: &str, series: &[(String, &[f64])]) -> String
 /// A closed-loop run as CSV: t, r, e, u, y.
 pub fn time_csv(c: &SimResult) -> String {
     let mut out = String::new();
-    let _ = writeln!(
+    // The element's output and resetting state, where the loop has a reset element: u_R jumps at
+    // the resets, which fall between samples (the instants and both sides of each jump are the
+    // CLI's `resets_s` and `u_r_at_resets`).
+    let element = c.u_r.len() == c.t.len() && c.x_reset.len() == c.t.len() && !c.t.is_empty();
+    let _ = write!(
         out,
         "t (s),r (reference),e (tracking error; closed loop; exact hybrid simulation; law {}),u (plant input),y (plant output)",
         c.law
     );
+    if element {
+        let _ = write!(
+            out,
+            ",u_R (reset element output; jumps at the {} resets),x_r (resetting state)",
+            c.resets_s.len()
+        );
+    }
+    out.push('\n');
     for i in 0..c.t.len() {
-        let _ = writeln!(
+        let _ = write!(
             out,
             "{:e},{:e},{:e},{:e},{:e}",
             c.t[i], c.r[i], c.e[i], c.u[i], c.y[i]
         );
+        if element {
+            let _ = write!(out, ",{:e},{:e}", c.u_r[i], c.x_reset[i]);
+        }
+        out.push('\n');
     }
     out
 }

@@ -8,25 +8,32 @@ use egui_kittest::Harness;
 use resetlab::animation::{FLASH_WALL_S, SLOW_HALF_WIDTH_PERIODS};
 use resetlab::app::ResetLabApp;
 use resetlab::state::Tab;
-use resetlab_core::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions};
+use resetlab_core::sim::{simulate_closed_loop, Reference, ResetLaw, SimOptions, SimResult};
 use resetlab_core::units::hz_to_rad_s;
 
 const CURSOR: &str = "cursor t (s)";
 
+/// The core's own run of set 1's SOSRE at 2 Hz (r = sin 4πt, 6 periods, 3000 samples).
+fn core_run() -> SimResult {
+    let mut app = ResetLabApp::default();
+    app.load_preset("set1-sosre");
+    let built = app.state.shared.design.build().unwrap();
+    let reference = Reference::sine(1.0, hz_to_rad_s(2.0)).unwrap();
+    let mut opts = SimOptions::new(reference, 3.0, ResetLaw::Exact);
+    opts.samples = 3000;
+    opts.max_resets = 50_000;
+    simulate_closed_loop(&built, &opts).unwrap()
+}
+
 /// The Time view of set 1's SOSRE at 2 Hz (two resets per period under the exact law), and the
-/// reset instants of the core's own run of that loop (r = sin 4πt, 6 periods).
+/// reset instants of the core's own run of that loop.
 fn time_view() -> (Harness<'static, ResetLabApp>, Vec<f64>) {
     let mut app = ResetLabApp::default();
     app.load_preset("set1-sosre");
     app.state.shared.tab = Tab::Time;
     let s = &app.state.shared.sim;
     assert_eq!((s.freq_hz, s.amplitude, s.periods), (2.0, 1.0, 6.0));
-    let built = app.state.shared.design.build().unwrap();
-    let reference = Reference::sine(1.0, hz_to_rad_s(2.0)).unwrap();
-    let mut opts = SimOptions::new(reference, 3.0, ResetLaw::Exact);
-    opts.samples = 3000;
-    opts.max_resets = 50_000;
-    let resets = simulate_closed_loop(&built, &opts).unwrap().resets_s;
+    let resets = core_run().resets_s;
     assert!(resets.len() >= 10, "{} resets", resets.len());
     let mut h = Harness::builder()
         .with_size(egui::vec2(1400.0, 1000.0))
@@ -35,6 +42,52 @@ fn time_view() -> (Harness<'static, ResetLabApp>, Vec<f64>) {
     let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
     assert_eq!(shown.resets_s, resets, "the view animates another run");
     (h, resets)
+}
+
+#[test]
+fn the_time_csv_holds_the_elements_output_and_resetting_state_of_the_run() {
+    let (mut h, resets) = time_view();
+    let run = core_run();
+    let csv = h.state_mut().current_csv();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 7, "{header:?}");
+    assert_eq!(
+        header[5],
+        format!(
+            "u_R (reset element output; jumps at the {} resets)",
+            resets.len()
+        )
+    );
+    assert_eq!(header[6], "x_r (resetting state)");
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), run.t.len());
+    for (i, row) in rows.iter().enumerate() {
+        // Written in full precision: the core's numbers, bit for bit.
+        assert_eq!(row[0], run.t[i]);
+        assert_eq!(row[5], run.u_r[i], "u_R at t = {}", run.t[i]);
+        assert_eq!(row[6], run.x_reset[i], "x_r at t = {}", run.t[i]);
+    }
+    // At its ω_lb the SOSRE's resetting state is zero at the resets (the paper's design point):
+    // the sample nearest each reset is within one sample's travel of zero.
+    let dt = run.t[1] - run.t[0];
+    let slope = run
+        .x_reset
+        .windows(2)
+        .fold(0.0f64, |m, p| m.max((p[1] - p[0]).abs() / dt));
+    for &tr in &resets {
+        let k = ((tr - run.t[0]) / dt).round() as usize;
+        if k < rows.len() {
+            assert!(
+                rows[k][6].abs() <= slope * dt,
+                "x_r({}) = {}",
+                rows[k][0],
+                rows[k][6]
+            );
+        }
+    }
 }
 
 fn set(h: &mut Harness<'_, ResetLabApp>, label: &str, v: f64) {
