@@ -6,7 +6,6 @@ use resetlab_core::presets::PRESETS;
 use resetlab_core::sim::ResetLaw;
 
 use crate::action::Action;
-use crate::plots::DESIGN_COLORS;
 use crate::state::{AppState, SharedState, MAX_PINNED};
 
 const SAVE_SHORTCUT: egui::KeyboardShortcut =
@@ -223,7 +222,19 @@ fn compare(ui: &mut egui::Ui, pinned: &[(String, Design)], actions: &mut Vec<Act
             actions.push(Action::ClearPins);
         }
     });
+    // The plots tell the designs apart by line style (the colours are the harmonics'): the
+    // list shows each design's.
+    let width = crate::style::line_width(ui.ctx());
+    if !pinned.is_empty() {
+        ui.horizontal(|ui| {
+            crate::style::line_sample(ui, crate::style::design_style(0), width);
+            ui.label("current design");
+        });
+    }
     for (i, (name, _)) in pinned.iter().enumerate() {
-        ui.colored_label(DESIGN_COLORS[(i + 1) % DESIGN_COLORS.len()], name);
+        ui.horizontal(|ui| {
+            crate::style::line_sample(ui, crate::style::design_style(i + 1), width);
+            ui.label(name);
+        });
     }
 }

@@ -6,15 +6,6 @@ use egui_plot::{GridInput, GridMark, Line, Plot, PlotPoints};
 use crate::analysis::FreqAnalysis;
 use crate::panels::View;
 
-/// Colours of the current design and up to three pinned ones (the side panel's pin list; the
-/// plots tell designs apart by line style, `style::design_style`).
-pub const DESIGN_COLORS: [egui::Color32; 4] = [
-    egui::Color32::from_rgb(31, 119, 180),
-    egui::Color32::from_rgb(214, 39, 40),
-    egui::Color32::from_rgb(44, 160, 44),
-    egui::Color32::from_rgb(148, 103, 189),
-];
-
 /// A curve against time.
 pub fn time_line(name: impl Into<String>, t: &[f64], y: &[f64]) -> Line<'static> {
     let pts: Vec<[f64; 2]> = t

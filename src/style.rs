@@ -34,6 +34,29 @@ pub fn design_style(k: usize) -> LineStyle {
     }
 }
 
+/// A short sample of `style` in the text colour, drawn as the plots draw it (egui_plot's dash
+/// length and golden-ratio gap, dots of the line's width), for a legend outside a plot.
+pub fn line_sample(ui: &mut egui::Ui, style: LineStyle, width: f32) -> egui::Response {
+    let (rect, response) = ui.allocate_exact_size(egui::vec2(36.0, 12.0), egui::Sense::hover());
+    let color = ui.visuals().text_color();
+    let (a, b) = (rect.left_center(), rect.right_center());
+    let painter = ui.painter();
+    match style {
+        LineStyle::Solid => {
+            painter.line_segment([a, b], egui::Stroke::new(width, color));
+        }
+        LineStyle::Dashed { length } => {
+            let gap = length * (std::f32::consts::GOLDEN_RATIO - 1.0);
+            let stroke = egui::Stroke::new(width, color);
+            painter.extend(egui::Shape::dashed_line(&[a, b], stroke, length, gap));
+        }
+        LineStyle::Dotted { spacing } => {
+            painter.extend(egui::Shape::dotted_line(&[a, b], color, spacing, width));
+        }
+    }
+    response.on_hover_text(format!("{style} in the plots"))
+}
+
 /// Colours of the curves that are not harmonics.
 pub const LINEAR_COLOR: Color32 = Color32::from_rgb(119, 172, 48);
 pub const PID_COLOR: Color32 = Color32::from_gray(110);

@@ -169,4 +169,18 @@ fn a_pinned_design_reads_out_beside_the_current_one() {
     // The two designs differ there by more than the readout's resolution (else the test
     // could not tell them apart).
     assert!((value(&values, "current G_3") - value(&values, "SOSRE G_3")).abs() > 0.5);
+    // The side panel lists both with the line style their curves have: solid for the current
+    // design, egui_plot's loose dashes (10 px) for the first pin.
+    for (label, style) in [("current design", "Solid"), ("SOSRE", "Dashed(10 px)")] {
+        let at = h.get_by_label(label).rect().left_center() - egui::vec2(20.0, 0.0);
+        h.hover_at(at);
+        h.run();
+        h.hover_at(at + egui::vec2(0.5, 0.0));
+        h.run();
+        let tip = format!("{style} in the plots");
+        assert!(
+            h.query_by_label(&tip).is_some(),
+            "{label}: no tooltip '{tip}'"
+        );
+    }
 }
