@@ -471,5 +471,8 @@ pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Compl
     c.iter().zip(x.iter()).map(|(ci, xi)| xi * *ci).sum()
 }
 
+mod eigen;
+pub use eigen::eigenvectors;
+
 #[cfg(test)]
 mod tests;

@@ -71,34 +71,17 @@ impl Modal {
     /// or an eigen-residual above 10⁻¹²‖A‖).
     pub fn new(elem: &ResetElement) -> Option<Self> {
         let a = &elem.sys.a;
-        let n = a.nrows();
-        let mu = crate::lti::eigenvalues(a).ok()?;
+        let (mu, v) = crate::lti::eigenvectors(a).ok()?;
         let ac = a.map(|x| Complex64::new(x, 0.0));
         let norm_a = a.norm().max(1e-300);
-        let mut v = DMatrix::<Complex64>::zeros(n, n);
+        // Every eigenpair to 10⁻¹²‖A‖ (A V − V diag(μ), column by column).
+        let av = &ac * &v;
         for (k, &m) in mu.iter().enumerate() {
-            // Inverse iteration with a shift just off the eigenvalue.
-            let shift = m + Complex64::new(1e-10 * norm_a, 1e-10 * norm_a);
-            let mut sh = ac.clone();
-            for i in 0..n {
-                sh[(i, i)] -= shift;
-            }
-            let lu = sh.lu();
-            let mut x =
-                DVector::<Complex64>::from_fn(n, |i, _| Complex64::new(1.0 + 0.1 * i as f64, 0.3));
-            for _ in 0..3 {
-                x = lu.solve(&x)?;
-                let nx = x.norm();
-                if !(nx.is_finite() && nx > 0.0) {
-                    return None;
-                }
-                x /= Complex64::new(nx, 0.0);
-            }
-            let resid = (&ac * &x - &x * m).norm();
-            if resid > 1e-12 * norm_a {
+            let resid = (av.column(k) - v.column(k) * m).norm();
+            // (NaN fails too.)
+            if resid.is_nan() || resid > 1e-12 * norm_a {
                 return None;
             }
-            v.set_column(k, &x);
         }
         let vinv = v.clone().try_inverse()?;
         if v.norm() * vinv.norm() > 1e6 {

@@ -121,8 +121,32 @@ fn modal_sweep_matches_direct_formulas() {
             }
         }
     }
-    // The FOSRE and FORE presets must take the fast path, or the benchmark measures nothing.
-    assert!(used_modal >= 4, "modal path used for {used_modal} presets");
+    // Every preset but the SORE/SOSRE ones (β = 1: a repeated pole, not diagonalisable) takes
+    // the fast path, the Clegg integrator (A = 0) included, or the benchmark measures nothing.
+    assert!(used_modal >= 7, "modal path used for {used_modal} presets");
+}
+
+#[test]
+fn modal_sweep_of_a_crone_64_element_matches_direct_formulas() {
+    let mut d = crate::presets::preset("fig-fosre").unwrap();
+    if let Some(crate::design::ElementSpec::Fosre { crone_n, .. }) = d.element.as_mut() {
+        *crone_n = Some(64);
+    }
+    let el = d.build().unwrap().element.unwrap();
+    assert!(
+        Modal::new(&el).is_some(),
+        "the 65-state element is diagonalisable"
+    );
+    let w: Vec<f64> = (0..25).map(|k| 0.05 * 10f64.powf(k as f64 / 6.0)).collect();
+    let ns = [1, 3, 5];
+    let sweep = hosidf(&el, &w, &ns).unwrap();
+    for (k, &wk) in w.iter().enumerate() {
+        let direct = harmonics_at(&el, wk, &ns).unwrap();
+        for (h, d) in sweep.harmonics.iter().zip(&direct) {
+            let err = (h.values[k] - d).norm() / direct[0].norm();
+            assert!(err <= 1e-10, "n={} w={wk}: {err:e}", h.n);
+        }
+    }
 }
 
 #[test]

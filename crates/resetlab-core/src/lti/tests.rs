@@ -117,3 +117,97 @@ fn hurwitz_check() {
     let u = StateSpace::from_num_den(&[1.0], &[1.0, -0.1, 4.0]).unwrap();
     assert!(!u.is_hurwitz().unwrap());
 }
+
+/// A = S Λ S⁻¹ with Λ block diagonal (two complex pairs a ± jb as rotation-scaling blocks, three
+/// real eigenvalues over six decades) and S a fixed, well-conditioned mixing: the eigenvalues are
+/// known, and each returned pair must satisfy A v = μ v.
+#[test]
+fn eigenvectors_of_a_mixed_matrix_are_eigenpairs_with_the_known_eigenvalues() {
+    let blocks: [(f64, f64); 2] = [(-0.3, 40.0), (-2e3, 5e3)];
+    let reals = [-1e-2, -7.0, -3e4];
+    let n = 7;
+    let mut lam = DMatrix::<f64>::zeros(n, n);
+    for (k, &(a, b)) in blocks.iter().enumerate() {
+        let i = 2 * k;
+        lam[(i, i)] = a;
+        lam[(i + 1, i + 1)] = a;
+        lam[(i, i + 1)] = b;
+        lam[(i + 1, i)] = -b;
+    }
+    for (k, &r) in reals.iter().enumerate() {
+        lam[(4 + k, 4 + k)] = r;
+    }
+    let s = DMatrix::from_fn(n, n, |i, j| {
+        if i == j {
+            2.0
+        } else {
+            ((3 * i + 5 * j) % 7) as f64 / 7.0 - 0.5
+        }
+    });
+    let a = &s * lam * s.clone().try_inverse().unwrap();
+    let (mu, v) = eigenvectors(&a).unwrap();
+    let mut known: Vec<Complex64> = reals.iter().map(|&r| Complex64::new(r, 0.0)).collect();
+    for &(a, b) in &blocks {
+        known.push(Complex64::new(a, b));
+        known.push(Complex64::new(a, -b));
+    }
+    let ac = a.map(|x| Complex64::new(x, 0.0));
+    for (k, &m) in mu.iter().enumerate() {
+        let near = known
+            .iter()
+            .map(|z| (z - m).norm() / z.norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            near < 1e-11,
+            "μ = {m} is none of the eigenvalues ({near:e})"
+        );
+        let x = v.column(k);
+        assert!((x.norm() - 1.0).abs() < 1e-14);
+        let resid = (&ac * x - x * m).norm();
+        assert!(resid < 1e-13 * a.norm(), "μ = {m}: residual {resid:e}");
+        if m.im == 0.0 {
+            assert!(
+                x.iter().all(|z| z.im == 0.0),
+                "a real eigenvalue's vector is real"
+            );
+        }
+    }
+    // Pairs come as conjugates, vectors too (T and Q are real).
+    for k in 0..n - 1 {
+        if mu[k].im > 0.0 {
+            assert_eq!(mu[k + 1], mu[k].conj());
+            assert!((0..n).all(|p| v[(p, k + 1)] == v[(p, k)].conj()));
+        }
+    }
+    // All seven, each once.
+    let mut hit = vec![false; known.len()];
+    for m in &mu {
+        let j = (0..known.len())
+            .min_by(|&i, &j| (known[i] - m).norm().total_cmp(&(known[j] - m).norm()))
+            .unwrap();
+        hit[j] = true;
+    }
+    assert!(hit.iter().all(|&h| h));
+}
+
+/// The 65-state element of a CRONE-64 FOSRE (poles over four decades and a lightly damped
+/// pair): every eigenpair to 10⁻¹²‖A‖ and V well conditioned, so the modal HOSIDF applies.
+#[test]
+fn eigenvectors_of_a_crone_64_element() {
+    let mut d = crate::presets::preset("fig-fosre").unwrap();
+    if let Some(crate::design::ElementSpec::Fosre { crone_n, .. }) = d.element.as_mut() {
+        *crone_n = Some(64);
+    }
+    let el = d.build().unwrap().element.unwrap();
+    let a = &el.sys.a;
+    assert_eq!(a.nrows(), 65);
+    let (mu, v) = eigenvectors(a).unwrap();
+    let ac = a.map(|x| Complex64::new(x, 0.0));
+    let av = &ac * &v;
+    for (k, &m) in mu.iter().enumerate() {
+        let resid = (av.column(k) - v.column(k) * m).norm();
+        assert!(resid < 1e-12 * a.norm(), "μ = {m}: residual {resid:e}");
+    }
+    let vinv = v.clone().try_inverse().unwrap();
+    assert!(v.norm() * vinv.norm() < 1e6);
+}
