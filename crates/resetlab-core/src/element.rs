@@ -37,6 +37,9 @@ pub struct ResetElement {
     /// Parameters of the second-order and fractional elements (rad/s), for the exact ψ.
     pub w_ra: Option<f64>,
     pub beta: Option<f64>,
+    /// The modal form, decomposed at its first use and then shared by ψ, the HOSIDF sweeps, the
+    /// margins and the closed-loop prediction of this element (`Modal::of`).
+    pub(crate) modal: crate::hosidf::ModalCache,
 }
 
 impl ResetElement {
@@ -76,6 +79,7 @@ impl ResetElement {
             crone: None,
             w_ra: None,
             beta: None,
+            modal: Default::default(),
         })
     }
 
@@ -103,6 +107,7 @@ impl ResetElement {
             crone: None,
             w_ra: None,
             beta: None,
+            modal: Default::default(),
         }
     }
 
@@ -118,6 +123,7 @@ impl ResetElement {
             crone: None,
             w_ra: Some(w_ra),
             beta: None,
+            modal: Default::default(),
         })
     }
 
@@ -144,6 +150,7 @@ impl ResetElement {
             crone: None,
             w_ra: Some(w_ra),
             beta: Some(beta),
+            modal: Default::default(),
         })
     }
 
@@ -159,6 +166,7 @@ impl ResetElement {
             crone: None,
             w_ra: Some(w_ra),
             beta: Some(beta),
+            modal: Default::default(),
         })
     }
 
@@ -195,6 +203,7 @@ impl ResetElement {
             crone: Some(crone),
             w_ra: Some(w_ra),
             beta: Some(beta),
+            modal: Default::default(),
         })
     }
 

@@ -73,7 +73,7 @@ pub fn transfer_to_reset_state(
 struct Transfer<'a> {
     elem: &'a ResetElement,
     method: PsiMethod,
-    modal: Option<Modal>,
+    modal: Option<std::sync::Arc<Modal>>,
 }
 
 impl<'a> Transfer<'a> {
@@ -82,7 +82,7 @@ impl<'a> Transfer<'a> {
         let modal = if fractional || elem.reset_state.is_none() {
             None
         } else {
-            Modal::new(elem)
+            Modal::of(elem)
         };
         Self {
             elem,

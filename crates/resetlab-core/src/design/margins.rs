@@ -77,14 +77,14 @@ impl BuiltDesign {
 /// from the direct formulas by 10⁻¹⁰), else from the direct formulas.
 struct ElementScan<'a> {
     el: &'a ResetElement,
-    modal: Option<Modal>,
+    modal: Option<std::sync::Arc<Modal>>,
 }
 
 impl<'a> ElementScan<'a> {
     fn new(el: &'a ResetElement) -> Self {
         Self {
             el,
-            modal: Modal::new(el),
+            modal: Modal::of(el),
         }
     }
 

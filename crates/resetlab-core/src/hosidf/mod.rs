@@ -240,7 +240,7 @@ fn check_orders(ns: &[usize]) -> Result<()> {
 pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<HosidfResponse> {
     frequencies("frequency list", freqs)?;
     check_orders(ns)?;
-    let modal = Modal::new(elem);
+    let modal = Modal::of(elem);
     let mut harmonics: Vec<Harmonic> = ns
         .iter()
         .map(|&n| Harmonic {
@@ -271,6 +271,7 @@ pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<Hosidf
 
 mod modal;
 pub use modal::Modal;
+pub(crate) use modal::ModalCache;
 
 #[cfg(test)]
 mod tests;

@@ -2,6 +2,7 @@
 //! Λ = ω²I + A² is diagonal there, and one resetting state makes Ã_ρ − I rank one.
 
 use std::f64::consts::PI;
+use std::sync::{Arc, Mutex};
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -66,7 +67,90 @@ fn recip(z: Complex64) -> Complex64 {
     Complex64::new(z.re * q, -z.im * q)
 }
 
+/// The modal form of one element, kept with the matrices it was computed from. The element's
+/// fields are public, so a lookup compares them (O(n²), against O(n³) for the decomposition) and
+/// decomposes again if they changed; a clone of the element keeps the cached form.
+#[derive(Default)]
+pub(crate) struct ModalCache(Mutex<Option<(Source, Option<Arc<Modal>>)>>);
+
+/// What the modal form depends on.
+#[derive(PartialEq)]
+struct Source {
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    c: nalgebra::RowDVector<f64>,
+    d: f64,
+    a_rho: DMatrix<f64>,
+}
+
+impl Source {
+    fn of(elem: &ResetElement) -> Self {
+        Self {
+            a: elem.sys.a.clone(),
+            b: elem.sys.b.clone(),
+            c: elem.sys.c.clone(),
+            d: elem.sys.d,
+            a_rho: elem.a_rho.clone(),
+        }
+    }
+
+    fn is_of(&self, elem: &ResetElement) -> bool {
+        self.a == elem.sys.a
+            && self.b == elem.sys.b
+            && self.c == elem.sys.c
+            && self.d.to_bits() == elem.sys.d.to_bits()
+            && self.a_rho == elem.a_rho
+    }
+}
+
+impl Clone for ModalCache {
+    fn clone(&self) -> Self {
+        let inner = self.0.lock().ok().and_then(|g| {
+            g.as_ref().map(|(src, m)| {
+                let src = Source {
+                    a: src.a.clone(),
+                    b: src.b.clone(),
+                    c: src.c.clone(),
+                    d: src.d,
+                    a_rho: src.a_rho.clone(),
+                };
+                (src, m.clone())
+            })
+        });
+        Self(Mutex::new(inner))
+    }
+}
+
+/// A cache is not part of what an element is.
+impl PartialEq for ModalCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for ModalCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ModalCache")
+    }
+}
+
 impl Modal {
+    /// The element's modal form, decomposed once per element and shared by every sweep (ψ, the
+    /// HOSIDF, the margins, the closed-loop prediction): [`Modal::new`] at its first use.
+    pub fn of(elem: &ResetElement) -> Option<Arc<Modal>> {
+        let Ok(mut slot) = elem.modal.0.lock() else {
+            return Self::new(elem).map(Arc::new);
+        };
+        if let Some((src, m)) = slot.as_ref() {
+            if src.is_of(elem) {
+                return m.clone();
+            }
+        }
+        let m = Self::new(elem).map(Arc::new);
+        *slot = Some((Source::of(elem), m.clone()));
+        m
+    }
+
     /// `None` when A is not safely diagonalisable (repeated or clustered eigenvalues: cond(V) > 10⁶,
     /// or an eigen-residual above 10⁻¹²‖A‖).
     pub fn new(elem: &ResetElement) -> Option<Self> {

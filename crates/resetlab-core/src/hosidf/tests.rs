@@ -240,3 +240,33 @@ fn rank_one_reset_matches_the_full_solve() {
     }
     assert!(rank_one >= 5, "rank-one path used for {rank_one} presets");
 }
+
+#[test]
+fn the_modal_form_is_decomposed_once_per_element_and_again_when_it_changes() {
+    use std::sync::Arc;
+    let mut el = crate::presets::preset("fig-fosre")
+        .unwrap()
+        .build()
+        .unwrap()
+        .element
+        .unwrap();
+    let first = Modal::of(&el).expect("diagonalisable");
+    // ψ, the HOSIDF and a clone of the element all use the same decomposition.
+    let _ = crate::psi::psi_response(&el, &[1.0, 10.0], crate::psi::PsiMethod::Crone).unwrap();
+    let _ = hosidf(&el, &[1.0, 10.0], &[1, 3]).unwrap();
+    assert!(Arc::ptr_eq(&first, &Modal::of(&el).unwrap()));
+    assert!(Arc::ptr_eq(&first, &Modal::of(&el.clone()).unwrap()));
+    // A changed matrix is decomposed anew, and the sweep follows it: doubling A and B is the
+    // element at twice the frequency, G_n(2ω) of the original.
+    el.sys.a *= 2.0;
+    el.sys.b *= 2.0;
+    let second = Modal::of(&el).unwrap();
+    assert!(!Arc::ptr_eq(&first, &second));
+    let scaled = hosidf(&el, &[2.0], &[1, 3]).unwrap();
+    el.sys.a /= 2.0;
+    el.sys.b /= 2.0;
+    let original = hosidf(&el, &[1.0], &[1, 3]).unwrap();
+    for (s, o) in scaled.harmonics.iter().zip(&original.harmonics) {
+        assert!((s.values[0] - o.values[0]).norm() < 1e-12 * o.values[0].norm());
+    }
+}

@@ -45,7 +45,7 @@ pub struct LureAt {
 #[derive(Debug, Clone)]
 enum ElementPath {
     /// The modal HOSIDF (one eigen-decomposition per design).
-    Modal(Modal),
+    Modal(std::sync::Arc<Modal>),
     /// The direct formulas, for an A that is not safely diagonalisable.
     Direct,
     /// No reset element (a linear loop): R = 1.
@@ -79,7 +79,7 @@ impl LureForm {
             .transpose()?;
         let path = match &element {
             None => ElementPath::Linear,
-            Some(e) => Modal::new(e).map_or(ElementPath::Direct, ElementPath::Modal),
+            Some(e) => Modal::of(e).map_or(ElementPath::Direct, ElementPath::Modal),
         };
         Ok(Self {
             element,
