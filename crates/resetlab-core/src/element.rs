@@ -1,6 +1,8 @@
 //! Reset elements (paper eq:reset): ẋ = A x + B e while e ≠ 0, x⁺ = A_ρ x when e crosses zero,
-//! u = C x + D e. Every named element has unit DC gain of its base-linear system (A_ρ = I), with the
-//! SOSRE output matrix C = [ω_rα², 0] of docs/conventions.md (the paper's [ω_rα, 0] is a typo).
+//! u = C x + D e. The base-linear systems (A_ρ = I) of the FORE, SORE and SOSRE have unit DC gain
+//! (the SOSRE with the output matrix C = [ω_rα², 0] of docs/conventions.md; the paper's [ω_rα, 0]
+//! is a typo); the Clegg integrator and the GCI are 1/s; the FOSRE of eq:fosre has
+//! 1/(2β/ω_rα + 1) at s = 0, as the paper writes it (test `named_elements_have_their_dc_gain`).
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 use serde::{Deserialize, Serialize};

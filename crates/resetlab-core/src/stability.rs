@@ -1,5 +1,7 @@
 //! Stability checks: Lemma 1 for the open-loop element (a unique, globally attracting periodic
-//! steady state for every input frequency).
+//! steady state for every input frequency), and the H_β condition for the closed loop (Theorem,
+//! one resetting state: the interval of β for which H_β is strictly positive real, or a frequency
+//! that certifies there is none).
 
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
