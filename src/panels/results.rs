@@ -103,9 +103,24 @@ fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
             );
         }
         if let Some(h) = &c.h_beta {
-            let detail = match (h.beta_interval, h.certificate_freq) {
-                (Some((lo, hi)), _) => format!("β in ({lo:.4e}, {hi:.4e})"),
-                (None, Some(w)) => format!("certificate at {:.2} Hz", rad_s_to_hz(w)),
+            let detail = match (h.beta_interval, h.certificate_freq, &h.certificate) {
+                (Some((lo, hi)), _, _) => format!("β in ({lo:.4e}, {hi:.4e})"),
+                (None, Some(w), _) => format!("certificate at {:.2} Hz", rad_s_to_hz(w)),
+                // Several resetting states: the β and P_ρ found (an LMI solved by search).
+                (None, None, Some(c)) => {
+                    let list = |v: &[f64]| {
+                        let xs: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
+                        format!("[{}]", xs.join(", "))
+                    };
+                    let rows: Vec<String> = c.p_rho.iter().map(|r| list(r)).collect();
+                    format!(
+                        "β = {}, P_ρ = [{}] (margin {:.2e}; {})",
+                        list(&c.beta),
+                        rows.join("; "),
+                        c.margin,
+                        h.note
+                    )
+                }
                 _ => h.note.clone(),
             };
             let detail = match h.verdict {

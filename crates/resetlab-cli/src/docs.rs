@@ -216,6 +216,7 @@ mod tests {
                     "lemma1.note",
                     "step",
                     "h_beta.certificate_at_high_frequency_limit",
+                    "h_beta.lmi_certificate",
                 ]
                 .iter()
                 .any(|c| k == c || k.starts_with(&format!("{c}.")));

@@ -122,8 +122,9 @@
 //!
 //! Stability checks. Lemma 1 for a FORE: ρ(A_ρ e^{Aδ}) = |γ| e^{−ω_r δ}, largest at the smallest δ.
 //! H_β for a Clegg integrator in a loop with 1/(s + 1): H_β(s) = (β + s + 1)/(s² + s + 1) is
-//! strictly positive real exactly for β ∈ (−1, 0). A SORE resets two states, where H_β is an LMI:
-//! not checked, and said so.
+//! strictly positive real exactly for β ∈ (−1, 0). A SORE resets two states, where H_β is an LMI
+//! in β and P_ρ: a search finds a certificate or reports "not checked" with the best margin (the
+//! SORE preset's loop: none found, and said so).
 //!
 //! ```
 //! use resetlab_core::closed_loop::close_loop;

@@ -15,6 +15,9 @@ use crate::element::ResetElement;
 use crate::lti::{dot_real_row, eigenvalues, HessenbergResolvent};
 use crate::Result;
 
+mod lmi;
+pub use lmi::HBetaCertificate;
+
 /// The three honest answers of a stability check: it was checked and holds, it was checked and
 /// fails (with its certificate), or it was not checked (and why) — never "fails" for "not checked".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -36,7 +39,8 @@ impl Verdict {
     }
 }
 
-/// Outcome of the H_β condition (Theorem, n_r = 1, P_ρ = 1).
+/// Outcome of the H_β condition (Theorem): for one resetting state (P_ρ = 1) the exact β interval
+/// or a failing frequency; for two, a certificate (β, P_ρ) when the search finds one.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HBetaReport {
     /// `verdict == Verdict::Holds`.
@@ -49,6 +53,9 @@ pub struct HBetaReport {
     pub certificate_freq: Option<f64>,
     /// Why: the interval's meaning, the violated condition, or why it was not checked.
     pub note: String,
+    /// More than one resetting state: the (β, P_ρ) found that satisfies the condition.
+    #[serde(default)]
+    pub certificate: Option<HBetaCertificate>,
 }
 
 impl HBetaReport {
@@ -64,8 +71,20 @@ impl HBetaReport {
             beta_interval,
             certificate_freq,
             note: note.into(),
+            certificate: None,
         }
     }
+}
+
+/// The frequencies (rad/s) the H_β checks sample: DC and 10⁻⁴ … 10⁷ Hz at 200·`density` points
+/// per decade.
+fn sweep(density: usize) -> Vec<f64> {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let (lo_w, hi_w) = (two_pi * 1e-4, two_pi * 1e7);
+    let steps = 2200 * density;
+    let mut ws = vec![0.0];
+    ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
+    ws
 }
 
 /// H_β(s) = [βC_p, 0, 1](sI − A_cl)⁻¹B₀ (docs/conventions.md, Stability): Re H_β(jω) = β a(ω) + b(ω) is affine in
@@ -81,10 +100,7 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     // Each sample gives (a, b, ω): the constraint β a + b > 0.
     let mut samples: Vec<(f64, f64, f64)> = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
-    let (lo_w, hi_w) = (two_pi * 1e-4, two_pi * 1e7);
-    let steps = 2200;
-    let mut ws = vec![0.0];
-    ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
+    let ws = sweep(1);
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
     for &w in &ws {
@@ -156,8 +172,9 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
 }
 
 impl BuiltDesign {
-    /// H_β for the design: exact for one resetting state; the LMI case (n_r > 1) is reported as
-    /// not checked; a linear controller needs only base-linear stability.
+    /// H_β for the design: exact for one resetting state; for more (an LMI) a search for a
+    /// certificate, "not checked" when it finds none; a linear controller needs only base-linear
+    /// stability.
     pub fn h_beta(&self) -> Result<HBetaReport> {
         let cl = self.closed_loop()?;
         let stable = cl.reference_to_output().is_hurwitz()?;
@@ -183,12 +200,82 @@ impl BuiltDesign {
         }
         match el.reset_state {
             Some(r) => h_beta(&cl, r),
-            None => Ok(HBetaReport::new(
-                Verdict::NotChecked,
-                None,
-                None,
-                "more than one resetting state: H_β is then an LMI in P_ρ and β, which this build does not solve",
-            )),
+            None => h_beta_states(&cl, &el.a_rho),
+        }
+    }
+}
+
+/// H_β with the resetting states of A_ρ (those whose row or column differs from the identity's),
+/// by a search for (β, P_ρ) (`lmi`). A_cl must be Hurwitz (the caller checks).
+fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
+    let n = a_rho.nrows();
+    let id = |i: usize, j: usize| f64::from(i == j);
+    let reset: Vec<usize> = (0..n)
+        .filter(|&i| (0..n).any(|j| a_rho[(i, j)] != id(i, j) || a_rho[(j, i)] != id(j, i)))
+        .collect();
+    let not_checked = |why: String| Ok(HBetaReport::new(Verdict::NotChecked, None, None, why));
+    // (A coupling entry makes both its row's and its column's state resetting, so A_ρ is
+    // diag(A_ρr, I) over these states, the Theorem's form.)
+    if reset.is_empty() {
+        return Ok(HBetaReport::new(
+            Verdict::Holds,
+            None,
+            None,
+            "no state resets (A_ρ = I): the loop is its base-linear self, which is Hurwitz",
+        ));
+    }
+    if reset.len() > lmi::MAX_RESET_STATES {
+        return not_checked(format!(
+            "{} resetting states: H_β is an LMI in β and P_ρ, searched for at most {} (a SORE has 2)",
+            reset.len(),
+            lmi::MAX_RESET_STATES
+        ));
+    }
+    let a_r = DMatrix::from_fn(reset.len(), reset.len(), |i, j| a_rho[(reset[i], reset[j])]);
+    match lmi::search(cl, &reset, &a_r, &sweep(1))? {
+        lmi::Search::Found(cert) => {
+            // Again on a sweep four times as dense, from the matrices.
+            let (margin, reset_ok, p_min) = lmi::check(cl, &reset, &a_r, &sweep(4), &cert)?;
+            if margin > 0.0 && reset_ok >= -1e-12 && p_min > 0.0 {
+                let mut r = HBetaReport::new(
+                    Verdict::Holds,
+                    None,
+                    None,
+                    format!(
+                        "{} resetting states: H_β is strictly positive real for the β and P_ρ found (an LMI, solved by search; checked on a sweep four times as dense)",
+                        reset.len()
+                    ),
+                );
+                r.certificate = Some(cert);
+                Ok(r)
+            } else {
+                not_checked(format!(
+                    "{} resetting states: the β and P_ρ found fail between the sweep's points (margin {margin:.3e}); H_β is an LMI there",
+                    reset.len()
+                ))
+            }
+        }
+        lmi::Search::NotFound {
+            margin,
+            freq,
+            bound,
+        } => {
+            let at = if freq == 0.0 {
+                "DC".into()
+            } else if freq.is_finite() {
+                format!("{:.4} Hz", freq / (2.0 * std::f64::consts::PI))
+            } else {
+                "the high-frequency limit".into()
+            };
+            let region = if bound < 0.0 {
+                " No β and P_ρ with |β| within 10⁴ of its scale satisfy it on the sweep (a bound, not a proof for every β)."
+            } else {
+                ""
+            };
+            not_checked(format!(
+                "{} resetting states: H_β is an LMI in β and P_ρ; the search found none (best worst margin {margin:.3e} at {at}).{region}",
+                reset.len()
+            ))
         }
     }
 }

@@ -3,7 +3,7 @@
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::stability::{lemma1, HBetaReport, Verdict};
+use resetlab_core::stability::{lemma1, HBetaCertificate, HBetaReport, Verdict};
 use resetlab_core::units::rad_s_to_hz;
 
 use super::Doc;
@@ -44,6 +44,9 @@ pub struct HBetaOut {
     pub certificate_freq_hz: Option<f64>,
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub certificate_at_high_frequency_limit: bool,
+    /// More than one resetting state: the β and P_ρ that satisfy it (present only then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lmi_certificate: Option<HBetaCertificate>,
     pub note: String,
 }
 
@@ -61,6 +64,7 @@ impl From<HBetaReport> for HBetaOut {
                 .filter(|w| w.is_finite())
                 .map(rad_s_to_hz),
             certificate_at_high_frequency_limit: at_limit,
+            lmi_certificate: r.certificate,
             note: r.note,
         }
     }
@@ -124,7 +128,7 @@ pub const DOC: Doc = Doc {
         ("h_beta.holds", "true only for the verdict `holds`"),
         (
             "h_beta.verdict",
-            "`holds`, `fails` (with its certificate) or `not_checked` (e.g. two resetting states)",
+            "`holds`, `fails` (with its certificate) or `not_checked` (e.g. two resetting states and no certificate found)",
         ),
         (
             "h_beta.reason",
@@ -141,6 +145,19 @@ pub const DOC: Doc = Doc {
         (
             "h_beta.certificate_at_high_frequency_limit",
             "present (true) when the failing condition is the limit ω → ∞",
+        ),
+        (
+            "h_beta.lmi_certificate",
+            "present when more than one state resets and a certificate was found",
+        ),
+        ("h_beta.lmi_certificate.beta", "β, one entry per resetting state"),
+        (
+            "h_beta.lmi_certificate.p_rho",
+            "P_ρ by rows (symmetric, positive definite, trace 1)",
+        ),
+        (
+            "h_beta.lmi_certificate.margin",
+            "the worst relative margin of He H_β over the sweep (> 0)",
         ),
         (
             "h_beta.note",
