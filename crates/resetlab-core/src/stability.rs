@@ -268,7 +268,7 @@ fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
                 "the high-frequency limit".into()
             };
             let region = if bound < 0.0 {
-                " No β and P_ρ with |β| within 10⁴ of its scale satisfy it on the sweep (a bound, not a proof for every β)."
+                " No β with ‖β‖ up to 8.6·10³ times its scale and P_ρ ≻ 0 satisfies it on the sweep (a bound from the search, not a proof for every β)."
             } else {
                 ""
             };

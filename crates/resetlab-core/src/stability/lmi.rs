@@ -43,8 +43,8 @@ const MAX_ITER_PER_DIM2: usize = 60;
 /// What the search found: a certificate, or the best (non-positive) margin and where it is.
 pub enum Search {
     Found(HBetaCertificate),
-    /// `bound` < 0: no θ of the search region (|β| up to 10⁴ times its scale) has a positive
-    /// margin on the sweep.
+    /// `bound` < 0: no θ of the search region (P_ρ ≻ 0, ‖β‖ up to 8.6·10³ times its scale) has
+    /// a positive margin on the sweep.
     NotFound {
         margin: f64,
         freq: f64,
@@ -324,8 +324,8 @@ pub fn search(
     let par = Param::new(n_r, beta_scale);
     let smp = samples(cl, reset, ws, &par)?;
     let d = par.dim();
-    // The ellipsoid: β within 10⁴ of its scale, P_ρ's free entries within 1 (P_ρ ≻ 0 with trace 1
-    // keeps them below 1).
+    // The ellipsoid: Σ β_k²/10⁸ + Σ (P_ρ's free entries)² ≤ 1 in scaled units. P_ρ ≻ 0 with trace 1
+    // keeps the sum of their squares below 1/4, so it holds every β with ‖β‖ ≤ 8.6·10³ (√0.75·10⁴).
     let mut c = vec![0.0; d];
     let mut q = DMatrix::<f64>::zeros(d, d);
     for k in 0..d {
