@@ -6,9 +6,10 @@ use resetlab_core::design::HosidfOf;
 use super::{Panel, View};
 use crate::action::Action;
 use crate::analysis::HARMONICS;
+use crate::curves::{self, Curve};
 use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
 use crate::state::Tab;
-use crate::style::{self, Curve};
+use crate::style;
 
 pub struct BodePanel;
 
@@ -105,10 +106,10 @@ impl Panel for BodePanel {
             .legend(Legend::default())
             .link_axis(link, [true, false])
             .link_cursor(link, [true, false])
-            .label_formatter(style::curves_readout(&mag, "dB"))
+            .label_formatter(curves::curves_readout(&mag, "dB"))
             .show(ui, |p| {
                 style::freq_markers(p, &a.w_lb_hz, w_c);
-                style::draw(p, &mag);
+                curves::draw(p, &mag);
             });
         freq_plot(
             "bode-phase",
@@ -119,10 +120,10 @@ impl Panel for BodePanel {
         .y_axis_min_width(Y_AXIS_WIDTH)
         .link_axis(link, [true, false])
         .link_cursor(link, [true, false])
-        .label_formatter(style::curves_readout(&phase, "°"))
+        .label_formatter(curves::curves_readout(&phase, "°"))
         .show(ui, |p| {
             style::freq_markers(p, &a.w_lb_hz, w_c);
-            style::draw(p, &phase);
+            curves::draw(p, &phase);
         });
     }
 

@@ -13,6 +13,7 @@ pub use points::{SimPoint, SimPointsWork, SIMULATED_HZ};
 
 use super::{Panel, View};
 use crate::action::Action;
+use crate::curves;
 use crate::state::Tab;
 use crate::style;
 
@@ -126,27 +127,27 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
     for (n, v) in &pred.s_db {
         curves.push((
             format!("|S_{n}|"),
-            style::log_points(&pred.f_hz, v),
+            curves::log_points(&pred.f_hz, v),
             style::harmonic_color(*n),
             egui_plot::LineStyle::Solid,
         ));
     }
     curves.push((
         "|S_∞| (pseudo-sensitivity)".into(),
-        style::log_points(&pred.f_hz, &pred.pseudo_db),
+        curves::log_points(&pred.f_hz, &pred.pseudo_db),
         style::pseudo_color(ui.ctx()),
         egui_plot::LineStyle::Solid,
     ));
     curves.push((
         "base-linear".into(),
-        style::log_points(&pred.f_hz, &pred.base_linear_db),
+        curves::log_points(&pred.f_hz, &pred.base_linear_db),
         style::LINEAR_COLOR,
         egui_plot::LineStyle::dashed_loose(),
     ));
     if let Some(pid) = live.pid_db() {
         curves.push((
             "PID loop (set 1)".into(),
-            style::log_points(&pred.f_hz, pid),
+            curves::log_points(&pred.f_hz, pid),
             style::PID_COLOR,
             egui_plot::LineStyle::dotted_dense(),
         ));
@@ -161,7 +162,7 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
         .height(height)
         .x_axis_formatter(crate::plots::hz_axis)
         .label_formatter(move |pos| {
-            let mut text = style::freq_readout(&readout, "dB")(pos)?;
+            let mut text = curves::freq_readout(&readout, "dB")(pos)?;
             // A simulated point near the cursor: its resets per period.
             if let egui_plot::HoverPosition::NearDataPoint {
                 plot_name, index, ..

@@ -5,9 +5,10 @@ use resetlab_core::design::HosidfOf;
 
 use super::{Panel, View};
 use crate::action::Action;
+use crate::curves::{self, Curve};
 use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
 use crate::state::Tab;
-use crate::style::{self, Curve};
+use crate::style;
 
 pub struct NormalisedPanel;
 
@@ -78,7 +79,7 @@ impl Panel for NormalisedPanel {
         let width = style::line_width(ui.ctx());
         freq_plot("normalised", YUnit::Db, labels.ratio_axis())
             .legend(Legend::default())
-            .label_formatter(style::curves_readout(&curves, "dB"))
+            .label_formatter(curves::curves_readout(&curves, "dB"))
             .show(ui, |p| {
                 p.hline(
                     HLine::new("-40 dB (negligible below)", -40.0)
@@ -86,7 +87,7 @@ impl Panel for NormalisedPanel {
                         .width(0.75 * width),
                 );
                 style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
-                style::draw(p, &curves);
+                curves::draw(p, &curves);
             });
     }
 

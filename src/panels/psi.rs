@@ -4,9 +4,10 @@ use egui_plot::{HLine, Legend};
 
 use super::{Panel, View};
 use crate::action::Action;
+use crate::curves::{self, Curve};
 use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
 use crate::state::Tab;
-use crate::style::{self, Curve};
+use crate::style;
 
 pub struct PsiPanel;
 
@@ -70,11 +71,11 @@ impl Panel for PsiPanel {
         let width = style::line_width(ui.ctx());
         freq_plot("psi", YUnit::Deg, AXIS)
             .legend(Legend::default())
-            .label_formatter(style::curves_readout(&curves, "°"))
+            .label_formatter(curves::curves_readout(&curves, "°"))
             .show(ui, |p| {
                 p.hline(HLine::new("ψ = 0", 0.0).width(0.75 * width));
                 style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
-                style::draw(p, &curves);
+                curves::draw(p, &curves);
             });
     }
 

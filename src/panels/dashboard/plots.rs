@@ -3,9 +3,11 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
+use crate::curves::{self, Curve};
 use crate::panels::View;
 use crate::plots::{crossover_hz, freq_plot, YUnit};
-use crate::style::{self, Curve};
+use crate::style;
+use crate::thin;
 
 /// A plot's accessible name (what a screen reader, and the UI tests, find it by).
 fn named(name: &str) -> egui::WidgetInfo {
@@ -24,10 +26,10 @@ pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
         .width(w)
         .height(h)
         .show_background(false)
-        .label_formatter(style::curves_readout(&curves, "°"))
+        .label_formatter(curves::curves_readout(&curves, "°"))
         .show(ui, |p| {
             style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
-            style::draw(p, &curves);
+            curves::draw(p, &curves);
         })
         .response
         .widget_info(|| named("ψ plot"));
@@ -50,10 +52,10 @@ pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32)
     .height(h)
     .show_background(false)
     .legend(Legend::default())
-    .label_formatter(style::curves_readout(&curves, "dB"))
+    .label_formatter(curves::curves_readout(&curves, "dB"))
     .show(ui, |p| {
         style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
-        style::draw(p, &curves);
+        curves::draw(p, &curves);
     })
     .response
     .widget_info(|| named("HOSIDF plot"));
@@ -64,9 +66,9 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
         ui.allocate_ui(egui::vec2(w, h), |ui| ui.spinner());
         return;
     };
-    let pts = style::thin(&d.t, &d.e, columns);
+    let pts = thin::thin(&d.t, &d.e, columns);
     let width = style::line_width(ui.ctx());
-    let resets: Vec<[f64; 2]> = style::thin_instants(&d.resets_s, 0.0, d.t_end, columns)
+    let resets: Vec<[f64; 2]> = thin::thin_instants(&d.resets_s, 0.0, d.t_end, columns)
         .into_iter()
         .map(|t| [t, 0.0])
         .collect();
@@ -114,7 +116,7 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
                 p.line(
                     Line::new(
                         "reset",
-                        PlotPoints::from(style::thin(&o.t, &o.x_reset, columns)),
+                        PlotPoints::from(thin::thin(&o.t, &o.x_reset, columns)),
                     )
                     .color(style::harmonic_color(1))
                     .width(width),
@@ -122,7 +124,7 @@ pub(super) fn state_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
                 p.line(
                     Line::new(
                         "base-linear twin",
-                        PlotPoints::from(style::thin(&o.t, &o.x_reset_linear, columns)),
+                        PlotPoints::from(thin::thin(&o.t, &o.x_reset_linear, columns)),
                     )
                     .color(style::LINEAR_COLOR)
                     .style(egui_plot::LineStyle::dashed_loose())
@@ -153,11 +155,11 @@ pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
         .height(h)
         .show_background(false)
         .legend(Legend::default())
-        .label_formatter(style::curves_readout(&curves, "dB"))
+        .label_formatter(curves::curves_readout(&curves, "dB"))
         .show(ui, |p| {
             p.hline(egui_plot::HLine::new("-40 dB", -40.0).width(0.75 * width));
             style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
-            style::draw(p, &curves);
+            curves::draw(p, &curves);
         })
         .response
         .widget_info(|| named("normalised harmonics plot"));
