@@ -15,9 +15,10 @@
 //! searched first and only by this binary, names the static archive for each, and `-static-pie`
 //! makes the C driver start the program without the dynamic loader.
 //!
-//! When an archive is missing, the target is not linux-gnu, the build is a cross build, or
-//! `RESETLAB_CLI_DYNAMIC` is set, the binary is linked as any Rust binary is: the same program, a
-//! little slower to start.
+//! When an archive is missing, the C driver cannot link a static-pie (gcc before 8, a glibc
+//! without `rcrt1.o`: a probe program is linked first), the target is not linux-gnu, the build is
+//! a cross build, the flags choose a relocation model, or `RESETLAB_CLI_DYNAMIC` is set, the binary
+//! is linked as any Rust binary is: the same program, a little slower to start.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -28,14 +29,25 @@ fn main() {
     println!("cargo:rerun-if-env-changed=RESETLAB_CLI_DYNAMIC");
     println!("cargo:rerun-if-env-changed=CC");
     let var = |k: &str| env::var(k).unwrap_or_default();
-    let static_already = var("CARGO_CFG_TARGET_FEATURE")
+    let linker_var = format!(
+        "CARGO_TARGET_{}_LINKER",
+        var("TARGET").to_uppercase().replace('-', "_")
+    );
+    println!("cargo:rerun-if-env-changed={linker_var}");
+    if var("CARGO_CFG_TARGET_FEATURE")
         .split(',')
-        .any(|f| f == "crt-static");
+        .any(|f| f == "crt-static")
+    {
+        // Static already, by the user's flags.
+        println!("cargo:rustc-env=RESETLAB_CLI_LINK=static");
+        return;
+    }
     if var("CARGO_CFG_TARGET_OS") != "linux"
         || var("CARGO_CFG_TARGET_ENV") != "gnu"
-        || static_already
         // The host's C compiler finds the host's archives: not for a cross build.
         || var("HOST") != var("TARGET")
+        // `-C relocation-model=static` makes rustc pass `-no-pie`, which `-static-pie` contradicts.
+        || var("CARGO_ENCODED_RUSTFLAGS").contains("relocation-model")
         || env::var_os("RESETLAB_CLI_DYNAMIC").is_some()
     {
         return;
@@ -43,19 +55,39 @@ fn main() {
     let Some(out) = env::var_os("OUT_DIR").map(PathBuf::from) else {
         return;
     };
-    let cc = env::var("CC").unwrap_or_else(|_| "cc".into());
-    match write_scripts(&cc, &out.join("static-libs")) {
+    // The C driver rustc links with: the target's linker if one is set, else CC, else cc.
+    let cc = env::var(&linker_var)
+        .or_else(|_| env::var("CC"))
+        .unwrap_or_else(|_| "cc".into());
+    let why = match write_scripts(&cc, &out.join("static-libs")) {
+        None => format!("static C archives not found ({cc} -print-file-name=libc.a)"),
+        Some(_) if !links_static_pie(&cc, &out) => format!("{cc} cannot link a static-pie"),
         Some(dir) => {
             println!("cargo:rustc-link-arg-bin=resetlab=-L{}", dir.display());
             println!("cargo:rustc-link-arg-bin=resetlab=-static-pie");
             // For the test that checks the link took (tests/linking.rs).
             println!("cargo:rustc-env=RESETLAB_CLI_LINK=static");
+            return;
         }
-        None => println!(
-            "cargo:warning=static C archives not found ({cc} -print-file-name=libc.a): \
-             resetlab is linked dynamically"
-        ),
+    };
+    println!("cargo:warning={why}: resetlab is linked dynamically");
+}
+
+/// Whether the C driver links a static-pie: a one-line C program, linked as the binary will be.
+fn links_static_pie(cc: &str, out: &Path) -> bool {
+    let (src, exe) = (out.join("probe.c"), out.join("probe"));
+    if fs::write(&src, "int main(void) { return 0; }\n").is_err() {
+        return false;
     }
+    let linked = Command::new(cc)
+        .arg("-static-pie")
+        .arg("-o")
+        .arg(&exe)
+        .arg(&src)
+        .output()
+        .is_ok_and(|o| o.status.success());
+    // And it runs (a static-pie whose start-up code is missing crashes at once).
+    linked && Command::new(&exe).status().is_ok_and(|s| s.success())
 }
 
 /// The archive `lib<name>.a` as the C compiler finds it, if installed.
@@ -66,7 +98,12 @@ fn archive(cc: &str, name: &str) -> Option<PathBuf> {
         .ok()?;
     let path = PathBuf::from(String::from_utf8(out.stdout).ok()?.trim());
     // Not found, the driver echoes the bare name back.
-    (out.status.success() && path.is_absolute() && path.is_file()).then_some(path)
+    let found = out.status.success() && path.is_absolute() && path.is_file();
+    if found {
+        // The scripts name this path: a compiler upgrade that moves it must write them again.
+        println!("cargo:rerun-if-changed={}", path.display());
+    }
+    found.then_some(path)
 }
 
 /// One linker script per library rustc names, each pointing at the static archive(s); `None` if

@@ -32,7 +32,9 @@ fn the_binary_is_linked_as_the_build_script_says() {
 /// any Rust program, with the loader).
 #[test]
 fn a_test_binary_has_an_interpreter() {
-    if cfg!(target_pointer_width = "64") && cfg!(target_endian = "little") {
+    // Unless the user's flags link everything statically.
+    let crt_static = cfg!(target_feature = "crt-static");
+    if cfg!(target_pointer_width = "64") && cfg!(target_endian = "little") && !crt_static {
         let me = std::fs::read(std::env::current_exe().expect("own path")).expect("read self");
         assert!(has_interpreter(&me));
     }

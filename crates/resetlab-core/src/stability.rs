@@ -199,23 +199,69 @@ impl BuiltDesign {
             ));
         }
         match el.reset_state {
-            Some(r) => h_beta(&cl, r),
+            Some(r) => match reset_growth(&reset_block(&el.a_rho).1)? {
+                Some(report) => Ok(report),
+                None => h_beta(&cl, r),
+            },
             None => h_beta_states(&cl, &el.a_rho),
         }
     }
 }
 
-/// H_β with the resetting states of A_ρ (those whose row or column differs from the identity's),
-/// by a search for (β, P_ρ) (`lmi`). A_cl must be Hurwitz (the caller checks).
-fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
+/// The resetting states of A_ρ (those whose row or column differs from the identity's) and A_ρ
+/// restricted to them, A_ρr. (A coupling entry makes both its row's and its column's state
+/// resetting, so A_ρ is diag(A_ρr, I) over these states, the Theorem's form.)
+fn reset_block(a_rho: &DMatrix<f64>) -> (Vec<usize>, DMatrix<f64>) {
     let n = a_rho.nrows();
     let id = |i: usize, j: usize| f64::from(i == j);
     let reset: Vec<usize> = (0..n)
         .filter(|&i| (0..n).any(|j| a_rho[(i, j)] != id(i, j) || a_rho[(j, i)] != id(j, i)))
         .collect();
+    let a_r = DMatrix::from_fn(reset.len(), reset.len(), |i, j| a_rho[(reset[i], reset[j])]);
+    (reset, a_r)
+}
+
+/// The Theorem needs P_ρ ≻ 0 with A_ρrᵀP_ρA_ρr ⪯ P_ρ, which no P_ρ has when ρ(A_ρr) > 1 (for an
+/// eigenvector v, vᴴA_ρrᵀP_ρA_ρr v = |λ|² vᴴP_ρv): then H_β fails, whatever β. Within rounding
+/// of 1 (a reset to −1.0000000000001 x) it is not checked: no tolerance decides that.
+fn reset_growth(a_r: &DMatrix<f64>) -> Result<Option<HBetaReport>> {
+    if a_r.is_empty() {
+        return Ok(None);
+    }
+    let rho = eigenvalues(a_r)?
+        .iter()
+        .map(|z| z.norm())
+        .fold(0.0, f64::max);
+    let note = |what: &str| {
+        format!(
+            "the reset matrix of the resetting states has spectral radius {rho:.15}{what}: no P_ρ ≻ 0 has A_ρᵀP_ρA_ρ ⪯ P_ρ (the Theorem's reset condition), so H_β cannot hold"
+        )
+    };
+    Ok(if rho > 1.0 + 1e-12 {
+        Some(HBetaReport::new(Verdict::Fails, None, None, note(" > 1")))
+    } else if rho > 1.0 {
+        Some(HBetaReport::new(
+            Verdict::NotChecked,
+            None,
+            None,
+            format!(
+                "the reset matrix of the resetting states has spectral radius {rho:.15}, above 1 by rounding only: the reset condition A_ρᵀP_ρA_ρ ⪯ P_ρ is not decided"
+            ),
+        ))
+    } else {
+        None
+    })
+}
+
+/// H_β with the resetting states of A_ρ, by a search for (β, P_ρ) (`lmi`). A_cl must be Hurwitz
+/// (the caller checks).
+fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
+    let (reset, a_r) = reset_block(a_rho);
+    if let Some(report) = reset_growth(&a_r)? {
+        return Ok(report);
+    }
+    let (reset, a_r) = (reset.as_slice(), &a_r);
     let not_checked = |why: String| Ok(HBetaReport::new(Verdict::NotChecked, None, None, why));
-    // (A coupling entry makes both its row's and its column's state resetting, so A_ρ is
-    // diag(A_ρr, I) over these states, the Theorem's form.)
     if reset.is_empty() {
         return Ok(HBetaReport::new(
             Verdict::Holds,
@@ -231,12 +277,11 @@ fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
             lmi::MAX_RESET_STATES
         ));
     }
-    let a_r = DMatrix::from_fn(reset.len(), reset.len(), |i, j| a_rho[(reset[i], reset[j])]);
-    match lmi::search(cl, &reset, &a_r, &sweep(1))? {
-        lmi::Search::Found(cert) => {
+    match lmi::search(cl, reset, a_r, &sweep(1))? {
+        lmi::Search::Found(mut cert) => {
             // Again on a sweep four times as dense, from the matrices.
-            let (margin, reset_ok, p_min) = lmi::check(cl, &reset, &a_r, &sweep(4), &cert)?;
-            if margin > 0.0 && reset_ok >= -1e-12 && p_min > 0.0 {
+            let (margin, reset_ok, p_min) = lmi::check(cl, reset, a_r, &sweep(4), &cert)?;
+            if margin > 0.0 && reset_ok >= -lmi::reset_tolerance(a_r) && p_min > 0.0 {
                 let mut r = HBetaReport::new(
                     Verdict::Holds,
                     None,
@@ -246,34 +291,40 @@ fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
                         reset.len()
                     ),
                 );
+                // The margin that was checked, not the search's.
+                cert.margin = margin;
                 r.certificate = Some(cert);
                 Ok(r)
-            } else {
+            } else if margin.is_finite() && reset_ok.is_finite() && p_min.is_finite() {
                 not_checked(format!(
                     "{} resetting states: the β and P_ρ found fail between the sweep's points (margin {margin:.3e}); H_β is an LMI there",
+                    reset.len()
+                ))
+            } else {
+                not_checked(format!(
+                    "{} resetting states: the check of the β and P_ρ found met a value that is not finite",
                     reset.len()
                 ))
             }
         }
         lmi::Search::NotFound {
             margin,
-            freq,
+            binding,
             bound,
         } => {
-            let at = if freq == 0.0 {
-                "DC".into()
-            } else if freq.is_finite() {
-                format!("{:.4} Hz", freq / (2.0 * std::f64::consts::PI))
-            } else {
-                "the high-frequency limit".into()
-            };
+            let at = binding.describe();
             let region = if bound < 0.0 {
                 " No β with ‖β‖ up to 8.6·10³ times its scale and P_ρ ≻ 0 satisfies it on the sweep (a bound from the search, not a proof for every β)."
             } else {
                 ""
             };
+            let best = if margin.is_finite() {
+                format!("best worst margin {margin:.3e}, bound by {at}")
+            } else {
+                format!("bound by {at}")
+            };
             not_checked(format!(
-                "{} resetting states: H_β is an LMI in β and P_ρ; the search found none (best worst margin {margin:.3e} at {at}).{region}",
+                "{} resetting states: H_β is an LMI in β and P_ρ; the search found none ({best}).{region}",
                 reset.len()
             ))
         }

@@ -157,7 +157,7 @@ pub const DOC: Doc = Doc {
         ),
         (
             "h_beta.lmi_certificate.margin",
-            "the worst relative margin of He H_β over the sweep (> 0)",
+            "the worst relative margin λ_min/‖·‖_F of He H_β on the check's sweep, four times as dense as the search's (> 0)",
         ),
         (
             "h_beta.note",

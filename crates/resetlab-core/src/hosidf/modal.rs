@@ -74,13 +74,14 @@ fn recip(z: Complex64) -> Complex64 {
 pub(crate) struct ModalCache(Mutex<Option<(Source, Option<Arc<Modal>>)>>);
 
 /// What the modal form depends on.
-#[derive(PartialEq)]
+#[derive(Clone, PartialEq)]
 struct Source {
     a: DMatrix<f64>,
     b: DVector<f64>,
     c: nalgebra::RowDVector<f64>,
     d: f64,
     a_rho: DMatrix<f64>,
+    reset_state: Option<usize>,
 }
 
 impl Source {
@@ -91,6 +92,7 @@ impl Source {
             c: elem.sys.c.clone(),
             d: elem.sys.d,
             a_rho: elem.a_rho.clone(),
+            reset_state: elem.reset_state,
         }
     }
 
@@ -100,23 +102,17 @@ impl Source {
             && self.c == elem.sys.c
             && self.d.to_bits() == elem.sys.d.to_bits()
             && self.a_rho == elem.a_rho
+            && self.reset_state == elem.reset_state
     }
 }
 
 impl Clone for ModalCache {
     fn clone(&self) -> Self {
-        let inner = self.0.lock().ok().and_then(|g| {
-            g.as_ref().map(|(src, m)| {
-                let src = Source {
-                    a: src.a.clone(),
-                    b: src.b.clone(),
-                    c: src.c.clone(),
-                    d: src.d,
-                    a_rho: src.a_rho.clone(),
-                };
-                (src, m.clone())
-            })
-        });
+        let inner = self
+            .0
+            .lock()
+            .ok()
+            .and_then(|g| g.as_ref().map(|(src, m)| (src.clone(), m.clone())));
         Self(Mutex::new(inner))
     }
 }

@@ -269,4 +269,11 @@ fn the_modal_form_is_decomposed_once_per_element_and_again_when_it_changes() {
     for (s, o) in scaled.harmonics.iter().zip(&original.harmonics) {
         assert!((s.values[0] - o.values[0]).norm() < 1e-12 * o.values[0].norm());
     }
+    // So is a changed resetting state (the reset residues depend on it): none, then none to show.
+    let r = el.reset_state;
+    assert!(Modal::of(&el).unwrap().reset_state_transfer(10.0).is_some());
+    el.reset_state = None;
+    assert_eq!(Modal::of(&el).unwrap().reset_state_transfer(10.0), None);
+    el.reset_state = r;
+    assert!(Modal::of(&el).unwrap().reset_state_transfer(10.0).is_some());
 }

@@ -27,8 +27,9 @@ pub struct HBetaCertificate {
     pub beta: Vec<f64>,
     /// P_ρ by rows.
     pub p_rho: Vec<Vec<f64>>,
-    /// The worst relative margin over the sweep: min over ω of λ_min(He H_θ(jω)) divided by the
-    /// size of the matrices it is made of (> 0).
+    /// The worst relative margin on the check's sweep (four times as dense as the search's):
+    /// min over ω of λ_min(He H_θ(jω)) / ‖He H_θ(jω)‖_F, and the same of the high-frequency limit
+    /// (> 0).
     pub margin: f64,
 }
 
@@ -40,16 +41,42 @@ pub const MAX_RESET_STATES: usize = 2;
 /// each of d directions takes ≈ 46 d² steps).
 const MAX_ITER_PER_DIM2: usize = 60;
 
-/// What the search found: a certificate, or the best (non-positive) margin and where it is.
+/// What the search found: a certificate, or the best (non-positive) margin and what bound it.
 pub enum Search {
     Found(HBetaCertificate),
     /// `bound` < 0: no θ of the search region (P_ρ ≻ 0, ‖β‖ up to 8.6·10³ times its scale) has
     /// a positive margin on the sweep.
     NotFound {
         margin: f64,
-        freq: f64,
+        binding: Binding,
         bound: f64,
     },
+}
+
+/// The part of the condition that bounds the best margin the search found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Binding {
+    /// He H_θ(jω) at this ω (rad/s; 0 is DC).
+    Freq(f64),
+    /// The high-frequency limit −He(C₀AB₀).
+    Limit,
+    /// P_ρ ≻ 0.
+    PositiveDefinite,
+    /// No P_ρ tried met A_ρᵀP_ρA_ρ ⪯ P_ρ.
+    ResetCondition,
+}
+
+impl Binding {
+    /// Where, for a note: "1.2345 Hz", "DC", "the high-frequency limit", …
+    pub fn describe(self) -> String {
+        match self {
+            Binding::Freq(0.0) => "DC".into(),
+            Binding::Freq(w) => format!("{:.4} Hz", crate::units::rad_s_to_hz(w)),
+            Binding::Limit => "the high-frequency limit".into(),
+            Binding::PositiveDefinite => "P_ρ ≻ 0".into(),
+            Binding::ResetCondition => "A_ρᵀP_ρA_ρ ⪯ P_ρ, met by no P_ρ tried".into(),
+        }
+    }
 }
 
 /// He H_θ(ω) = M₀ + Σ θ_k M_k at one frequency (ω = ∞: the limit condition), each term divided
@@ -207,15 +234,43 @@ impl Sample {
     }
 }
 
-/// The smallest eigenvalue of a Hermitian matrix and a unit eigenvector.
-fn min_eig(h: DMatrix<Complex64>) -> (f64, DVector<Complex64>) {
-    let e = nalgebra::SymmetricEigen::new(h);
-    let (k, lam) =
-        e.eigenvalues.iter().enumerate().fold(
-            (0, f64::INFINITY),
-            |b, (k, &l)| if l < b.1 { (k, l) } else { b },
-        );
+/// The smallest eigenvalue of a Hermitian matrix and a unit eigenvector; NaN (and e₁) if the
+/// matrix is not finite or the iteration does not converge (bounded: never a hang on bad data).
+fn min_eig<T: nalgebra::ComplexField<RealField = f64>>(h: DMatrix<T>) -> (f64, DVector<T>) {
+    let n = h.nrows();
+    let fallback = || {
+        (
+            f64::NAN,
+            DVector::from_fn(n, |i, _| T::from_real(f64::from(i == 0))),
+        )
+    };
+    if !h.iter().all(|x| x.clone().is_finite()) {
+        return fallback();
+    }
+    let Some(e) = nalgebra::SymmetricEigen::try_new(h, f64::EPSILON, 1000) else {
+        return fallback();
+    };
+    let (k, lam) = e
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .fold((0, f64::INFINITY), |b, (k, &l)| {
+            if l < b.1 || l.is_nan() {
+                (k, l)
+            } else {
+                b
+            }
+        });
     (lam, e.eigenvectors.column(k).into_owned())
+}
+
+/// The smaller of two margins, NaN if either is (`f64::min` would drop a NaN).
+fn worse(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
 }
 
 /// vᴴ M v for M stored by columns.
@@ -249,17 +304,24 @@ fn min_eig_2(a: f64, b: Complex64, c: f64) -> (f64, [Complex64; 2]) {
     }
 }
 
-/// The concave objective: the worst sample margin and λ_min(P_ρ)·n_r, with a subgradient; and the
-/// frequency of the worst sample.
-fn objective(samples: &[Sample], par: &Param, th: &[f64]) -> (f64, Vec<f64>, f64) {
-    let mut best = (f64::INFINITY, vec![0.0; par.dim()], f64::NAN);
+/// The concave objective: the worst sample margin and λ_min(P_ρ)·n_r, with a subgradient; and
+/// which of them is the worst.
+fn objective(samples: &[Sample], par: &Param, th: &[f64]) -> (f64, Vec<f64>, Binding) {
+    let mut best = (f64::INFINITY, vec![0.0; par.dim()], Binding::Limit);
     let mut g = vec![0.0; par.dim()];
     for s in samples {
         let m = s.margin(th, &mut g);
-        if m < best.0 {
+        if m < best.0 || m.is_nan() {
             best.0 = m;
             best.1.copy_from_slice(&g);
-            best.2 = s.w;
+            best.2 = if s.w.is_finite() {
+                Binding::Freq(s.w)
+            } else {
+                Binding::Limit
+            };
+            if m.is_nan() {
+                return best;
+            }
         }
     }
     let (lp, v) = min_eig(par.p(th).map(|x| Complex64::new(x, 0.0)));
@@ -270,7 +332,7 @@ fn objective(samples: &[Sample], par: &Param, th: &[f64]) -> (f64, Vec<f64>, f64
             let sc = s.map(|x| Complex64::new(x, 0.0));
             g[par.n_r + m] = (v.adjoint() * sc * &v)[(0, 0)].re * par.n_r as f64;
         }
-        best = (lp, g, f64::NAN);
+        best = (lp, g, Binding::PositiveDefinite);
     }
     best
 }
@@ -278,18 +340,11 @@ fn objective(samples: &[Sample], par: &Param, th: &[f64]) -> (f64, Vec<f64>, f64
 /// λ_min(P_ρ − A_ρᵀP_ρA_ρ) (must be ≥ 0) and its subgradient.
 fn reset_condition(par: &Param, a_rho: &DMatrix<f64>, th: &[f64]) -> (f64, Vec<f64>) {
     let p = par.p(th);
-    let m = &p - a_rho.transpose() * &p * a_rho;
-    let e = nalgebra::SymmetricEigen::new(m);
-    let (k, lam) =
-        e.eigenvalues.iter().enumerate().fold(
-            (0, f64::INFINITY),
-            |b, (k, &l)| if l < b.1 { (k, l) } else { b },
-        );
-    let v = e.eigenvectors.column(k);
+    let (lam, v) = min_eig(&p - a_rho.transpose() * &p * a_rho);
     let mut g = vec![0.0; par.dim()];
     for (j, s) in par.basis.iter().enumerate() {
         let d = s - a_rho.transpose() * s * a_rho;
-        g[par.n_r + j] = (v.transpose() * d * v)[(0, 0)];
+        g[par.n_r + j] = (v.transpose() * d * &v)[(0, 0)];
     }
     (lam, g)
 }
@@ -331,9 +386,9 @@ pub fn search(
     for k in 0..d {
         q[(k, k)] = if k < n_r { 1e8 } else { 1.0 };
     }
-    let tol = 1e-12;
+    let tol = reset_tolerance(a_rho);
     let mut best: Option<(f64, Vec<f64>)> = None;
-    let mut worst = (f64::NEG_INFINITY, f64::NAN);
+    let mut worst = (f64::NEG_INFINITY, Binding::ResetCondition);
     // For concave F and θ in the current ellipsoid E, F(θ) ≤ F(c) + gᵀ(θ − c) ≤ F(c) + √(gᵀQg):
     // the least such bound caps every θ of the initial region.
     let mut upper = f64::INFINITY;
@@ -344,6 +399,9 @@ pub fn search(
             (g_rc, None)
         } else {
             let (f, g, w) = objective(&smp, &par, &c);
+            if f.is_nan() {
+                break;
+            }
             if f > worst.0 {
                 worst = (f, w);
             }
@@ -396,14 +454,21 @@ pub fn search(
         }
         None => Search::NotFound {
             margin: worst.0,
-            freq: worst.1,
+            binding: worst.1,
             bound: upper,
         },
     })
 }
 
+/// How far below 0 λ_min(P_ρ − A_ρᵀP_ρA_ρ) may be and still count as 0: rounding of the products,
+/// relative to their size (‖P_ρ‖ ≤ trace P_ρ = 1).
+pub fn reset_tolerance(a_rho: &DMatrix<f64>) -> f64 {
+    1e-12 * (1.0 + a_rho.norm_squared())
+}
+
 /// The certificate's worst margin on the sweep `ws` (recomputed from the matrices, not from the
-/// search's samples), the reset condition's smallest eigenvalue and P_ρ's.
+/// search's samples; NaN if any value is not finite), the reset condition's smallest eigenvalue
+/// and P_ρ's.
 pub fn check(
     cl: &ClosedLoop,
     reset: &[usize],
@@ -437,18 +502,15 @@ pub fn check(
         })?;
         let h = &c0c * x;
         let he = &h + h.adjoint();
-        worst = worst.min(min_eig(he.clone()).0 / he.norm().max(1e-300));
+        let norm = he.norm().max(1e-300);
+        worst = worse(worst, min_eig(he).0 / norm);
     }
     let lim = &c0 * &cl.a * &b0;
     let lim = -(&lim + lim.transpose());
-    let e = nalgebra::SymmetricEigen::new(lim.clone()).eigenvalues;
-    worst = worst.min(e.min() / lim.norm().max(1e-300));
+    let norm = lim.norm().max(1e-300);
+    worst = worse(worst, min_eig(lim).0 / norm);
     let r = &p - a_rho.transpose() * &p * a_rho;
-    Ok((
-        worst,
-        nalgebra::SymmetricEigen::new(r).eigenvalues.min(),
-        p.symmetric_eigenvalues().min(),
-    ))
+    Ok((worst, min_eig(r).0, min_eig(p).0))
 }
 
 #[cfg(test)]

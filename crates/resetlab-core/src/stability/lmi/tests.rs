@@ -52,8 +52,15 @@ fn one_resetting_state_agrees_with_the_exact_interval() {
                 fails += 1;
             }
             (v, Search::Found(c)) => panic!("{name}: exact {v:?}, search found {c:?}"),
-            (v, Search::NotFound { margin, freq, .. }) => {
-                panic!("{name}: exact {v:?} {exact:?}, search found nothing ({margin} at {freq})")
+            (
+                v,
+                Search::NotFound {
+                    margin, binding, ..
+                },
+            ) => {
+                panic!(
+                    "{name}: exact {v:?} {exact:?}, search found nothing ({margin}, {binding:?})"
+                )
             }
         }
     }
@@ -104,7 +111,38 @@ fn the_report_carries_the_certificate() {
     let c = r.certificate.expect("certificate");
     assert_eq!((c.beta.len(), c.p_rho.len()), (2, 2));
     assert!(c.margin > 0.0);
+    // The margin reported is the one checked (the denser sweep), not the search's.
+    let a_r = DMatrix::from_diagonal_element(2, 2, 0.3);
+    let (checked, _, _) = check(&cl, &[0, 1], &a_r, &sweep(4), &c).unwrap();
+    assert_eq!(c.margin, checked);
     let r = crate::stability::h_beta_states(&cl, &DMatrix::identity(2, 2)).unwrap();
     assert_eq!(r.verdict, Verdict::Holds);
     assert!(r.certificate.is_none() && r.note.contains("no state resets"));
+}
+
+/// A reset that amplifies a state (ρ(A_ρr) > 1): no P_ρ ≻ 0 meets the reset condition, so H_β
+/// fails whatever β, and the note says why; within rounding of 1 it is not decided.
+#[test]
+fn a_reset_matrix_beyond_the_unit_circle_fails_the_condition() {
+    let el = ResetElement::sore(4.0, 0.7, 0.3).unwrap();
+    let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
+    let cl = close_loop(Some(&el.sys), &StateSpace::gain(1.0), &plant).unwrap();
+    // Two resetting states, one reset to −1.5 x; one resetting state, reset to 1.2 x.
+    let two = DMatrix::from_row_slice(2, 2, &[-1.5, 0.0, 0.0, 0.5]);
+    let one = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.2]);
+    for a_rho in [two, one] {
+        let r = crate::stability::h_beta_states(&cl, &a_rho).unwrap();
+        assert_eq!(r.verdict, Verdict::Fails, "{a_rho}: {r:?}");
+        assert!(r.note.contains("spectral radius") && r.note.contains("cannot hold"));
+        assert!(r.certificate.is_none());
+    }
+    // A coupled A_ρr with eigenvalues 0.6 ± 0.9j (|λ| = 1.08), every entry below 1 in size.
+    let coupled = DMatrix::from_row_slice(2, 2, &[0.6, 0.9, -0.9, 0.6]);
+    let r = crate::stability::h_beta_states(&cl, &coupled).unwrap();
+    assert_eq!(r.verdict, Verdict::Fails, "{r:?}");
+    // 1 + 1e-13: rounding, not decided either way.
+    let edge = DMatrix::from_row_slice(2, 2, &[-(1.0 + 1e-13), 0.0, 0.0, 0.5]);
+    let r = crate::stability::h_beta_states(&cl, &edge).unwrap();
+    assert_eq!(r.verdict, Verdict::NotChecked, "{r:?}");
+    assert!(r.note.contains("rounding"));
 }
