@@ -153,22 +153,14 @@ mod tests {
         let f: Vec<f64> = (0..=40).map(|i| 10f64.powf(i as f64 / 10.0)).collect();
         let y: Vec<f64> = f.iter().map(|f| 20.0 * f.log10()).collect();
         let curves = [Curve::new("L", &f, &y, LINEAR_COLOR)];
-        let text = readout_text(
-            1.5,
-            curves
+        let text = |x: f64| {
+            let named = curves
                 .iter()
-                .map(|c| (c.name.as_str(), c.points.as_slice())),
-            "dB",
-        );
-        assert_eq!(text, "31.623 Hz\nL: 30.00 dB");
+                .map(|c| (c.name.as_str(), c.points.as_slice()));
+            readout_text(x, named, "dB")
+        };
+        assert_eq!(text(1.5), "31.623 Hz\nL: 30.00 dB");
         // Outside the curve: the frequency only.
-        let text = readout_text(
-            5.0,
-            curves
-                .iter()
-                .map(|c| (c.name.as_str(), c.points.as_slice())),
-            "dB",
-        );
-        assert_eq!(text, "100000 Hz");
+        assert_eq!(text(5.0), "100000 Hz");
     }
 }
