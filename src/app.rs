@@ -12,7 +12,7 @@ use crate::files::OpenSlot;
 use crate::loading::Incoming;
 use crate::panels::View;
 use crate::state::{AppState, Tab};
-use crate::tasks::{Jobs, TuneState};
+use crate::tasks::{Jobs, LiveFrame, TuneState};
 
 /// The app: what it remembers (`state`, persisted by eframe) and what it derives.
 #[derive(Default)]
@@ -80,14 +80,14 @@ impl ResetLabApp {
     }
 
     fn take_loaded(&mut self, loaded: Result<(Incoming, String), String>) -> bool {
-        let (ok, notice) = match loaded {
+        let ok = loaded.is_ok();
+        self.notice = Some(match loaded {
             Ok((incoming, notice)) => {
                 self.install(incoming);
-                (true, notice)
+                notice
             }
-            Err(notice) => (false, notice),
-        };
-        self.notice = Some(notice);
+            Err(notice) => notice,
+        });
         ok
     }
 
@@ -126,14 +126,22 @@ impl ResetLabApp {
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         let dragging = ctx.input(|i| i.pointer.any_down());
-        self.take_files(&ctx);
+        if let Some(opened) = crate::files::take(&self.opened, &ctx) {
+            let loaded = crate::loading::opened(opened, &mut self.analysis);
+            self.take_loaded(loaded);
+        }
         self.poll_jobs(&ctx);
         let tab = self.state.shared.tab;
         // The checks cost more than all the plots: Results only, never while dragging.
         let checks = tab == Tab::Results && !dragging;
         self.analysis.update(&self.state, checks);
-        let (live, exec, t0) = (&mut self.jobs.live, self.jobs.exec, self.frame_start_s);
-        live.frame(&self.state, &mut self.analysis, exec, dragging, t0, &ctx);
+        let frame = LiveFrame {
+            exec: self.jobs.exec,
+            dragging,
+            wants_prediction: crate::panels::shows_prediction(tab, &ctx),
+            start_s: self.frame_start_s,
+        };
+        (self.jobs.live).frame(&self.state, &mut self.analysis, &frame, &ctx);
         let wants_time = matches!(tab, Tab::Time | Tab::Results);
         if wants_time && !dragging && self.analysis.needs_time(self.jobs.sim.running()) {
             self.start_simulation(&ctx);
@@ -247,14 +255,6 @@ impl ResetLabApp {
             | Action::SetTuneInputs(_)
             | Action::Pin
             | Action::ClearPins => {}
-        }
-    }
-
-    /// Files from a finished dialog or dropped on the window this frame.
-    fn take_files(&mut self, ctx: &egui::Context) {
-        if let Some(opened) = crate::files::take(&self.opened, ctx) {
-            let loaded = crate::loading::opened(opened, &mut self.analysis);
-            self.take_loaded(loaded);
         }
     }
 

@@ -1,10 +1,7 @@
 //! Plot helpers: log-frequency axes in Hz labelled at decades (and 1-2-5 when zoomed), dB and
-//! degree axes at round steps, the designs a frequency view compares.
+//! degree axes at round steps.
 
 use egui_plot::{GridInput, GridMark, Line, Plot, PlotPoints};
-
-use crate::analysis::FreqAnalysis;
-use crate::panels::View;
 
 /// A curve against time.
 pub fn time_line(name: impl Into<String>, t: &[f64], y: &[f64]) -> Line<'static> {
@@ -60,28 +57,6 @@ pub fn freq_plot(id: &str, y: YUnit, y_label: impl Into<egui::WidgetText>) -> Pl
         .y_grid_spacer(move |input| round_marks(input, steps))
         .y_axis_formatter(value_axis)
         .y_axis_label(y_label)
-}
-
-/// The designs a frequency view draws: (name prefix, design index k for `style::design_style`,
-/// analysis): the current one (k = 0; no prefix unless designs are pinned), then the pinned
-/// ones that build (k = their place in the pin list + 1).
-pub fn designs<'v>(view: &'v View<'_>) -> Vec<(String, usize, &'v FreqAnalysis)> {
-    let pinned: Vec<(String, usize, &FreqAnalysis)> = (view.pinned.iter().enumerate())
-        .filter_map(|(i, (name, a))| a.map(|a| (format!("{name} "), i + 1, a)))
-        .collect();
-    let current = if pinned.is_empty() { "" } else { "current " };
-    let mut all = vec![(current.to_string(), 0, view.freq)];
-    all.extend(pinned);
-    all
-}
-
-/// The current design's crossover ω_c in Hz, when the whole design builds.
-pub fn crossover_hz(view: &View<'_>) -> Option<f64> {
-    view.freq
-        .build_error
-        .is_none()
-        .then(|| view.live.w_c_hz())
-        .flatten()
 }
 
 /// log₁₀ 2 and log₁₀ 5: the 1-2-5 marks between decades.

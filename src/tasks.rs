@@ -1,5 +1,6 @@
 //! The app's long computations as [`Work`]: the time responses, the paper's table, the tuning
-//! guideline and the 3rd-harmonic peak search, one [`Lane`] each.
+//! guideline and the 3rd-harmonic peak search, one [`Lane`] each; the dashboard's live run and the
+//! closed-loop view's data in `live`.
 
 use std::sync::Arc;
 
@@ -11,6 +12,9 @@ use resetlab_core::tune::{TuneProgress, TuneReport, TuneRequest, TuneStep, Tuner
 use crate::analysis::{TimeAnalysis, TimeRun};
 use crate::jobs::{Exec, Lane, Step, Work};
 use crate::state::{SimSettings, TuneInputs};
+
+mod live;
+pub use live::{Live, LiveFrame};
 
 /// The time responses of one design and settings (three pieces).
 pub struct SimWork(TimeRun);
@@ -141,7 +145,7 @@ pub struct Jobs {
     pub table_rows: Option<Result<Vec<TableRow>, String>>,
     pub tune_state: TuneState,
     /// The dashboard's live run and the closed-loop view's data.
-    pub live: crate::panels::dashboard::Live,
+    pub live: Live,
 }
 
 impl Default for Jobs {

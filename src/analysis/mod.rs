@@ -7,9 +7,10 @@
 
 //!
 //! `freq` holds the frequency-domain analyses (ψ, HOSIDF, labels, checks), `time` the
-//! simulations (the settings' domain, the step window, the run in pieces); this module keeps
-//! the cache.
+//! simulations (the settings' domain, the step window, the run in pieces), `closed_loop` the
+//! prediction's curves and the simulated points; this module keeps the cache.
 
+pub mod closed_loop;
 mod freq;
 mod time;
 
@@ -32,7 +33,7 @@ pub fn displayable(msg: &str) -> String {
 }
 
 /// The analyses of a design whose build is given, results dropped: the browser's warm-up of the
-/// code a slider drag runs (see `panels::dashboard::live`).
+/// code a slider drag runs (see `tasks::live`).
 pub fn warm_up(design: &Design, built: &Arc<BuiltDesign>, shared: &crate::state::SharedState) {
     let _ = design.build();
     let _ = analyse_design(design, Ok(built.clone()), shared);

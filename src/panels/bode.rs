@@ -7,7 +7,7 @@ use super::{Panel, View};
 use crate::action::Action;
 use crate::analysis::HARMONICS;
 use crate::curves::{self, Curve};
-use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
+use crate::plots::{freq_plot, YUnit};
 use crate::state::Tab;
 use crate::style;
 
@@ -81,7 +81,7 @@ impl Panel for BodePanel {
         // Colour per harmonic, line style per design (the current one solid).
         let curves = |magnitude: bool| -> Vec<Curve> {
             let mut out = Vec::new();
-            for (prefix, k, fa) in designs(view) {
+            for (prefix, k, fa) in view.designs() {
                 let l = fa.bode_labels();
                 for (n, mag, ph) in fa.harmonics.iter().filter(|(n, ..)| show(*n)) {
                     let y = if magnitude { mag } else { ph };
@@ -99,7 +99,7 @@ impl Panel for BodePanel {
             out
         };
         let (mag, phase) = (curves(true), curves(false));
-        let w_c = crossover_hz(view);
+        let w_c = view.crossover_hz();
         freq_plot("bode-mag", YUnit::Db, format!("|{}_n| (dB)", labels.symbol))
             .height(h)
             .y_axis_min_width(Y_AXIS_WIDTH)

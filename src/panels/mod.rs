@@ -40,7 +40,7 @@ pub struct View<'a> {
     pub tune_running: bool,
     pub locating_peak: bool,
     /// The dashboard's live run and the closed-loop prediction.
-    pub live: &'a dashboard::Live,
+    pub live: &'a crate::tasks::Live,
 }
 
 impl<'a> View<'a> {
@@ -75,6 +75,28 @@ impl<'a> View<'a> {
             locating_peak: jobs.peak.running(),
             live: &jobs.live,
         }
+    }
+
+    /// The designs a frequency view draws: (name prefix, design index k for `style::design_style`,
+    /// analysis): the current one (k = 0; no prefix unless designs are pinned), then the pinned
+    /// ones that build (k = their place in the pin list + 1).
+    pub fn designs(&self) -> Vec<(String, usize, &'a FreqAnalysis)> {
+        let pinned: Vec<(String, usize, &FreqAnalysis)> = (self.pinned.iter().enumerate())
+            .filter_map(|(i, (name, a))| a.map(|a| (format!("{name} "), i + 1, a)))
+            .collect();
+        let current = if pinned.is_empty() { "" } else { "current " };
+        let mut all = vec![(current.to_string(), 0, self.freq)];
+        all.extend(pinned);
+        all
+    }
+
+    /// The current design's crossover ω_c in Hz, when the whole design builds.
+    pub fn crossover_hz(&self) -> Option<f64> {
+        self.freq
+            .build_error
+            .is_none()
+            .then(|| self.live.w_c_hz())
+            .flatten()
     }
 
     /// The view of the current analysis once computed, or why the design has none.
@@ -115,6 +137,11 @@ pub const PANELS: &[&dyn Panel] = &[
     &tune::TunePanel,
     &element::ElementPanel,
 ];
+
+/// Whether the closed-loop prediction is on screen: its view, or the dashboard's last row.
+pub fn shows_prediction(tab: Tab, ctx: &egui::Context) -> bool {
+    tab == Tab::ClosedLoop || (tab == Tab::Dashboard && dashboard::extra_is_closed_loop(ctx))
+}
 
 /// The view of a tab.
 pub fn panel(tab: Tab) -> &'static dyn Panel {

@@ -6,7 +6,7 @@ use resetlab_core::design::HosidfOf;
 use super::{Panel, View};
 use crate::action::Action;
 use crate::curves::{self, Curve};
-use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
+use crate::plots::{freq_plot, YUnit};
 use crate::state::Tab;
 use crate::style;
 
@@ -62,7 +62,7 @@ impl Panel for NormalisedPanel {
         }
         // Colour per harmonic (as in the Bode view), line style per design.
         let mut curves = Vec::new();
-        for (prefix, k, fa) in designs(view) {
+        for (prefix, k, fa) in view.designs() {
             let l = fa.normalised_labels();
             for (n, v) in &fa.normalised_db {
                 curves.push(
@@ -86,7 +86,7 @@ impl Panel for NormalisedPanel {
                         .color(egui::Color32::from_gray(90))
                         .width(0.75 * width),
                 );
-                style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+                style::freq_markers(p, &a.w_lb_hz, view.crossover_hz());
                 curves::draw(p, &curves);
             });
     }

@@ -5,7 +5,7 @@ use egui_plot::{HLine, Legend};
 use super::{Panel, View};
 use crate::action::Action;
 use crate::curves::{self, Curve};
-use crate::plots::{crossover_hz, designs, freq_plot, YUnit};
+use crate::plots::{freq_plot, YUnit};
 use crate::state::Tab;
 use crate::style;
 
@@ -45,7 +45,7 @@ impl Panel for PsiPanel {
         }
         // The exact ψ dark, the realised cascade's light blue; pinned designs by line style.
         let mut curves = Vec::new();
-        for (prefix, k, fa) in designs(view) {
+        for (prefix, k, fa) in view.designs() {
             if fa.psi_exact_deg.is_empty() {
                 continue;
             }
@@ -74,7 +74,7 @@ impl Panel for PsiPanel {
             .label_formatter(curves::curves_readout(&curves, "°"))
             .show(ui, |p| {
                 p.hline(HLine::new("ψ = 0", 0.0).width(0.75 * width));
-                style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+                style::freq_markers(p, &a.w_lb_hz, view.crossover_hz());
                 curves::draw(p, &curves);
             });
     }

@@ -4,15 +4,14 @@
 //! splitters (`split`). The time response runs live: every new parameter set restarts the core's
 //! resumable simulation, and its partial result is drawn each frame.
 //!
-//! [`Live`] (in `live`) also keeps what the closed-loop view needs (the prediction of the one
-//! build, the simulated points), so both views share it; `plots` draws the dashboard's plots.
+//! The live run is `tasks::Live`, which also keeps what the closed-loop view needs (the
+//! prediction of the one build, the simulated points), so both views share it; `plots` draws
+//! the dashboard's plots, `split` the splitters.
 
-mod live;
 mod plots;
 mod split;
 
 use egui::Rect;
-pub use live::Live;
 use plots::{error_plot, harmonics_plot, normalised_plot, psi_plot, state_plot};
 use split::{splitter, Moved, Splits, MIN_PX};
 
@@ -25,7 +24,7 @@ fn extra_id() -> egui::Id {
     egui::Id::unique("dashboard-extra-closed-loop")
 }
 
-fn extra_is_closed_loop(ctx: &egui::Context) -> bool {
+pub(super) fn extra_is_closed_loop(ctx: &egui::Context) -> bool {
     ctx.data(|d| d.get_temp::<bool>(extra_id()))
         .unwrap_or(false)
 }

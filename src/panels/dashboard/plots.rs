@@ -5,7 +5,7 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 
 use crate::curves::{self, Curve};
 use crate::panels::View;
-use crate::plots::{crossover_hz, freq_plot, YUnit};
+use crate::plots::{freq_plot, YUnit};
 use crate::style;
 use crate::thin;
 
@@ -28,7 +28,7 @@ pub(super) fn psi_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32) {
         .show_background(false)
         .label_formatter(curves::curves_readout(&curves, "°"))
         .show(ui, |p| {
-            style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+            style::freq_markers(p, &a.w_lb_hz, view.crossover_hz());
             curves::draw(p, &curves);
         })
         .response
@@ -54,7 +54,7 @@ pub(super) fn harmonics_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32)
     .legend(Legend::default())
     .label_formatter(curves::curves_readout(&curves, "dB"))
     .show(ui, |p| {
-        style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+        style::freq_markers(p, &a.w_lb_hz, view.crossover_hz());
         curves::draw(p, &curves);
     })
     .response
@@ -158,7 +158,7 @@ pub(super) fn normalised_plot(ui: &mut egui::Ui, view: &View<'_>, h: f32) {
         .label_formatter(curves::curves_readout(&curves, "dB"))
         .show(ui, |p| {
             p.hline(egui_plot::HLine::new("-40 dB", -40.0).width(0.75 * width));
-            style::freq_markers(p, &a.w_lb_hz, crossover_hz(view));
+            style::freq_markers(p, &a.w_lb_hz, view.crossover_hz());
             curves::draw(p, &curves);
         })
         .response

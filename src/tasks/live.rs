@@ -10,10 +10,9 @@ use resetlab_core::sim::{
 };
 use resetlab_core::units::{db, hz_to_rad_s};
 
-use super::extra_is_closed_loop;
+use crate::analysis::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
 use crate::analysis::Analysis;
 use crate::jobs::{Exec, Lane, Step, Work};
-use crate::panels::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
 use crate::state::{AppState, SimSettings, Tab};
 
 /// Flow steps per piece of the live run (a piece is a fraction of a millisecond in the browser:
@@ -36,6 +35,19 @@ const LIVE_SAMPLES: usize = 2000;
 const WARM_UP_FRAMES: u8 = 8;
 /// Frames per logged line of frame times.
 const FRAMES_PER_LOG: usize = 60;
+
+/// What the frame tells the live run.
+#[derive(Clone, Copy)]
+pub struct LiveFrame {
+    /// How work runs (the browser's time slices or a worker).
+    pub exec: Exec,
+    /// A pointer is down: a slider is moving.
+    pub dragging: bool,
+    /// The closed-loop prediction is on screen (its view, or the dashboard's last row).
+    pub wants_prediction: bool,
+    /// When the frame began (s, `platform::now_s`): the browser's live run gets what is left.
+    pub start_s: f64,
+}
 
 /// What the live run has so far.
 #[derive(Default)]
@@ -197,14 +209,16 @@ impl Live {
         &mut self,
         state: &AppState,
         analysis: &mut Analysis,
-        exec: Exec,
-        dragging: bool,
-        frame_start_s: f64,
+        frame: &LiveFrame,
         ctx: &egui::Context,
     ) {
         let tab = state.shared.tab;
-        let wants_prediction =
-            tab == Tab::ClosedLoop || (tab == Tab::Dashboard && extra_is_closed_loop(ctx));
+        let LiveFrame {
+            exec,
+            dragging,
+            wants_prediction,
+            start_s: frame_start_s,
+        } = *frame;
         let built = analysis.built(&state.shared.design);
         match &built {
             Ok(b) if !same(&self.built, b) => {

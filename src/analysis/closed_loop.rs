@@ -1,0 +1,122 @@
+//! The closed loop over frequency, as the views show it: the prediction's curves of one build (the
+//! HOSISFs |S_n|, the pseudo-sensitivity |S_∞|, the base-linear sensitivity, the bands of
+//! predicted chattering), the paper's table points of a preset, and the exact simulation's
+//! steady state at a few frequencies (`points`, a background job).
+
+mod points;
+
+use resetlab_core::hosisf::HosisfResponse;
+use resetlab_core::paper::{PAPER_SET1, PAPER_SET2, TABLE_FREQS_HZ};
+use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz};
+
+pub use points::{SimPoint, SimPointsWork, SIMULATED_HZ};
+
+/// Prediction grid (Hz): 300 points cost a few ms per edit, fewer than the plot's pixels.
+pub const PREDICTION_HZ: (f64, f64, usize) = (0.1, 1000.0, 300);
+/// Highest harmonic of the prediction (the CLI's default).
+pub const MAX_HARMONIC: usize = 15;
+/// The harmonics drawn.
+pub const DRAWN: [usize; 3] = [1, 3, 5];
+
+/// The prediction's curves (dB against Hz) of one build.
+pub struct Prediction {
+    pub f_hz: Vec<f64>,
+    /// (n, |S_n| dB) for n in [`DRAWN`].
+    pub s_db: Vec<(usize, Vec<f64>)>,
+    pub pseudo_db: Vec<f64>,
+    pub base_linear_db: Vec<f64>,
+    /// Frequency intervals (Hz) with more than two predicted crossings per period, and the
+    /// largest count in each.
+    pub bands: Vec<(f64, f64, usize)>,
+    pub w_c_hz: f64,
+}
+
+/// The grid of the prediction, in rad/s.
+pub fn grid_rad_s() -> Vec<f64> {
+    hz_list_to_rad_s(&log_space(
+        PREDICTION_HZ.0,
+        PREDICTION_HZ.1,
+        PREDICTION_HZ.2,
+    ))
+}
+
+/// The curves of a computed prediction.
+pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
+    let f_hz = rad_s_list_to_hz(&r.freq);
+    let to_db = |v: &[f64]| v.iter().map(|&x| db(x)).collect::<Vec<_>>();
+    let s_db = DRAWN
+        .iter()
+        .filter_map(|&n| {
+            r.harmonic(n)
+                .map(|h| (n, h.values.iter().map(|g| db(g.norm())).collect()))
+        })
+        .collect();
+    let c = &r.predicted_crossings_per_period;
+    let mid = |i: usize| (f_hz[i] * f_hz[i + 1]).sqrt();
+    let mut bands = Vec::new();
+    let mut open: Option<(f64, usize)> = None;
+    for (i, &k) in c.iter().enumerate() {
+        match (k > 2, open) {
+            (true, None) => open = Some((if i == 0 { f_hz[0] } else { mid(i - 1) }, k)),
+            (true, Some((s, m))) => open = Some((s, m.max(k))),
+            (false, Some((s, m))) => {
+                bands.push((s, mid(i - 1), m));
+                open = None;
+            }
+            (false, None) => {}
+        }
+    }
+    if let (Some((s, m)), Some(&last)) = (open, f_hz.last()) {
+        bands.push((s, last, m));
+    }
+    Prediction {
+        s_db,
+        pseudo_db: to_db(&r.pseudo_sensitivity),
+        base_linear_db: to_db(&r.base_linear_sensitivity_abs),
+        bands,
+        w_c_hz: w_c / std::f64::consts::TAU,
+        f_hz,
+    }
+}
+
+/// The paper's table RMS·√2 (dB) of the chosen set's controller, if the preset is a table loop.
+pub fn paper_points(preset_name: &str) -> Vec<[f64; 2]> {
+    let Some((set, kind)) = preset_name.split_once('-') else {
+        return Vec::new();
+    };
+    let table = match set {
+        "set1" => &PAPER_SET1,
+        "set2" => &PAPER_SET2,
+        _ => return Vec::new(),
+    };
+    let controller = match kind {
+        "pid" => "PID".to_string(),
+        k => format!("{} CgLp", k.to_uppercase()),
+    };
+    table
+        .iter()
+        .find(|(c, _)| *c == controller)
+        .map(|(_, rows)| {
+            TABLE_FREQS_HZ
+                .iter()
+                .zip(rows)
+                .map(|(&f, &(rms, _))| [f.log10(), db(rms * std::f64::consts::SQRT_2)])
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_papers_table_row_of_the_preset() {
+        // Set 1's FOSRE (tab:rms_iae_2): RMS 9.36e-6 at 0.5 Hz, 1.31e-4 at 4 Hz.
+        let p = super::paper_points("set1-fosre");
+        assert_eq!(p.len(), 4);
+        assert!((p[0][0] - 0.5f64.log10()).abs() < 1e-12);
+        assert!((p[0][1] - 20.0 * (9.36e-6 * 2f64.sqrt()).log10()).abs() < 1e-9);
+        assert!((p[3][1] - 20.0 * (1.31e-4 * 2f64.sqrt()).log10()).abs() < 1e-9);
+        assert!(super::paper_points("fig-fosre").is_empty());
+        assert_eq!(super::paper_points("set2-pid").len(), 4);
+    }
+}
