@@ -4,6 +4,9 @@
 //! is a typo); the Clegg integrator and the GCI are 1/s; the FOSRE of eq:fosre has
 //! 1/(2β/ω_rα + 1) at s = 0, as the paper writes it (test `named_elements_have_their_dc_gain`).
 
+use std::any::Any;
+use std::sync::{Arc, Mutex};
+
 use nalgebra::{DMatrix, DVector, RowDVector};
 use serde::{Deserialize, Serialize};
 
@@ -40,8 +43,47 @@ pub struct ResetElement {
     pub w_ra: Option<f64>,
     pub beta: Option<f64>,
     /// The modal form, decomposed at its first use and then shared by ψ, the HOSIDF sweeps, the
-    /// margins and the closed-loop prediction of this element (`Modal::of`).
-    pub(crate) modal: crate::hosidf::ModalCache,
+    /// margins and the closed-loop prediction of this element (`hosidf::Modal::of`).
+    pub(crate) modal: Memo,
+}
+
+/// Something derived from an element and kept with it, opaque here: the module that derives it
+/// (`hosidf::Modal::of`) decides what it holds and when it is stale, so this layer names nothing
+/// above it. Not part of what an element is: any two are equal, and a clone starts with what
+/// the original holds.
+#[derive(Default)]
+pub(crate) struct Memo(Mutex<Option<Arc<dyn Any + Send + Sync>>>);
+
+impl Memo {
+    /// What is kept, if any (and if the lock is sound).
+    pub(crate) fn get(&self) -> Option<Arc<dyn Any + Send + Sync>> {
+        self.0.lock().ok().and_then(|g| g.clone())
+    }
+
+    /// Keep `value` in place of what was kept.
+    pub(crate) fn set(&self, value: Arc<dyn Any + Send + Sync>) {
+        if let Ok(mut g) = self.0.lock() {
+            *g = Some(value);
+        }
+    }
+}
+
+impl Clone for Memo {
+    fn clone(&self) -> Self {
+        Self(Mutex::new(self.get()))
+    }
+}
+
+impl PartialEq for Memo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Memo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Memo")
+    }
 }
 
 impl ResetElement {

@@ -271,7 +271,6 @@ pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<Hosidf
 
 mod modal;
 pub use modal::Modal;
-pub(crate) use modal::ModalCache;
 
 #[cfg(test)]
 mod tests;

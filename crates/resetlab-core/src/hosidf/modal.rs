@@ -2,7 +2,7 @@
 //! Λ = ω²I + A² is diagonal there, and one resetting state makes Ã_ρ − I rank one.
 
 use std::f64::consts::PI;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -67,14 +67,16 @@ fn recip(z: Complex64) -> Complex64 {
     Complex64::new(z.re * q, -z.im * q)
 }
 
-/// The modal form of one element, kept with the matrices it was computed from. The element's
-/// fields are public, so a lookup compares them (O(n²), against O(n³) for the decomposition) and
-/// decomposes again if they changed; a clone of the element keeps the cached form.
-#[derive(Default)]
-pub(crate) struct ModalCache(Mutex<Option<(Source, Option<Arc<Modal>>)>>);
+/// The modal form of one element, kept in the element's memo with the matrices it was computed
+/// from. The element's fields are public, so a lookup compares them (O(n²), against O(n³) for the
+/// decomposition) and decomposes again if they changed; a clone of the element keeps the form.
+struct Cached {
+    src: Source,
+    modal: Option<Arc<Modal>>,
+}
 
 /// What the modal form depends on.
-#[derive(Clone, PartialEq)]
+#[derive(PartialEq)]
 struct Source {
     a: DMatrix<f64>,
     b: DVector<f64>,
@@ -106,45 +108,23 @@ impl Source {
     }
 }
 
-impl Clone for ModalCache {
-    fn clone(&self) -> Self {
-        let inner = self
-            .0
-            .lock()
-            .ok()
-            .and_then(|g| g.as_ref().map(|(src, m)| (src.clone(), m.clone())));
-        Self(Mutex::new(inner))
-    }
-}
-
-/// A cache is not part of what an element is.
-impl PartialEq for ModalCache {
-    fn eq(&self, _: &Self) -> bool {
-        true
-    }
-}
-
-impl std::fmt::Debug for ModalCache {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("ModalCache")
-    }
-}
-
 impl Modal {
     /// The element's modal form, decomposed once per element and shared by every sweep (ψ, the
     /// HOSIDF, the margins, the closed-loop prediction): [`Modal::new`] at its first use.
     pub fn of(elem: &ResetElement) -> Option<Arc<Modal>> {
-        let Ok(mut slot) = elem.modal.0.lock() else {
-            return Self::new(elem).map(Arc::new);
-        };
-        if let Some((src, m)) = slot.as_ref() {
-            if src.is_of(elem) {
-                return m.clone();
+        let kept = elem.modal.get();
+        if let Some(c) = kept.as_ref().and_then(|k| k.downcast_ref::<Cached>()) {
+            if c.src.is_of(elem) {
+                return c.modal.clone();
             }
         }
-        let m = Self::new(elem).map(Arc::new);
-        *slot = Some((Source::of(elem), m.clone()));
-        m
+        let modal = Self::new(elem).map(Arc::new);
+        let src = Source::of(elem);
+        elem.modal.set(Arc::new(Cached {
+            src,
+            modal: modal.clone(),
+        }));
+        modal
     }
 
     /// `None` when A is not safely diagonalisable (repeated or clustered eigenvalues: cond(V) > 10⁶,
