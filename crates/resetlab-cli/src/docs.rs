@@ -1,13 +1,11 @@
 //! docs/cli.md, rendered from the clap definitions (commands, flags, defaults, allowed values)
-//! and from each command's documentation entry (an example and every output key). A test keeps
-//! the file equal to this rendering, and another runs every example and checks that the keys it
-//! prints are the documented ones.
+//! and from each command's documentation entry (an example and every output key). The tests in
+//! `commands/tests.rs` keep the file equal to this rendering and run every example to check that
+//! the keys it prints are the documented ones.
 
 use std::fmt::Write as _;
 
-use clap::{Arg, CommandFactory};
-
-use crate::commands::{Cli, DOCS};
+use clap::Arg;
 
 const INTRO: &str = "\
 # The `resetlab` command
@@ -103,12 +101,21 @@ fn default(a: &Arg) -> String {
     }
 }
 
-/// The whole reference.
-pub fn markdown() -> String {
-    let mut root = Cli::command();
+/// What a command's example and output keys are, for docs/cli.md.
+pub struct Doc {
+    /// The arguments after `resetlab`, space-separated.
+    pub example: &'static str,
+    /// Every key path of the output (`a.b` for nested objects, `[]` for array elements, `a.*`
+    /// for everything under `a`) with its meaning.
+    pub keys: &'static [(&'static str, &'static str)],
+}
+
+/// The whole reference: the subcommands of `root` (the clap definition) named in `docs`, in
+/// that order.
+pub fn markdown(mut root: clap::Command, docs: &[(&str, Doc)]) -> String {
     root.build();
     let mut md = String::from(INTRO);
-    for (name, doc) in DOCS {
+    for (name, doc) in docs {
         let Some(cmd) = root.find_subcommand_mut(name) else {
             continue;
         };
@@ -136,96 +143,4 @@ pub fn markdown() -> String {
         }
     }
     md
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::commands::{dispatch, Sink};
-    use crate::fail::Fail;
-    use crate::output::key_paths;
-    use clap::Parser;
-    use serde::Serialize;
-
-    fn cli_md_path() -> std::path::PathBuf {
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cli.md")
-    }
-
-    #[test]
-    fn docs_cli_md_is_the_rendering_of_the_definitions() {
-        let want = markdown();
-        let have = std::fs::read_to_string(cli_md_path()).unwrap_or_default();
-        assert!(
-            have == want,
-            "docs/cli.md is stale: run `cargo run -q -p resetlab-cli -- help-markdown > docs/cli.md`"
-        );
-        // Every subcommand is documented, and nothing links outside the repository.
-        for sub in Cli::command()
-            .get_subcommands()
-            .filter(|s| !s.is_hide_set())
-        {
-            assert!(want.contains(&format!("## `resetlab {}`", sub.get_name())));
-        }
-        assert!(!want.contains("](http") && !want.contains("](../"));
-    }
-
-    struct Keys(Vec<String>);
-
-    impl Sink for Keys {
-        fn emit<T: Serialize>(&mut self, value: &T) -> Result<(), Fail> {
-            self.0 = key_paths(value);
-            Ok(())
-        }
-    }
-
-    /// A key path is documented exactly, or under a documented `prefix.*`.
-    fn documented(keys: &[(&str, &str)], path: &str) -> bool {
-        keys.iter().any(|(k, _)| {
-            *k == path
-                || k.strip_suffix(".*").is_some_and(|p| {
-                    path.strip_prefix(p)
-                        .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
-                })
-        })
-    }
-
-    #[test]
-    fn every_example_runs_and_prints_exactly_the_documented_keys() {
-        let tmp = std::env::temp_dir().join(format!("resetlab-doc-figs-{}", std::process::id()));
-        for (name, doc) in DOCS {
-            let mut argv: Vec<String> = std::iter::once("resetlab".to_string())
-                .chain(doc.example.split_whitespace().map(String::from))
-                .collect();
-            if *name == "figures" {
-                let i = argv.iter().position(|a| a == "--out").unwrap() + 1;
-                argv[i] = tmp.to_string_lossy().into_owned();
-            }
-            let cli = Cli::try_parse_from(&argv).unwrap_or_else(|e| panic!("{name}: {e}"));
-            let mut keys = Keys(Vec::new());
-            dispatch(cli.command, &mut keys).unwrap_or_else(|e| panic!("{name}: {e:?}"));
-            for path in &keys.0 {
-                assert!(
-                    documented(doc.keys, path),
-                    "{name}: `{path}` is not documented"
-                );
-            }
-            for (k, _) in doc.keys.iter().filter(|(k, _)| !k.ends_with(".*")) {
-                // Keys present only in other cases (a PID, a step input) are allowed to be absent
-                // from the example when their meaning says when they appear.
-                let conditional = [
-                    "lemma1.note",
-                    "step",
-                    "h_beta.certificate_at_high_frequency_limit",
-                    "h_beta.lmi_certificate",
-                ]
-                .iter()
-                .any(|c| k == c || k.starts_with(&format!("{c}.")));
-                assert!(
-                    conditional || keys.0.iter().any(|p| p == k),
-                    "{name}: documented `{k}` is not in the example's output"
-                );
-            }
-        }
-        std::fs::remove_dir_all(tmp).ok();
-    }
 }

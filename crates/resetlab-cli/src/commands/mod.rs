@@ -15,9 +15,10 @@ pub mod simulate;
 pub mod table;
 pub mod tune;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use serde::Serialize;
 
+pub use crate::docs::Doc;
 use crate::fail::Fail;
 
 #[derive(Parser, Debug)]
@@ -65,15 +66,6 @@ pub enum Command {
     HelpMarkdown,
 }
 
-/// What a command's example and output keys are, for docs/cli.md.
-pub struct Doc {
-    /// The arguments after `resetlab`, space-separated.
-    pub example: &'static str,
-    /// Every key path of the output (`a.b` for nested objects, `[]` for array elements, `a.*`
-    /// for everything under `a`) with its meaning.
-    pub keys: &'static [(&'static str, &'static str)],
-}
-
 /// Every documented command in the order of the reference.
 pub const DOCS: &[(&str, Doc)] = &[
     ("presets", presets::DOC),
@@ -111,8 +103,11 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
         Command::Tune(a) => sink.emit(&tune::run(a)?),
         Command::Figures(a) => sink.emit(&figures::run(a)?),
         Command::HelpMarkdown => {
-            print!("{}", crate::docs::markdown());
+            print!("{}", crate::docs::markdown(Cli::command(), DOCS));
             Ok(())
         }
     }
 }
+
+#[cfg(test)]
+mod tests;
