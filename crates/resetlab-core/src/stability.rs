@@ -3,16 +3,15 @@
 //! one resetting state: the interval of β for which H_β is strictly positive real, or a frequency
 //! that certifies there is none).
 
-use nalgebra::DMatrix;
-use serde::{Deserialize, Serialize};
-
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
+use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::ClosedLoop;
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::lti::{dot_real_row, eigenvalues, HessenbergResolvent};
+use crate::units::{hz_to_rad_s, rad_s_to_hz};
 use crate::Result;
 
 mod lmi;
@@ -76,12 +75,27 @@ impl HBetaReport {
     }
 }
 
-/// The frequencies (rad/s) the H_β checks sample: DC and 10⁻⁴ … 10⁷ Hz at 200·`density` points
-/// per decade.
-fn sweep(density: usize) -> Vec<f64> {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let (lo_w, hi_w) = (two_pi * 1e-4, two_pi * 1e7);
-    let steps = 2200 * density;
+/// The band (rad/s) the H_β checks sweep: 10⁻⁴ … 10⁷ Hz, widened to two decades beyond the
+/// slowest and the fastest pole of A_cl (a CRONE band may reach 10⁹ Hz, and a lightly damped
+/// mode outside the sweep would go unseen), within 10⁻¹⁰ … 10¹³ Hz.
+fn band(cl: &ClosedLoop) -> Result<(f64, f64)> {
+    let mags: Vec<f64> = eigenvalues(&cl.a)?
+        .iter()
+        .map(|z| z.norm())
+        .filter(|m| m.is_finite() && *m > 0.0)
+        .collect();
+    let slow_hz = rad_s_to_hz(mags.iter().copied().fold(f64::INFINITY, f64::min));
+    let fast_hz = rad_s_to_hz(mags.iter().copied().fold(0.0, f64::max));
+    let lo_hz = 1e-4f64.min(slow_hz / 100.0).max(1e-10);
+    let hi_hz = 1e7f64.max(fast_hz * 100.0).min(1e13);
+    Ok((hz_to_rad_s(lo_hz), hz_to_rad_s(hi_hz)))
+}
+
+/// The frequencies (rad/s) the H_β checks sample: DC and the band at 200·`density` points per
+/// decade.
+fn sweep((lo_w, hi_w): (f64, f64), density: usize) -> Vec<f64> {
+    let decades = (hi_w / lo_w).log10();
+    let steps = (200.0 * decades).round().max(1.0) as usize * density;
     let mut ws = vec![0.0];
     ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
     ws
@@ -89,8 +103,9 @@ fn sweep(density: usize) -> Vec<f64> {
 
 /// H_β(s) = [βC_p, 0, 1](sI − A_cl)⁻¹B₀ (docs/conventions.md, Stability): Re H_β(jω) = β a(ω) + b(ω) is affine in
 /// β, so the feasible set is the intersection of half-lines, computed on a dense log sweep
-/// (DC and 10⁻⁴ … 10⁷ Hz, 200 points per decade) plus the high-frequency condition
-/// lim ω² Re H_β(jω) = −C₀ A_cl B₀ > 0 of a strictly proper SPR function.
+/// (DC and 10⁻⁴ … 10⁷ Hz, widened to two decades beyond A_cl's poles; 200 points per decade)
+/// plus the high-frequency condition lim ω² Re H_β(jω) = −C₀ A_cl B₀ > 0 of a strictly proper
+/// SPR function.
 pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     let n = cl.a.nrows();
     let mut b0 = DVector::zeros(n);
@@ -100,7 +115,7 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     // Each sample gives (a, b, ω): the constraint β a + b > 0.
     let mut samples: Vec<(f64, f64, f64)> = Vec::new();
     let two_pi = 2.0 * std::f64::consts::PI;
-    let ws = sweep(1);
+    let ws = sweep(band(cl)?, 1);
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
     for &w in &ws {
@@ -118,8 +133,20 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     samples.push((-(&cl.c_y * &ab0)[0], -(&er * &ab0)[0], f64::INFINITY));
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let (mut w_lo, mut w_hi) = (0.0, 0.0);
-    let scale = samples.iter().map(|s| s.0.abs()).fold(0.0, f64::max);
+    // a ≈ 0 (the constraint does not involve β) relative to the sweep's largest a; the limit is
+    // ω² Re H_β, of another size (a loop k times faster scales the sweep by 1/k and it by k),
+    // so it is measured against itself.
+    let sweep_scale = samples
+        .iter()
+        .filter(|s| s.2.is_finite())
+        .map(|s| s.0.abs())
+        .fold(0.0, f64::max);
     for &(a, b, w) in &samples {
+        let scale = if w.is_finite() {
+            sweep_scale
+        } else {
+            a.abs() + b.abs()
+        };
         if a.abs() <= 1e-14 * scale {
             if b <= 0.0 {
                 return Ok(HBetaReport::new(
@@ -144,7 +171,7 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
             Verdict::Holds,
             Some((lo, hi)),
             None,
-            "H_β is strictly positive real for every β in the open interval",
+            "H_β is strictly positive real for every β in the open interval (on the sweep: DC, 10⁻⁴ … 10⁷ Hz or two decades beyond the loop's poles, 200 points per decade; and at its high-frequency limit)",
         ))
     } else {
         // The two binding frequencies bracket a sign change of a(ω) where b < 0: report the one
@@ -277,10 +304,11 @@ fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
             lmi::MAX_RESET_STATES
         ));
     }
-    match lmi::search(cl, reset, a_r, &sweep(1))? {
+    let band = band(cl)?;
+    match lmi::search(cl, reset, a_r, &sweep(band, 1))? {
         lmi::Search::Found(mut cert) => {
             // Again on a sweep four times as dense, from the matrices.
-            let (margin, reset_ok, p_min) = lmi::check(cl, reset, a_r, &sweep(4), &cert)?;
+            let (margin, reset_ok, p_min) = lmi::check(cl, reset, a_r, &sweep(band, 4), &cert)?;
             if margin > 0.0 && reset_ok >= -lmi::reset_tolerance(a_r) && p_min > 0.0 {
                 let mut r = HBetaReport::new(
                     Verdict::Holds,

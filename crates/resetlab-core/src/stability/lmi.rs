@@ -7,7 +7,7 @@
 //! ω² He H_θ), with P_ρ ≻ 0 and A_ρᵀP_ρA_ρ − P_ρ ⪯ 0. Scaling θ changes nothing, so trace P_ρ = 1.
 //!
 //! The smallest eigenvalue of an affine Hermitian matrix is concave in θ, so the worst relative
-//! margin over the sweep of `super::h_beta` (DC, 10⁻⁴ … 10⁷ Hz at 200 points per decade, and the
+//! margin over the sweep of `super::h_beta` (DC, 10⁻⁴ … 10⁷ Hz widened to two decades beyond A_cl's poles, at 200 points per decade, and the
 //! limit) is a concave function of θ, and the ellipsoid method maximises it with the subgradients
 //! vᴴ(∂He H/∂θ)v. A θ with a positive margin is a certificate, checked again on a sweep four times
 //! as dense. No certificate is not a proof that none exists (that would need the dual SDP): the

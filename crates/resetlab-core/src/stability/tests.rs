@@ -112,3 +112,44 @@ fn sosre_limit_is_one_but_lemma_holds() {
     assert_eq!(r.limit_delta_to_zero, 1.0);
     assert!(r.holds, "{r:?}");
 }
+
+/// H_β is invariant under a change of time unit: with A_cl → kA_cl, H_β(s) → H_β(s/k)/k, so the
+/// verdict and the β interval stay and a certificate frequency moves by k. Scaled by k = 10⁵, a
+/// CgLp loop's failure near ω_f lies at 10⁷–2·10⁹ Hz, beyond the fixed 10⁷ Hz of the sweep: the
+/// band follows the poles, so it is still found, at k times the frequency.
+#[test]
+fn h_beta_follows_the_loop_to_high_frequencies() {
+    let k = 1e5;
+    for name in ["set1-sosre", "set1-fosre"] {
+        let b = crate::presets::preset(name).unwrap().build().unwrap();
+        let cl = b.closed_loop().unwrap();
+        let r = b.element.as_ref().unwrap().reset_state.unwrap();
+        let base = h_beta(&cl, r).unwrap();
+        let mut fast = cl.clone();
+        fast.a *= k;
+        let scaled = h_beta(&fast, r).unwrap();
+        assert_eq!(base.verdict, Verdict::Fails, "{name}");
+        assert_eq!(scaled.verdict, Verdict::Fails, "{name}: {scaled:?}");
+        let (f0, f1) = (
+            base.certificate_freq.unwrap(),
+            scaled.certificate_freq.unwrap(),
+        );
+        // The grids differ (the band is wider): within a few of their 1.2 % steps.
+        assert!((f1 / (k * f0) - 1.0).abs() < 0.05, "{name}: {f0} → {f1}");
+        assert!(rad_s_to_hz(f1) > 1e7, "{name}: {f1}");
+    }
+    // A loop that holds keeps its interval: the Clegg integrator with 1/(s + 1), at 10⁹ rad/s.
+    use crate::closed_loop::close_loop;
+    use crate::lti::StateSpace;
+    let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
+    let mut cl = close_loop(
+        Some(&ResetElement::clegg().sys),
+        &StateSpace::gain(1.0),
+        &plant,
+    )
+    .unwrap();
+    cl.a *= 1e9;
+    let r = h_beta(&cl, 0).unwrap();
+    let (lo, hi) = r.beta_interval.expect("feasible");
+    assert!((lo + 1.0).abs() < 1e-9 && hi.abs() < 1e-9, "({lo}, {hi})");
+}

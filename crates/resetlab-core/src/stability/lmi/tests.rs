@@ -2,7 +2,7 @@ use super::*;
 use crate::closed_loop::close_loop;
 use crate::element::ResetElement;
 use crate::lti::StateSpace;
-use crate::stability::{h_beta, sweep, Verdict};
+use crate::stability::{band, h_beta, sweep, Verdict};
 
 /// Loops of one resetting state, where the exact interval of `h_beta` is the truth: the search
 /// (with P_ρ = 1) finds a certificate exactly when the interval is not empty, and its β lies in it.
@@ -35,7 +35,13 @@ fn one_resetting_state_agrees_with_the_exact_interval() {
     let (mut holds, mut fails) = (0, 0);
     for (name, cl, r, gamma) in &loops {
         let exact = h_beta(cl, *r).unwrap();
-        let found = search(cl, &[*r], &DMatrix::from_element(1, 1, *gamma), &sweep(1)).unwrap();
+        let found = search(
+            cl,
+            &[*r],
+            &DMatrix::from_element(1, 1, *gamma),
+            &sweep(band(cl).unwrap(), 1),
+        )
+        .unwrap();
         match (exact.verdict, found) {
             (Verdict::Holds, Search::Found(c)) => {
                 let (lo, hi) = exact.beta_interval.unwrap();
@@ -77,13 +83,15 @@ fn a_sore_loop_gets_a_certificate_that_holds_on_a_denser_sweep() {
     let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
     let cl = close_loop(Some(&el.sys), &StateSpace::gain(1.0), &plant).unwrap();
     let a_r = DMatrix::from_diagonal_element(2, 2, 0.3);
-    let Search::Found(cert) = search(&cl, &[0, 1], &a_r, &sweep(1)).unwrap() else {
+    let Search::Found(cert) = search(&cl, &[0, 1], &a_r, &sweep(band(&cl).unwrap(), 1)).unwrap()
+    else {
         panic!("no certificate for a benign SORE loop");
     };
     let p = DMatrix::from_fn(2, 2, |i, j| cert.p_rho[i][j]);
     assert!((p.trace() - 1.0).abs() < 1e-12);
     assert!(p.symmetric_eigenvalues().min() > 0.0, "P_ρ = {p}");
-    let (margin, reset_ok, p_min) = check(&cl, &[0, 1], &a_r, &sweep(10), &cert).unwrap();
+    let (margin, reset_ok, p_min) =
+        check(&cl, &[0, 1], &a_r, &sweep(band(&cl).unwrap(), 10), &cert).unwrap();
     assert!(margin > 0.0 && reset_ok >= 0.0, "{margin} {reset_ok}");
     assert!((p_min - p.symmetric_eigenvalues().min()).abs() < 1e-15);
 }
@@ -113,7 +121,7 @@ fn the_report_carries_the_certificate() {
     assert!(c.margin > 0.0);
     // The margin reported is the one checked (the denser sweep), not the search's.
     let a_r = DMatrix::from_diagonal_element(2, 2, 0.3);
-    let (checked, _, _) = check(&cl, &[0, 1], &a_r, &sweep(4), &c).unwrap();
+    let (checked, _, _) = check(&cl, &[0, 1], &a_r, &sweep(band(&cl).unwrap(), 4), &c).unwrap();
     assert_eq!(c.margin, checked);
     let r = crate::stability::h_beta_states(&cl, &DMatrix::identity(2, 2)).unwrap();
     assert_eq!(r.verdict, Verdict::Holds);
