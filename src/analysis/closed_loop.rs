@@ -7,7 +7,7 @@ mod points;
 
 use resetlab_core::hosisf::HosisfResponse;
 use resetlab_core::paper::{PAPER_SET1, PAPER_SET2, TABLE_FREQS_HZ};
-use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz};
+use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz, rad_s_to_hz};
 
 pub use points::{SimPoint, SimPointsWork, SIMULATED_HZ};
 
@@ -74,7 +74,7 @@ pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
         pseudo_db: to_db(&r.pseudo_sensitivity),
         base_linear_db: to_db(&r.base_linear_sensitivity_abs),
         bands,
-        w_c_hz: w_c / std::f64::consts::TAU,
+        w_c_hz: rad_s_to_hz(w_c),
         f_hz,
     }
 }

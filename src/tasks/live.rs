@@ -8,7 +8,7 @@ use resetlab_core::presets::preset;
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
 };
-use resetlab_core::units::{db, hz_to_rad_s};
+use resetlab_core::units::{db, hz_to_rad_s, rad_s_to_hz};
 
 use crate::analysis::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
 use crate::analysis::Analysis;
@@ -223,7 +223,7 @@ impl Live {
         match &built {
             Ok(b) if !same(&self.built, b) => {
                 self.built = Some(b.clone());
-                self.w_c_hz = Some(b.w_c / std::f64::consts::TAU);
+                self.w_c_hz = Some(rad_s_to_hz(b.w_c));
                 self.prediction = None;
             }
             Ok(_) => {}

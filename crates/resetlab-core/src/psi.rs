@@ -112,7 +112,7 @@ fn psi_of(h: Complex64, w: f64) -> Result<f64> {
     } else {
         Err(Error::NotFinite {
             what: "ψ",
-            context: format!(" at {:.6e} Hz (X₂/E is {h})", w / std::f64::consts::TAU),
+            context: format!(" at {:.6e} Hz (X₂/E is {h})", crate::units::rad_s_to_hz(w)),
         })
     }
 }

@@ -114,7 +114,6 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     er[reset_state] = 1.0;
     // Each sample gives (a, b, ω): the constraint β a + b > 0.
     let mut samples: Vec<(f64, f64, f64)> = Vec::new();
-    let two_pi = 2.0 * std::f64::consts::PI;
     let ws = sweep(band(cl)?, 1);
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
@@ -191,8 +190,8 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
             Some(cert),
             format!(
                 "no β works: the sweep needs β > {lo:.6e} (at {:.4} Hz) and β < {hi:.6e} (at {:.4} Hz)",
-                w_lo / two_pi,
-                w_hi / two_pi
+                rad_s_to_hz(w_lo),
+                rad_s_to_hz(w_hi)
             ),
         ))
     }

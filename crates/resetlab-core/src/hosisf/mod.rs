@@ -36,8 +36,6 @@ pub use simulated::{
     STEP_BUDGET,
 };
 
-use std::f64::consts::PI;
-
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -159,7 +157,7 @@ struct Sweep<'a> {
 fn not_finite(w: f64, why: &str) -> Error {
     Error::NotFinite {
         what: "the closed-loop prediction",
-        context: format!(" at {:.6e} Hz: {why}", w / (2.0 * PI)),
+        context: format!(" at {:.6e} Hz: {why}", crate::units::rad_s_to_hz(w)),
     }
 }
 

@@ -1,6 +1,8 @@
 //! Tests of the exact periodic-signal searches (maximum of |v|, zero crossings) against dense
 //! sampling and analytic signals; the shared helpers are in `tests`.
 
+use std::f64::consts::PI;
+
 use super::tests::{built, dense_crossings, dense_max, direct, log_grid_hz, rel};
 use super::*;
 

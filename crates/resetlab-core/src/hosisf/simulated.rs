@@ -156,7 +156,7 @@ impl<'a> SimulatedSweep<'a> {
         }
         let settle = self.decay.map_or(0.0, |s| SETTLE_FACTOR.ln() / s / period);
         // The simulation's default step: T/400, or 1/(200 f_c) when shorter.
-        let f_c = self.design.w_c / std::f64::consts::TAU;
+        let f_c = crate::units::rad_s_to_hz(self.design.w_c);
         let step = (period / 400.0).min(1.0 / (200.0 * f_c));
         let affordable = (STEP_BUDGET * step / (2.0 * period)).floor();
         let k = settle.ceil().max(MIN_WINDOW_PERIODS as f64).min(affordable);

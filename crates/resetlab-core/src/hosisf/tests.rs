@@ -2,6 +2,8 @@
 //! one state space (`closed_loop`), the HOSIDF's direct (non-modal) formulas with LU-evaluated
 //! transfer functions, dense sampling, or the numbers docs/conventions.md records.
 
+use std::f64::consts::PI;
+
 use super::*;
 use crate::design::{BuiltDesign, Override};
 use crate::element::ResetElement;

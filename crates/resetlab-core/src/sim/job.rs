@@ -69,7 +69,7 @@ impl SimJob {
         opts.validate()?;
         let cl = design.closed_loop()?;
         let hybrid = Hybrid::closed_loop(&cl, design.element.as_ref(), &opts.reference)?;
-        let step_hint = 1.0 / (200.0 * design.w_c / (2.0 * std::f64::consts::PI));
+        let step_hint = 1.0 / (200.0 * crate::units::rad_s_to_hz(design.w_c));
         Self::from_hybrid(&hybrid, opts, step_hint)
     }
 

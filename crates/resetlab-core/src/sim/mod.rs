@@ -90,7 +90,7 @@ impl ResetLaw {
                 positive("dwell time τ (s)", tau_s)?;
             }
             ResetLaw::Sampled { f_s_hz } => {
-                frequency("sampling rate f_s", f_s_hz * std::f64::consts::TAU)?;
+                frequency("sampling rate f_s", crate::units::hz_to_rad_s(f_s_hz))?;
             }
             ResetLaw::Exact | ResetLaw::TwoReset => {}
         }
