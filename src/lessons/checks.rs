@@ -4,7 +4,7 @@ use resetlab_core::design::{Design, ElementSpec, HosidfOf};
 use resetlab_core::hosidf::harmonics_at;
 use resetlab_core::psi::{psi, w_lb_roots, PsiMethod, ROOT_RANGE};
 use resetlab_core::sim::SimResult;
-use resetlab_core::units::{hz_to_rad_s, rad_s_to_hz};
+use resetlab_core::units::{db, hz_to_rad_s, rad_s_to_hz};
 
 use crate::state::SharedState;
 
@@ -119,7 +119,7 @@ pub fn cglp_lead(s: &SharedState, _: Option<&SimResult>) -> Verdict {
     match design_harmonics(&s.design, HosidfOf::Cglp, f, &[1]) {
         Ok(g) => {
             let g1 = g[0];
-            let (gain, ph) = (20.0 * g1.norm().log10(), g1.arg().to_degrees());
+            let (gain, ph) = (db(g1.norm()), g1.arg().to_degrees());
             Verdict::of(
                 ph >= 40.0 && gain.abs() <= 0.5,
                 format!("CgLp at ω_c = {f:.0} Hz: {gain:+.2} dB, {ph:+.1}° — goal ≥ +40° at 0 dB"),
@@ -134,7 +134,7 @@ pub fn minus_40_db(s: &SharedState, _: Option<&SimResult>) -> Verdict {
     const F: f64 = 10.0;
     match design_harmonics(&s.design, HosidfOf::OpenLoop, F, &[1, 3]) {
         Ok(g) => {
-            let r = 20.0 * (g[1].norm() / g[0].norm()).log10();
+            let r = db(g[1].norm() / g[0].norm());
             Verdict::of(
                 r <= -40.0,
                 format!("|L₃|/|L₁| at {F} Hz = {r:.1} dB — goal ≤ −40 dB"),

@@ -11,7 +11,7 @@ use crate::closed_loop::ClosedLoop;
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::lti::{dot_real_row, eigenvalues, HessenbergResolvent};
-use crate::units::{hz_to_rad_s, rad_s_to_hz};
+use crate::units::{hz_to_rad_s, log_space, rad_s_to_hz};
 use crate::Result;
 
 mod lmi;
@@ -97,7 +97,7 @@ fn sweep((lo_w, hi_w): (f64, f64), density: usize) -> Vec<f64> {
     let decades = (hi_w / lo_w).log10();
     let steps = (200.0 * decades).round().max(1.0) as usize * density;
     let mut ws = vec![0.0];
-    ws.extend((0..=steps).map(|k| lo_w * (hi_w / lo_w).powf(k as f64 / steps as f64)));
+    ws.extend(log_space(lo_w, hi_w, steps + 1));
     ws
 }
 
