@@ -55,8 +55,10 @@ fn main() {
     let Some(out) = env::var_os("OUT_DIR").map(PathBuf::from) else {
         return;
     };
-    // The C driver rustc links with: the target's linker if one is set, else CC, else cc.
-    let cc = env::var(&linker_var)
+    // The C driver rustc links with: the linker Cargo configured (RUSTC_LINKER: a config file's
+    // or the environment's target linker), else CC, else cc.
+    let cc = env::var("RUSTC_LINKER")
+        .or_else(|_| env::var(&linker_var))
         .or_else(|_| env::var("CC"))
         .unwrap_or_else(|_| "cc".into());
     let why = match write_scripts(&cc, &out.join("static-libs")) {

@@ -1,7 +1,8 @@
 //! Stability checks: Lemma 1 for the open-loop element (a unique, globally attracting periodic
-//! steady state for every input frequency), and the H_β condition for the closed loop (Theorem,
-//! one resetting state: the interval of β for which H_β is strictly positive real, or a frequency
-//! that certifies there is none).
+//! steady state for every input frequency), and the H_β condition for the closed loop (Theorem:
+//! for one resetting state the interval of β for which H_β is strictly positive real, or a
+//! frequency that certifies there is none; for two, a search for (β, P_ρ); for any, a reset
+//! matrix of spectral radius above 1 proves it fails).
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -18,7 +19,8 @@ mod lmi;
 pub use lmi::HBetaCertificate;
 
 /// The three honest answers of a stability check: it was checked and holds, it was checked and
-/// fails (with its certificate), or it was not checked (and why) — never "fails" for "not checked".
+/// fails (with its reason: a certificate frequency, or a reset matrix that no P_ρ fits), or it was
+/// not checked (and why) — never "fails" for "not checked".
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
@@ -48,7 +50,8 @@ pub struct HBetaReport {
     /// The open interval of β for which H_β is strictly positive real (when non-empty).
     pub beta_interval: Option<(f64, f64)>,
     /// A frequency (rad/s) that certifies infeasibility: where Re H_β(jω) = β a(ω) + b(ω) has
-    /// a(ω) ≈ 0 and b(ω) < 0, or where the lower and upper bounds on β cross.
+    /// a(ω) ≈ 0 and b(ω) < 0, or where the lower and upper bounds on β cross. `None` for a failure
+    /// that no frequency shows (a reset matrix of spectral radius above 1: see `note`).
     pub certificate_freq: Option<f64>,
     /// Why: the interval's meaning, the violated condition, or why it was not checked.
     pub note: String,
@@ -105,15 +108,17 @@ fn sweep((lo_w, hi_w): (f64, f64), density: usize) -> Vec<f64> {
 /// β, so the feasible set is the intersection of half-lines, computed on a dense log sweep
 /// (DC and 10⁻⁴ … 10⁷ Hz, widened to two decades beyond A_cl's poles; 200 points per decade)
 /// plus the high-frequency condition lim ω² Re H_β(jω) = −C₀ A_cl B₀ > 0 of a strictly proper
-/// SPR function.
+/// SPR function. The reset condition (|γ| ≤ 1 for the one resetting state, P_ρ = 1) is assumed:
+/// [`BuiltDesign::h_beta`] checks it first.
 pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     let n = cl.a.nrows();
     let mut b0 = DVector::zeros(n);
     b0[reset_state] = 1.0;
     let mut er = nalgebra::RowDVector::zeros(n);
     er[reset_state] = 1.0;
-    // Each sample gives (a, b, ω): the constraint β a + b > 0.
-    let mut samples: Vec<(f64, f64, f64)> = Vec::new();
+    // Each sample gives (a, b, ω, size): the constraint β a + b > 0, and the size a is measured
+    // against to decide a ≈ 0 (no β in the constraint).
+    let mut samples: Vec<(f64, f64, f64, f64)> = Vec::new();
     let ws = sweep(band(cl)?, 1);
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
@@ -125,27 +130,20 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
                     "the base-linear closed loop has a pole on the imaginary axis".into(),
                 )
             })?;
-        samples.push((dot_real_row(&cl.c_y, &x).re, dot_real_row(&er, &x).re, w));
+        let gp = dot_real_row(&cl.c_y, &x);
+        samples.push((gp.re, dot_real_row(&er, &x).re, w, gp.norm()));
     }
     // High-frequency condition: −(β C_y + e_rᵀ) A b₀ > 0, i.e. β·(−C_y A b₀) + (−e_rᵀ A b₀) > 0.
     let ab0 = &cl.a * &b0;
-    samples.push((-(&cl.c_y * &ab0)[0], -(&er * &ab0)[0], f64::INFINITY));
+    let (a_lim, b_lim) = (-(&cl.c_y * &ab0)[0], -(&er * &ab0)[0]);
+    samples.push((a_lim, b_lim, f64::INFINITY, a_lim.abs() + b_lim.abs()));
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let (mut w_lo, mut w_hi) = (0.0, 0.0);
-    // a ≈ 0 (the constraint does not involve β) relative to the sweep's largest a; the limit is
-    // ω² Re H_β, of another size (a loop k times faster scales the sweep by 1/k and it by k),
-    // so it is measured against itself.
-    let sweep_scale = samples
-        .iter()
-        .filter(|s| s.2.is_finite())
-        .map(|s| s.0.abs())
-        .fold(0.0, f64::max);
-    for &(a, b, w) in &samples {
-        let scale = if w.is_finite() {
-            sweep_scale
-        } else {
-            a.abs() + b.abs()
-        };
+    // a ≈ 0 is decided sample by sample: Re G_p(jω) against |G_p(jω)| (its rounding), the limit
+    // against its own terms. A scale shared by the sweep would take the accurate but small a of
+    // high frequencies for zero (G_p falls as 1/ω²), and a loop in another time unit (A_cl → kA_cl
+    // scales the sweep by 1/k and the limit by k) would get another verdict.
+    for &(a, b, w, scale) in &samples {
         if a.abs() <= 1e-14 * scale {
             if b <= 0.0 {
                 return Ok(HBetaReport::new(
@@ -308,7 +306,7 @@ fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
         lmi::Search::Found(mut cert) => {
             // Again on a sweep four times as dense, from the matrices.
             let (margin, reset_ok, p_min) = lmi::check(cl, reset, a_r, &sweep(band, 4), &cert)?;
-            if margin > 0.0 && reset_ok >= -lmi::reset_tolerance(a_r) && p_min > 0.0 {
+            if margin > 0.0 && reset_ok >= -lmi::RESET_TOLERANCE && p_min > 0.0 {
                 let mut r = HBetaReport::new(
                     Verdict::Holds,
                     None,

@@ -40,8 +40,12 @@ pub fn checked_hz_list(name: &'static str, f_hz: &[f64]) -> Result<Vec<f64>> {
 /// Smallest gain [`db`] resolves: 10⁻³⁰⁰ (−6000 dB), so an exact zero stays finite on a plot.
 pub const DB_FLOOR_GAIN: f64 = 1e-300;
 
-/// A gain in decibels, 20 log₁₀|g|, floored at [`DB_FLOOR_GAIN`].
+/// A gain in decibels, 20 log₁₀|g|, floored at [`DB_FLOOR_GAIN`]; NaN stays NaN (a floor would
+/// turn a failed computation into a finite, plausible −6000 dB).
 pub fn db(gain: f64) -> f64 {
+    if gain.is_nan() {
+        return f64::NAN;
+    }
     20.0 * gain.abs().max(DB_FLOOR_GAIN).log10()
 }
 
@@ -114,6 +118,7 @@ mod tests {
         assert!((db(0.5) + 6.020599913279624).abs() < 1e-12);
         assert!((db(-100.0) - 40.0).abs() < 1e-12);
         assert_eq!(db(0.0), -6000.0);
+        assert!(db(f64::NAN).is_nan());
         assert!((db_to_gain(db(3.7)) / 3.7 - 1.0).abs() < 1e-14);
     }
 

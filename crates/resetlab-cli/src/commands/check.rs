@@ -128,7 +128,7 @@ pub const DOC: Doc = Doc {
         ("h_beta.holds", "true only for the verdict `holds`"),
         (
             "h_beta.verdict",
-            "`holds`, `fails` (with its certificate) or `not_checked` (e.g. two resetting states and no certificate found)",
+            "`holds`, `fails` (with its certificate frequency, or a reason no frequency shows: a reset matrix of spectral radius above 1) or `not_checked` (e.g. two resetting states and no certificate found)",
         ),
         (
             "h_beta.reason",
@@ -140,7 +140,7 @@ pub const DOC: Doc = Doc {
         ),
         (
             "h_beta.certificate_freq_hz",
-            "a frequency that certifies failure (Hz), or null",
+            "a frequency that certifies failure (Hz), or null (none, or the failure is not at a frequency: see `reason`)",
         ),
         (
             "h_beta.certificate_at_high_frequency_limit",

@@ -64,6 +64,8 @@ pub enum Binding {
     PositiveDefinite,
     /// No P_ρ tried met A_ρᵀP_ρA_ρ ⪯ P_ρ.
     ResetCondition,
+    /// A value of the condition was not finite, and the search stopped.
+    NotFinite,
 }
 
 impl Binding {
@@ -75,6 +77,7 @@ impl Binding {
             Binding::Limit => "the high-frequency limit".into(),
             Binding::PositiveDefinite => "P_ρ ≻ 0".into(),
             Binding::ResetCondition => "A_ρᵀP_ρA_ρ ⪯ P_ρ, met by no P_ρ tried".into(),
+            Binding::NotFinite => "a value that is not finite, where the search stopped".into(),
         }
     }
 }
@@ -337,10 +340,11 @@ fn objective(samples: &[Sample], par: &Param, th: &[f64]) -> (f64, Vec<f64>, Bin
     best
 }
 
-/// λ_min(P_ρ − A_ρᵀP_ρA_ρ) (must be ≥ 0) and its subgradient.
+/// λ_min(P_ρ − A_ρᵀP_ρA_ρ) relative to the size of its terms ([`reset_margin`]; must be ≥ 0) and
+/// a subgradient of λ_min.
 fn reset_condition(par: &Param, a_rho: &DMatrix<f64>, th: &[f64]) -> (f64, Vec<f64>) {
     let p = par.p(th);
-    let (lam, v) = min_eig(&p - a_rho.transpose() * &p * a_rho);
+    let (lam, v) = reset_margin(&p, a_rho);
     let mut g = vec![0.0; par.dim()];
     for (j, s) in par.basis.iter().enumerate() {
         let d = s - a_rho.transpose() * s * a_rho;
@@ -386,7 +390,7 @@ pub fn search(
     for k in 0..d {
         q[(k, k)] = if k < n_r { 1e8 } else { 1.0 };
     }
-    let tol = reset_tolerance(a_rho);
+    let tol = RESET_TOLERANCE;
     let mut best: Option<(f64, Vec<f64>)> = None;
     let mut worst = (f64::NEG_INFINITY, Binding::ResetCondition);
     // For concave F and θ in the current ellipsoid E, F(θ) ≤ F(c) + gᵀ(θ − c) ≤ F(c) + √(gᵀQg):
@@ -400,6 +404,9 @@ pub fn search(
         } else {
             let (f, g, w) = objective(&smp, &par, &c);
             if f.is_nan() {
+                if best.is_none() {
+                    worst = (f64::NEG_INFINITY, Binding::NotFinite);
+                }
                 break;
             }
             if f > worst.0 {
@@ -460,15 +467,22 @@ pub fn search(
     })
 }
 
-/// How far below 0 λ_min(P_ρ − A_ρᵀP_ρA_ρ) may be and still count as 0: rounding of the products,
-/// relative to their size (‖P_ρ‖ ≤ trace P_ρ = 1).
-pub fn reset_tolerance(a_rho: &DMatrix<f64>) -> f64 {
-    1e-12 * (1.0 + a_rho.norm_squared())
+/// How far below 0 the relative [`reset_margin`] may be and still count as 0 (rounding of the
+/// products).
+pub const RESET_TOLERANCE: f64 = 1e-12;
+
+/// λ_min(P_ρ − A_ρᵀP_ρA_ρ) divided by ‖P_ρ‖ + ‖A_ρᵀP_ρA_ρ‖ (the size its rounding scales with: a
+/// reset coupling of 10⁷ makes the products 10¹⁴ times P_ρ), and the eigenvector.
+fn reset_margin(p: &DMatrix<f64>, a_rho: &DMatrix<f64>) -> (f64, DVector<f64>) {
+    let apa = a_rho.transpose() * p * a_rho;
+    let size = (p.norm() + apa.norm()).max(1e-300);
+    let (lam, v) = min_eig(p - apa);
+    (lam / size, v)
 }
 
 /// The certificate's worst margin on the sweep `ws` (recomputed from the matrices, not from the
-/// search's samples; NaN if any value is not finite), the reset condition's smallest eigenvalue
-/// and P_ρ's.
+/// search's samples; NaN if any value is not finite), the reset condition's relative smallest
+/// eigenvalue ([`reset_margin`]) and P_ρ's smallest eigenvalue.
 pub fn check(
     cl: &ClosedLoop,
     reset: &[usize],
@@ -509,8 +523,7 @@ pub fn check(
     let lim = -(&lim + lim.transpose());
     let norm = lim.norm().max(1e-300);
     worst = worse(worst, min_eig(lim).0 / norm);
-    let r = &p - a_rho.transpose() * &p * a_rho;
-    Ok((worst, min_eig(r).0, min_eig(p).0))
+    Ok((worst, reset_margin(&p, a_rho).0, min_eig(p).0))
 }
 
 #[cfg(test)]

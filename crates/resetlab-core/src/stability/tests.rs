@@ -153,3 +153,34 @@ fn h_beta_follows_the_loop_to_high_frequencies() {
     let (lo, hi) = r.beta_interval.expect("feasible");
     assert!((lo + 1.0).abs() < 1e-9 && hi.abs() < 1e-9, "({lo}, {hi})");
 }
+
+/// Slow loops too: ẋ = x/2 + e, u = x with 1/(s + 1) gives H_β = (s + 1 + β)/(s² + s/2 + 1/2),
+/// Re H_β(jω) ∝ (1 + β)/2 − ω²(β + 1/2) and lim ω² Re H_β ∝ −(β + 1/2): feasible exactly for
+/// β ∈ (−1, −1/2), in any time unit (A_cl → kA_cl, k = 10⁻³ … 10³). Where G_p(jω) has fallen
+/// like 1/ω² far above the poles its real part is small but exact, and must bound β.
+#[test]
+fn h_beta_of_a_slow_loop_is_its_analytic_interval_in_any_time_unit() {
+    use crate::closed_loop::close_loop;
+    use crate::lti::StateSpace;
+    let el = ResetElement::general(
+        DMatrix::from_element(1, 1, 0.5),
+        DVector::from_element(1, 1.0),
+        RowDVector::from_element(1, 1.0),
+        0.0,
+        DMatrix::zeros(1, 1),
+    )
+    .unwrap();
+    let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
+    let cl = close_loop(Some(&el.sys), &StateSpace::gain(1.0), &plant).unwrap();
+    for k in [1e-3, 1.0, 1e3] {
+        let mut scaled = cl.clone();
+        scaled.a *= k;
+        let r = h_beta(&scaled, 0).unwrap();
+        assert_eq!(r.verdict, Verdict::Holds, "k = {k}: {r:?}");
+        let (lo, hi) = r.beta_interval.unwrap();
+        assert!(
+            (lo + 1.0).abs() < 1e-9 && (hi + 0.5).abs() < 1e-9,
+            "k = {k}: ({lo}, {hi})"
+        );
+    }
+}

@@ -154,3 +154,19 @@ fn a_reset_matrix_beyond_the_unit_circle_fails_the_condition() {
     assert_eq!(r.verdict, Verdict::NotChecked, "{r:?}");
     assert!(r.note.contains("rounding"));
 }
+
+/// The reset condition is judged relative to its own terms: with a coupling of 10⁷ (ρ = 0, so
+/// it passes the spectral-radius test) and P_ρ = diag(10⁻¹³, 1), P_ρ − A_ρᵀP_ρA_ρ = diag(10⁻¹³, −9)
+/// violates the condition by nine times P_ρ's size, which a tolerance of 10⁻¹²(1 + ‖A_ρ‖²) = 100
+/// took for rounding.
+#[test]
+fn the_reset_condition_is_relative_to_its_terms() {
+    let a = DMatrix::from_row_slice(2, 2, &[0.0, 1e7, 0.0, 0.0]);
+    let p = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&[1e-13, 1.0]));
+    let (m, _) = reset_margin(&p, &a);
+    assert!((m + 9.0 / 11.0).abs() < 1e-9, "{m}");
+    assert!(m < -RESET_TOLERANCE);
+    // A condition that holds with room stays positive: A_ρ = 0.3 I.
+    let (m, _) = reset_margin(&p, &DMatrix::from_diagonal_element(2, 2, 0.3));
+    assert!(m > 0.0);
+}
