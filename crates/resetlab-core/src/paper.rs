@@ -105,11 +105,22 @@ pub const TABLE_ROWS: usize = 12;
 /// Reproduce Table tab:rms_iae_2 (set 1) or tab:rms_iae_08 (set 2) under a reset law.
 pub fn reproduce_table(set: u8, law: ResetLaw) -> Result<Vec<TableRow>> {
     table_source(set)?;
-    #[cfg(not(target_arch = "wasm32"))]
-    // Every row is independent: run them on scoped threads (the table is a batch job). The
-    // browser has no threads: there the rows run in turn.
-    #[allow(clippy::disallowed_methods)]
-    let rows: Vec<Result<TableRow>> = std::thread::scope(|scope| {
+    all_rows(set, law).into_iter().collect()
+}
+
+/// The browser has no threads: there the rows run in turn.
+#[cfg(target_arch = "wasm32")]
+fn all_rows(set: u8, law: ResetLaw) -> Vec<Result<TableRow>> {
+    (0..TABLE_ROWS)
+        .map(|i| reproduce_row(set, i, law))
+        .collect()
+}
+
+/// Every row is independent: natively they run on scoped threads (the table is a batch job).
+#[cfg(not(target_arch = "wasm32"))]
+#[allow(clippy::disallowed_methods)]
+fn all_rows(set: u8, law: ResetLaw) -> Vec<Result<TableRow>> {
+    std::thread::scope(|scope| {
         let handles: Vec<_> = (0..TABLE_ROWS)
             .map(|i| scope.spawn(move || reproduce_row(set, i, law)))
             .collect();
@@ -120,12 +131,7 @@ pub fn reproduce_table(set: u8, law: ResetLaw) -> Result<Vec<TableRow>> {
                     .unwrap_or_else(|_| Err(Error::Infeasible("a table row panicked".into())))
             })
             .collect()
-    });
-    #[cfg(target_arch = "wasm32")]
-    let rows: Vec<Result<TableRow>> = (0..TABLE_ROWS)
-        .map(|i| reproduce_row(set, i, law))
-        .collect();
-    rows.into_iter().collect()
+    })
 }
 
 /// Row `index` (< [`TABLE_ROWS`], controller-major) of a table: one simulation, so that a caller

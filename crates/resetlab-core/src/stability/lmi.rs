@@ -21,6 +21,13 @@ use crate::closed_loop::ClosedLoop;
 use crate::lti::HessenbergResolvent;
 use crate::{Error, Result};
 
+mod check;
+mod hermitian;
+
+use check::reset_margin;
+pub use check::{check, RESET_TOLERANCE};
+use hermitian::{min_eig, min_eig_2, quad};
+
 /// β and P_ρ (trace 1) that satisfy the condition, with the margin they have.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HBetaCertificate {
@@ -237,76 +244,6 @@ impl Sample {
     }
 }
 
-/// The smallest eigenvalue of a Hermitian matrix and a unit eigenvector; NaN (and e₁) if the
-/// matrix is not finite or the iteration does not converge (bounded: never a hang on bad data).
-fn min_eig<T: nalgebra::ComplexField<RealField = f64>>(h: DMatrix<T>) -> (f64, DVector<T>) {
-    let n = h.nrows();
-    let fallback = || {
-        (
-            f64::NAN,
-            DVector::from_fn(n, |i, _| T::from_real(f64::from(i == 0))),
-        )
-    };
-    if !h.iter().all(|x| x.clone().is_finite()) {
-        return fallback();
-    }
-    let Some(e) = nalgebra::SymmetricEigen::try_new(h, f64::EPSILON, 1000) else {
-        return fallback();
-    };
-    let (k, lam) = e
-        .eigenvalues
-        .iter()
-        .enumerate()
-        .fold((0, f64::INFINITY), |b, (k, &l)| {
-            if l < b.1 || l.is_nan() {
-                (k, l)
-            } else {
-                b
-            }
-        });
-    (lam, e.eigenvectors.column(k).into_owned())
-}
-
-/// The smaller of two margins, NaN if either is (`f64::min` would drop a NaN).
-fn worse(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() {
-        f64::NAN
-    } else {
-        a.min(b)
-    }
-}
-
-/// vᴴ M v for M stored by columns.
-fn quad(m: &[Complex64], v: &[Complex64], n: usize) -> f64 {
-    let mut acc = Complex64::new(0.0, 0.0);
-    for j in 0..n {
-        for i in 0..n {
-            acc += v[i].conj() * m[i + j * n] * v[j];
-        }
-    }
-    acc.re
-}
-
-/// The smaller eigenvalue of the Hermitian [[a, b̄], [b, c]] (a, c real; b the lower entry) and
-/// a unit eigenvector.
-fn min_eig_2(a: f64, b: Complex64, c: f64) -> (f64, [Complex64; 2]) {
-    let half = 0.5 * (a - c);
-    let lam = 0.5 * (a + c) - (half * half + b.norm_sqr()).sqrt();
-    // (M − λI)v = 0: the larger of the two rows' null vectors, for accuracy.
-    let v1 = [b.conj(), Complex64::new(lam - a, 0.0)];
-    let v2 = [Complex64::new(lam - c, 0.0), b];
-    let n1 = v1[0].norm_sqr() + v1[1].norm_sqr();
-    let n2 = v2[0].norm_sqr() + v2[1].norm_sqr();
-    let (v, n) = if n1 >= n2 { (v1, n1) } else { (v2, n2) };
-    if n > 0.0 {
-        let s = 1.0 / n.sqrt();
-        (lam, [v[0] * s, v[1] * s])
-    } else {
-        // A multiple of I: any vector.
-        (lam, [Complex64::new(1.0, 0.0), Complex64::new(0.0, 0.0)])
-    }
-}
-
 /// The concave objective: the worst sample margin and λ_min(P_ρ)·n_r, with a subgradient; and
 /// which of them is the worst.
 fn objective(samples: &[Sample], par: &Param, th: &[f64]) -> (f64, Vec<f64>, Binding) {
@@ -465,65 +402,6 @@ pub fn search(
             bound: upper,
         },
     })
-}
-
-/// How far below 0 the relative [`reset_margin`] may be and still count as 0 (rounding of the
-/// products).
-pub const RESET_TOLERANCE: f64 = 1e-12;
-
-/// λ_min(P_ρ − A_ρᵀP_ρA_ρ) divided by ‖P_ρ‖ + ‖A_ρᵀP_ρA_ρ‖ (the size its rounding scales with: a
-/// reset coupling of 10⁷ makes the products 10¹⁴ times P_ρ), and the eigenvector.
-fn reset_margin(p: &DMatrix<f64>, a_rho: &DMatrix<f64>) -> (f64, DVector<f64>) {
-    let apa = a_rho.transpose() * p * a_rho;
-    let size = (p.norm() + apa.norm()).max(1e-300);
-    let (lam, v) = min_eig(p - apa);
-    (lam / size, v)
-}
-
-/// The certificate's worst margin on the sweep `ws` (recomputed from the matrices, not from the
-/// search's samples; NaN if any value is not finite), the reset condition's relative smallest
-/// eigenvalue ([`reset_margin`]) and P_ρ's smallest eigenvalue.
-pub fn check(
-    cl: &ClosedLoop,
-    reset: &[usize],
-    a_rho: &DMatrix<f64>,
-    ws: &[f64],
-    cert: &HBetaCertificate,
-) -> Result<(f64, f64, f64)> {
-    let n_r = reset.len();
-    let p = DMatrix::from_fn(n_r, n_r, |i, j| cert.p_rho[i][j]);
-    let c0_beta = DVector::from_column_slice(&cert.beta);
-    let n = cl.a.nrows();
-    let b0 = DMatrix::from_fn(n, n_r, |i, k| f64::from(i == reset[k]));
-    // C₀ = β C_y + P_ρ E_r as one n_r × n matrix.
-    let mut c0 = &c0_beta * &cl.c_y;
-    for (i, &r) in reset.iter().enumerate() {
-        for j in 0..n_r {
-            c0[(j, r)] += p[(j, i)];
-        }
-    }
-    let c0c = c0.map(|x| Complex64::new(x, 0.0));
-    let ac = cl.a.map(|x| Complex64::new(x, 0.0));
-    let b0c = b0.map(|x| Complex64::new(x, 0.0));
-    let mut worst = f64::INFINITY;
-    for &w in ws {
-        let mut m = -ac.clone();
-        for i in 0..n {
-            m[(i, i)] += Complex64::new(0.0, w);
-        }
-        let x = m.lu().solve(&b0c).ok_or_else(|| {
-            Error::Infeasible("the base-linear closed loop has a pole on the imaginary axis".into())
-        })?;
-        let h = &c0c * x;
-        let he = &h + h.adjoint();
-        let norm = he.norm().max(1e-300);
-        worst = worse(worst, min_eig(he).0 / norm);
-    }
-    let lim = &c0 * &cl.a * &b0;
-    let lim = -(&lim + lim.transpose());
-    let norm = lim.norm().max(1e-300);
-    worst = worse(worst, min_eig(lim).0 / norm);
-    Ok((worst, reset_margin(&p, a_rho).0, min_eig(p).0))
 }
 
 #[cfg(test)]
