@@ -27,7 +27,6 @@ use std::{env, fs};
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=RESETLAB_CLI_DYNAMIC");
-    println!("cargo:rerun-if-env-changed=CC");
     let var = |k: &str| env::var(k).unwrap_or_default();
     let linker_var = format!(
         "CARGO_TARGET_{}_LINKER",
@@ -55,12 +54,9 @@ fn main() {
     let Some(out) = env::var_os("OUT_DIR").map(PathBuf::from) else {
         return;
     };
-    // The C driver rustc links with: the linker Cargo configured (RUSTC_LINKER: a config file's
-    // or the environment's target linker), else CC, else cc.
-    let cc = env::var("RUSTC_LINKER")
-        .or_else(|_| env::var(&linker_var))
-        .or_else(|_| env::var("CC"))
-        .unwrap_or_else(|_| "cc".into());
+    // The C driver rustc links with: the linker Cargo configured (RUSTC_LINKER, from a config
+    // file or CARGO_TARGET_<T>_LINKER), else rustc's default `cc` (rustc does not read CC).
+    let cc = env::var("RUSTC_LINKER").unwrap_or_else(|_| "cc".into());
     let why = match write_scripts(&cc, &out.join("static-libs")) {
         None => format!("static C archives not found ({cc} -print-file-name=libc.a)"),
         Some(_) if !links_static_pie(&cc, &out) => format!("{cc} cannot link a static-pie"),

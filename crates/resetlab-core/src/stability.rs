@@ -80,9 +80,9 @@ impl HBetaReport {
 
 /// The band (rad/s) the H_β checks sweep: 10⁻⁴ … 10⁷ Hz, widened to two decades beyond the
 /// slowest and the fastest pole of A_cl (a CRONE band may reach 10⁹ Hz, and a lightly damped
-/// mode outside the sweep would go unseen), within 10⁻¹⁰ … 10¹³ Hz.
-fn band(cl: &ClosedLoop) -> Result<(f64, f64)> {
-    let mags: Vec<f64> = eigenvalues(&cl.a)?
+/// mode outside the sweep would go unseen), within 10⁻¹⁰ … 10¹³ Hz. `poles`: A_cl's eigenvalues.
+fn band(poles: &[Complex64]) -> (f64, f64) {
+    let mags: Vec<f64> = poles
         .iter()
         .map(|z| z.norm())
         .filter(|m| m.is_finite() && *m > 0.0)
@@ -91,7 +91,7 @@ fn band(cl: &ClosedLoop) -> Result<(f64, f64)> {
     let fast_hz = rad_s_to_hz(mags.iter().copied().fold(0.0, f64::max));
     let lo_hz = 1e-4f64.min(slow_hz / 100.0).max(1e-10);
     let hi_hz = 1e7f64.max(fast_hz * 100.0).min(1e13);
-    Ok((hz_to_rad_s(lo_hz), hz_to_rad_s(hi_hz)))
+    (hz_to_rad_s(lo_hz), hz_to_rad_s(hi_hz))
 }
 
 /// The frequencies (rad/s) the H_β checks sample: DC and the band at 200·`density` points per
@@ -111,6 +111,11 @@ fn sweep((lo_w, hi_w): (f64, f64), density: usize) -> Vec<f64> {
 /// SPR function. The reset condition (|γ| ≤ 1 for the one resetting state, P_ρ = 1) is assumed:
 /// [`BuiltDesign::h_beta`] checks it first.
 pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
+    h_beta_on(cl, reset_state, band(&eigenvalues(&cl.a)?))
+}
+
+/// [`h_beta`] on the sweep of `band` (rad/s).
+fn h_beta_on(cl: &ClosedLoop, reset_state: usize, band: (f64, f64)) -> Result<HBetaReport> {
     let n = cl.a.nrows();
     let mut b0 = DVector::zeros(n);
     b0[reset_state] = 1.0;
@@ -119,7 +124,7 @@ pub fn h_beta(cl: &ClosedLoop, reset_state: usize) -> Result<HBetaReport> {
     // Each sample gives (a, b, ω, size): the constraint β a + b > 0, and the size a is measured
     // against to decide a ≈ 0 (no β in the constraint).
     let mut samples: Vec<(f64, f64, f64, f64)> = Vec::new();
-    let ws = sweep(band(cl)?, 1);
+    let ws = sweep(band, 1);
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
     for &w in &ws {
@@ -201,7 +206,9 @@ impl BuiltDesign {
     /// stability.
     pub fn h_beta(&self) -> Result<HBetaReport> {
         let cl = self.closed_loop()?;
-        let stable = cl.reference_to_output().is_hurwitz()?;
+        // A_cl's poles once: for stability and for the band the checks sweep.
+        let poles = eigenvalues(&cl.a)?;
+        let stable = poles.iter().all(|p| p.re < 0.0);
         let Some(el) = &self.element else {
             return Ok(HBetaReport::new(
                 if stable {
@@ -222,13 +229,26 @@ impl BuiltDesign {
                 "the base-linear closed loop is not Hurwitz (H_β needs A_cl Hurwitz)",
             ));
         }
-        match el.reset_state {
-            Some(r) => match reset_growth(&reset_block(&el.a_rho).1)? {
-                Some(report) => Ok(report),
-                None => h_beta(&cl, r),
-            },
-            None => h_beta_states(&cl, &el.a_rho),
-        }
+        h_beta_reset(&cl, &el.a_rho, el.reset_state, band(&poles))
+    }
+}
+
+/// H_β of a loop whose element resets by `a_rho` (A_cl Hurwitz, the caller checks): failed at
+/// once when the reset matrix of the resetting states has spectral radius above 1; then exact
+/// for the single resetting state `reset_state`, else by a search for (β, P_ρ) (`lmi`).
+fn h_beta_reset(
+    cl: &ClosedLoop,
+    a_rho: &DMatrix<f64>,
+    reset_state: Option<usize>,
+    band: (f64, f64),
+) -> Result<HBetaReport> {
+    let (reset, a_r) = reset_block(a_rho);
+    if let Some(report) = reset_growth(&a_r)? {
+        return Ok(report);
+    }
+    match reset_state {
+        Some(r) => h_beta_on(cl, r, band),
+        None => h_beta_states(cl, &reset, &a_r, band),
     }
 }
 
@@ -277,14 +297,14 @@ fn reset_growth(a_r: &DMatrix<f64>) -> Result<Option<HBetaReport>> {
     })
 }
 
-/// H_β with the resetting states of A_ρ, by a search for (β, P_ρ) (`lmi`). A_cl must be Hurwitz
-/// (the caller checks).
-fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
-    let (reset, a_r) = reset_block(a_rho);
-    if let Some(report) = reset_growth(&a_r)? {
-        return Ok(report);
-    }
-    let (reset, a_r) = (reset.as_slice(), &a_r);
+/// H_β with the resetting states `reset` and A_ρ restricted to them, `a_r` (ρ(a_r) ≤ 1), by a
+/// search for (β, P_ρ) (`lmi`) on the sweep of `band`.
+fn h_beta_states(
+    cl: &ClosedLoop,
+    reset: &[usize],
+    a_r: &DMatrix<f64>,
+    band: (f64, f64),
+) -> Result<HBetaReport> {
     let not_checked = |why: String| Ok(HBetaReport::new(Verdict::NotChecked, None, None, why));
     if reset.is_empty() {
         return Ok(HBetaReport::new(
@@ -301,7 +321,6 @@ fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> Result<HBetaReport> {
             lmi::MAX_RESET_STATES
         ));
     }
-    let band = band(cl)?;
     match lmi::search(cl, reset, a_r, &sweep(band, 1))? {
         lmi::Search::Found(mut cert) => {
             // Again on a sweep four times as dense, from the matrices.

@@ -76,7 +76,6 @@ struct Cached {
 }
 
 /// What the modal form depends on.
-#[derive(PartialEq)]
 struct Source {
     a: DMatrix<f64>,
     b: DVector<f64>,

@@ -1,8 +1,19 @@
 use super::*;
 use crate::closed_loop::close_loop;
 use crate::element::ResetElement;
+use crate::lti::eigenvalues;
 use crate::lti::StateSpace;
-use crate::stability::{band, h_beta, sweep, Verdict};
+use crate::stability::{band, h_beta, h_beta_reset, sweep, HBetaReport, Verdict};
+
+/// The band the H_β checks sweep for `cl`.
+fn loop_band(cl: &ClosedLoop) -> (f64, f64) {
+    band(&eigenvalues(&cl.a).unwrap())
+}
+
+/// H_β of `cl` with the reset matrix `a_rho` and no single resetting state named (the search).
+fn h_beta_states(cl: &ClosedLoop, a_rho: &DMatrix<f64>) -> HBetaReport {
+    h_beta_reset(cl, a_rho, None, loop_band(cl)).unwrap()
+}
 
 /// Loops of one resetting state, where the exact interval of `h_beta` is the truth: the search
 /// (with P_ρ = 1) finds a certificate exactly when the interval is not empty, and its β lies in it.
@@ -39,7 +50,7 @@ fn one_resetting_state_agrees_with_the_exact_interval() {
             cl,
             &[*r],
             &DMatrix::from_element(1, 1, *gamma),
-            &sweep(band(cl).unwrap(), 1),
+            &sweep(loop_band(cl), 1),
         )
         .unwrap();
         match (exact.verdict, found) {
@@ -83,15 +94,14 @@ fn a_sore_loop_gets_a_certificate_that_holds_on_a_denser_sweep() {
     let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
     let cl = close_loop(Some(&el.sys), &StateSpace::gain(1.0), &plant).unwrap();
     let a_r = DMatrix::from_diagonal_element(2, 2, 0.3);
-    let Search::Found(cert) = search(&cl, &[0, 1], &a_r, &sweep(band(&cl).unwrap(), 1)).unwrap()
-    else {
+    let Search::Found(cert) = search(&cl, &[0, 1], &a_r, &sweep(loop_band(&cl), 1)).unwrap() else {
         panic!("no certificate for a benign SORE loop");
     };
     let p = DMatrix::from_fn(2, 2, |i, j| cert.p_rho[i][j]);
     assert!((p.trace() - 1.0).abs() < 1e-12);
     assert!(p.symmetric_eigenvalues().min() > 0.0, "P_ρ = {p}");
     let (margin, reset_ok, p_min) =
-        check(&cl, &[0, 1], &a_r, &sweep(band(&cl).unwrap(), 10), &cert).unwrap();
+        check(&cl, &[0, 1], &a_r, &sweep(loop_band(&cl), 10), &cert).unwrap();
     assert!(margin > 0.0 && reset_ok >= 0.0, "{margin} {reset_ok}");
     assert!((p_min - p.symmetric_eigenvalues().min()).abs() < 1e-15);
 }
@@ -114,16 +124,16 @@ fn the_report_carries_the_certificate() {
     let el = ResetElement::sore(4.0, 0.7, 0.3).unwrap();
     let plant = StateSpace::from_num_den(&[1.0], &[1.0, 1.0]).unwrap();
     let cl = close_loop(Some(&el.sys), &StateSpace::gain(1.0), &plant).unwrap();
-    let r = crate::stability::h_beta_states(&cl, &el.a_rho).unwrap();
+    let r = h_beta_states(&cl, &el.a_rho);
     assert_eq!(r.verdict, Verdict::Holds, "{r:?}");
     let c = r.certificate.expect("certificate");
     assert_eq!((c.beta.len(), c.p_rho.len()), (2, 2));
     assert!(c.margin > 0.0);
     // The margin reported is the one checked (the denser sweep), not the search's.
     let a_r = DMatrix::from_diagonal_element(2, 2, 0.3);
-    let (checked, _, _) = check(&cl, &[0, 1], &a_r, &sweep(band(&cl).unwrap(), 4), &c).unwrap();
+    let (checked, _, _) = check(&cl, &[0, 1], &a_r, &sweep(loop_band(&cl), 4), &c).unwrap();
     assert_eq!(c.margin, checked);
-    let r = crate::stability::h_beta_states(&cl, &DMatrix::identity(2, 2)).unwrap();
+    let r = h_beta_states(&cl, &DMatrix::identity(2, 2));
     assert_eq!(r.verdict, Verdict::Holds);
     assert!(r.certificate.is_none() && r.note.contains("no state resets"));
 }
@@ -139,18 +149,18 @@ fn a_reset_matrix_beyond_the_unit_circle_fails_the_condition() {
     let two = DMatrix::from_row_slice(2, 2, &[-1.5, 0.0, 0.0, 0.5]);
     let one = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1.2]);
     for a_rho in [two, one] {
-        let r = crate::stability::h_beta_states(&cl, &a_rho).unwrap();
+        let r = h_beta_states(&cl, &a_rho);
         assert_eq!(r.verdict, Verdict::Fails, "{a_rho}: {r:?}");
         assert!(r.note.contains("spectral radius") && r.note.contains("cannot hold"));
         assert!(r.certificate.is_none());
     }
     // A coupled A_ρr with eigenvalues 0.6 ± 0.9j (|λ| = 1.08), every entry below 1 in size.
     let coupled = DMatrix::from_row_slice(2, 2, &[0.6, 0.9, -0.9, 0.6]);
-    let r = crate::stability::h_beta_states(&cl, &coupled).unwrap();
+    let r = h_beta_states(&cl, &coupled);
     assert_eq!(r.verdict, Verdict::Fails, "{r:?}");
     // 1 + 1e-13: rounding, not decided either way.
     let edge = DMatrix::from_row_slice(2, 2, &[-(1.0 + 1e-13), 0.0, 0.0, 0.5]);
-    let r = crate::stability::h_beta_states(&cl, &edge).unwrap();
+    let r = h_beta_states(&cl, &edge);
     assert_eq!(r.verdict, Verdict::NotChecked, "{r:?}");
     assert!(r.note.contains("rounding"));
 }
