@@ -20,7 +20,7 @@ fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
     h.run();
     let mut times = Vec::new();
     for k in 0..60 {
-        // What a drag does each frame: move ω_rα, invalidate, redraw.
+        // What a drag does each frame: move ω_rα, redraw.
         let f = 1.0 + 0.05 * k as f64;
         {
             let app = h.state_mut();
@@ -29,7 +29,6 @@ fn drag_w_ra(tab: Tab, preset: &str) -> (f64, f64) {
             {
                 *w_ra_hz = f;
             }
-            app.invalidate();
         }
         let t0 = Instant::now();
         h.step();
@@ -92,7 +91,7 @@ fn drag_dashboard(closed_loop: bool) -> (f64, f64, usize) {
     h.ctx
         .data_mut(|d| d.insert_temp(egui::Id::unique("dashboard-extra-closed-loop"), closed_loop));
     h.run_steps(5);
-    let starts0 = h.state().jobs.live.live_starts;
+    let starts0 = h.state().store.live.live_starts;
     let mut times = Vec::new();
     for k in 0..60 {
         let f = 2.0 + 0.03 * k as f64;
@@ -101,14 +100,13 @@ fn drag_dashboard(closed_loop: bool) -> (f64, f64, usize) {
             if let Some(ElementSpec::Fosre { w_ra_hz, .. }) = &mut app.state.shared.design.element {
                 *w_ra_hz = f;
             }
-            app.invalidate();
         }
         let t0 = Instant::now();
         h.step();
         times.push(t0.elapsed().as_secs_f64() * 1e3);
     }
     let (med, max) = median_max(times);
-    (med, max, h.state().jobs.live.live_starts - starts0)
+    (med, max, h.state().store.live.live_starts - starts0)
 }
 
 /// What one frame gives the GPU to draw (in the browser a software rasteriser pays for every
@@ -199,9 +197,8 @@ fn sliced_jobs() {
             |a, _| {
                 a.state.shared.sim.freq_hz = 0.5;
                 a.state.shared.sim.periods = 50.0;
-                a.analysis.sim_changed();
             },
-            |a| a.jobs.sim.running(),
+            |a| a.store.sim.running(),
         ),
         (
             "paper table set 1 (exact law), whole rows per frame",
@@ -275,12 +272,12 @@ fn long_run_in_background() {
         let f0 = Instant::now();
         h.step();
         times.push(f0.elapsed().as_secs_f64() * 1e3);
-        if !h.state().jobs.sim.running() || t0.elapsed().as_secs() > 60 {
+        if !h.state().store.sim.running() || t0.elapsed().as_secs() > 60 {
             break;
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let resets = match h.state().analysis.time() {
+    let resets = match h.state().store.time() {
         Some(Ok(t)) => t.closed.resets_s.len(),
         _ => 0,
     };

@@ -37,67 +37,24 @@ pub enum Action {
     LocatePeak,
 }
 
-/// What an edit of the state made stale: the analyses drop what was derived from it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stale {
-    Nothing,
-    /// The design (its build and everything computed from it).
-    Design,
-    /// The simulation settings (the time responses).
-    Sim,
-    /// Which part of the loop the views show (the sweeps, not the build).
-    View,
-    /// The pinned designs.
-    Pins,
-}
-
 impl Action {
-    /// Apply an action that only edits the state; what it made stale. The others (presets,
-    /// jobs, files, the clipboard) come back for the app shell.
-    pub fn edit(self, state: &mut AppState) -> Result<Stale, Action> {
+    /// Apply an action that only edits the state (the store sees what changed by its keys). The
+    /// others (presets, jobs, files, the clipboard) come back for the app shell.
+    pub fn edit(self, state: &mut AppState) -> Result<(), Action> {
         let shared = &mut state.shared;
-        Ok(match self {
-            Action::EditDesign(d) => {
-                shared.design = *d;
-                Stale::Design
-            }
-            Action::EditSim(sim) => {
-                shared.sim = sim;
-                Stale::Sim
-            }
-            Action::SetTab(tab) => {
-                shared.tab = tab;
-                Stale::Nothing
-            }
-            Action::SetOf(of) => {
-                shared.of = of;
-                Stale::View
-            }
-            Action::SetNormOf(of) => {
-                shared.norm_of = of;
-                Stale::View
-            }
-            Action::SetHarmonics(h) => {
-                shared.harmonics = h;
-                Stale::Nothing
-            }
-            Action::SetShowExplain(b) => {
-                state.show_explain = b;
-                Stale::Nothing
-            }
-            Action::SetTuneInputs(t) => {
-                state.tune_inputs = t;
-                Stale::Nothing
-            }
-            Action::Pin => {
-                state.pin();
-                Stale::Pins
-            }
-            Action::ClearPins => {
-                state.pinned.clear();
-                Stale::Pins
-            }
+        match self {
+            Action::EditDesign(d) => shared.design = *d,
+            Action::EditSim(sim) => shared.sim = sim,
+            Action::SetTab(tab) => shared.tab = tab,
+            Action::SetOf(of) => shared.of = of,
+            Action::SetNormOf(of) => shared.norm_of = of,
+            Action::SetHarmonics(h) => shared.harmonics = h,
+            Action::SetShowExplain(b) => state.show_explain = b,
+            Action::SetTuneInputs(t) => state.tune_inputs = t,
+            Action::Pin => state.pin(),
+            Action::ClearPins => state.pinned.clear(),
             other => return Err(other),
-        })
+        }
+        Ok(())
     }
 }

@@ -5,20 +5,23 @@ use resetlab_core::design::Design;
 use resetlab_core::presets::preset;
 
 use crate::action::Action;
-use crate::analysis::{Analysis, FreqAnalysis};
+use crate::analysis::FreqAnalysis;
 use crate::controls::Controls;
 use crate::export::Screenshot;
 use crate::files::OpenSlot;
 use crate::loading::Incoming;
 use crate::panels::View;
-use crate::state::{AppState, Tab};
+use crate::state::AppState;
+use crate::store::Store;
 use crate::tasks::{Jobs, LiveFrame, TuneState};
 
 /// The app: what it remembers (`state`, persisted by eframe) and what it derives.
 #[derive(Default)]
 pub struct ResetLabApp {
     pub state: AppState,
-    pub analysis: Analysis,
+    /// Everything the views show, kept with what it was computed from.
+    pub store: Store,
+    /// The work run on request (the paper table, the tuner, the peak search).
     pub jobs: Jobs,
     /// A message for the user (a bad link, a saved file, ...).
     pub notice: Option<String>,
@@ -43,6 +46,7 @@ impl ResetLabApp {
             ..Self::default()
         };
         app.jobs.exec = crate::platform::default_exec();
+        crate::presentation::install_fonts(&cc.egui_ctx);
         if let Some(fragment) = crate::platform::start_fragment() {
             app.apply_fragment(&fragment);
         }
@@ -61,7 +65,7 @@ impl ResetLabApp {
             }
             return;
         }
-        match crate::loading::link(fragment, &mut self.analysis) {
+        match crate::loading::link(fragment, &mut self.store) {
             Ok(incoming) => self.install(incoming),
             Err(msg) => {
                 let exec = self.jobs.exec;
@@ -75,7 +79,7 @@ impl ResetLabApp {
     /// Load a design JSON or a link's state from text (a file, a drop, a paste); anything else
     /// leaves the design alone. Whether it loaded; the notice says what happened.
     pub fn load_text(&mut self, source: &str, text: &str) -> bool {
-        let loaded = crate::loading::text(source, text, &mut self.analysis);
+        let loaded = crate::loading::text(source, text, &mut self.store);
         self.take_loaded(loaded)
     }
 
@@ -94,7 +98,7 @@ impl ResetLabApp {
     /// Put a checked design or state in place, with its build.
     fn install(&mut self, incoming: Incoming) {
         let built = incoming.install(&mut self.state.shared);
-        self.analysis.adopt(built);
+        self.store.adopt(&self.state.shared.design, built);
     }
 
     /// Load a named preset (also the "reset to preset" action).
@@ -104,53 +108,46 @@ impl ResetLabApp {
         }
     }
 
-    /// Replace the design (a preset, a tuning result) and mark the analyses stale.
+    /// Replace the design (a preset, a tuning result); the store sees the new value.
     fn set_design(&mut self, name: &str, design: Design) {
         self.state.shared.preset_name = name.into();
         self.state.shared.design = design;
-        self.invalidate();
-    }
-
-    /// Mark the analyses stale after the design was edited in place (what a slider does).
-    pub fn invalidate(&mut self) {
-        self.analysis.design_changed();
     }
 
     /// The current frequency-domain analysis (computed on demand).
     pub fn analysis(&mut self) -> &Result<FreqAnalysis, String> {
-        self.analysis.update(&self.state, false);
-        self.analysis.freq_result()
+        self.store
+            .serve_sweeps(&self.state, crate::store::Needs::SWEEPS);
+        self.store.freq_result()
     }
 
     /// Draw the whole app into `ui` (used by eframe and by the UI tests).
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        let first = self.frames == 0;
+        self.frames += 1;
+        if let Some(p) = crate::presentation::apply(&ctx, &self.state.presentation, first) {
+            self.state.presentation = p;
+        }
         let dragging = ctx.input(|i| i.pointer.any_down());
         if let Some(opened) = crate::files::take(&self.opened, &ctx) {
-            let loaded = crate::loading::opened(opened, &mut self.analysis);
+            let loaded = crate::loading::opened(opened, &mut self.store);
             self.take_loaded(loaded);
         }
         self.poll_jobs(&ctx);
         let tab = self.state.shared.tab;
-        // The checks cost more than all the plots: Results only, never while dragging.
-        let checks = tab == Tab::Results && !dragging;
-        self.analysis.update(&self.state, checks);
+        let needs = crate::panels::panel(tab).needs(&ctx);
         let frame = LiveFrame {
             exec: self.jobs.exec,
             dragging,
-            wants_prediction: crate::panels::shows_prediction(tab, &ctx),
             start_s: self.frame_start_s,
         };
-        (self.jobs.live).frame(&self.state, &mut self.analysis, &frame, &ctx);
-        let wants_time = matches!(tab, Tab::Time | Tab::Results);
-        if wants_time && !dragging && self.analysis.needs_time(self.jobs.sim.running()) {
-            self.start_simulation(&ctx);
-        }
+        self.store.serve(&self.state, needs, &frame, &ctx);
         let mut actions = Vec::new();
         self.teaching(ui, &mut actions);
         let notice = self.notice.as_deref();
         actions.extend(self.controls.panel(ui, &self.state, notice));
-        let view = View::current(&self.state, &self.analysis, &self.jobs, dragging);
+        let view = View::current(&self.state, &self.store, &self.jobs, dragging);
         let frame = crate::style::central_frame(&ctx);
         let central = egui::CentralPanel::default().frame(frame).show(ui, |ui| {
             crate::panels::central(ui, view.as_ref(), &self.state, &mut actions)
@@ -173,31 +170,17 @@ impl ResetLabApp {
 
     /// Every series of the current view as CSV (long format, units in the header).
     pub fn current_csv(&mut self) -> String {
-        self.analysis.update(&self.state, false);
-        match View::current(&self.state, &self.analysis, &self.jobs, false) {
+        let needs = crate::panels::panel(self.state.shared.tab).needs(&egui::Context::default());
+        self.store.serve_sweeps(&self.state, needs);
+        match View::current(&self.state, &self.store, &self.jobs, false) {
             Some(Ok(view)) => crate::panels::panel(self.state.shared.tab).csv(&view),
             _ => String::new(),
         }
     }
 
-    /// Simulate the current design (its one build) as a job; a newer start cancels an older.
-    fn start_simulation(&mut self, ctx: &egui::Context) {
-        self.analysis.time_started();
-        match self.analysis.built(&self.state.shared.design) {
-            Ok(built) => self
-                .jobs
-                .simulate(built, self.state.shared.sim.clone(), ctx),
-            Err(e) => self.analysis.set_time(Err(e)),
-        }
-    }
-
     /// Place what the jobs finished.
     fn poll_jobs(&mut self, ctx: &egui::Context) {
-        let finished = self.jobs.poll(ctx);
-        if let Some(t) = finished.time {
-            self.analysis.set_time(t);
-        }
-        if let Some(f) = finished.peak_hz {
+        if let Some(f) = self.jobs.poll(ctx) {
             self.state.tune_inputs.w_lb_hz = f;
         }
     }
@@ -205,7 +188,7 @@ impl ResetLabApp {
     /// Do what the panels asked for this frame.
     fn apply(&mut self, action: Action, ctx: &egui::Context) {
         let action = match action.edit(&mut self.state) {
-            Ok(stale) => return self.analysis.stale(stale),
+            Ok(()) => return,
             Err(action) => action,
         };
         match action {
@@ -260,22 +243,16 @@ impl ResetLabApp {
 
     /// Open lesson `index` (its design and view); out of range does nothing.
     pub fn open_lesson(&mut self, index: usize) {
-        if crate::lessons::open(&mut self.state, index) {
-            self.invalidate();
-            self.analysis.view_changed();
-            self.analysis.sim_changed();
-        }
+        crate::lessons::open(&mut self.state, index);
     }
 
     /// The strip above the panels (presentation, lessons); opens or closes what it asks for.
     fn teaching(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
-        let first = self.frames == 0;
-        self.frames += 1;
-        let fresh = !self.analysis.time_stale() && !self.jobs.sim.running();
-        let time = (self.analysis.time()).and_then(|t| t.as_ref().ok().filter(|_| fresh));
+        let fresh = !self.store.time_stale() && !self.store.sim.running();
+        let time = (self.store.time()).and_then(|t| t.as_ref().ok().filter(|_| fresh));
         let time = time.map(|t| &t.closed);
         let checks = &mut self.lesson_checks;
-        match crate::lessons::strip(ui, &mut self.state, first, time, checks, actions) {
+        match crate::lessons::strip(ui, &mut self.state, time, checks, actions) {
             Some(crate::lessons::LessonAction::Open(i)) => self.open_lesson(i),
             Some(crate::lessons::LessonAction::Close) => self.state.lesson = None,
             None => {}
@@ -287,7 +264,7 @@ impl eframe::App for ResetLabApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.frame_start_s = crate::platform::now_s();
         self.show(ui);
-        (self.jobs.live).log_frame(_frame.info().cpu_usage, self.frame_start_s);
+        (self.store.live).log_frame(_frame.info().cpu_usage, self.frame_start_s);
     }
 
     fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {

@@ -4,9 +4,9 @@
 
 use resetlab_core::design::{BuiltDesign, Design};
 
-use crate::analysis::Analysis;
 use crate::files::Opened;
 use crate::state::{AppState, SharedState, SimSettings};
+use crate::store::Store;
 
 /// What came in, checked: it parses and its design builds.
 pub enum Incoming {
@@ -34,12 +34,12 @@ impl Incoming {
 }
 
 /// A link's fragment (`v1=…`, with or without '#'), decoded and built.
-pub fn link(fragment: &str, analysis: &mut Analysis) -> Result<Incoming, String> {
+pub fn link(fragment: &str, store: &mut Store) -> Result<Incoming, String> {
     let s = crate::share::decode(fragment)?;
     crate::analysis::check_settings(&s.sim).map_err(|e| {
         format!("the link's simulation settings are out of range ({e}); showing the default preset")
     })?;
-    let built = analysis.build(&s.design).map_err(|e| {
+    let built = store.build(&s.design).map_err(|e| {
         format!("the link's design does not build ({e}); showing the default preset")
     })?;
     Ok(Incoming::Link(s, built))
@@ -47,21 +47,17 @@ pub fn link(fragment: &str, analysis: &mut Analysis) -> Result<Incoming, String>
 
 /// Text the user gave: a link (or bare fragment), or a design JSON in the CLI's schema. The
 /// notice says what was loaded, or (starting with "Error") why not.
-pub fn text(
-    source: &str,
-    text: &str,
-    analysis: &mut Analysis,
-) -> Result<(Incoming, String), String> {
+pub fn text(source: &str, text: &str, store: &mut Store) -> Result<(Incoming, String), String> {
     let trimmed = text.trim();
     if let Some(fragment) = crate::share::state_fragment(trimmed) {
-        return match link(fragment, analysis) {
+        return match link(fragment, store) {
             Ok(i) => Ok((i, format!("state restored from {source}"))),
             Err(e) => Err(format!("Error: {source}: {e}")),
         };
     }
     let d = serde_json::from_str::<Design>(trimmed)
         .map_err(|e| format!("Error: {source} is not a design JSON: {e}"))?;
-    let built = analysis
+    let built = store
         .build(&d)
         .map_err(|e| format!("Error: {source}: the design does not build: {e}"))?;
     Ok((
@@ -71,10 +67,10 @@ pub fn text(
 }
 
 /// What a file dialog or a drop delivered.
-pub fn opened(opened: Opened, analysis: &mut Analysis) -> Result<(Incoming, String), String> {
+pub fn opened(opened: Opened, store: &mut Store) -> Result<(Incoming, String), String> {
     match opened {
         Opened::File(name, bytes) => match String::from_utf8(bytes) {
-            Ok(t) => text(&name, &t, analysis),
+            Ok(t) => text(&name, &t, store),
             Err(_) => Err(format!("Error: {name} is not a text file")),
         },
         Opened::Failed(e) => Err(format!("Error: {e}")),

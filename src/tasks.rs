@@ -1,6 +1,6 @@
-//! The app's long computations as [`Work`]: the time responses, the paper's table, the tuning
-//! guideline and the 3rd-harmonic peak search, one [`Lane`] each; the dashboard's live run and the
-//! closed-loop view's data in `live`.
+//! The app's long computations as [`Work`]: the time responses (run by the store), the paper's
+//! table, the tuning guideline and the 3rd-harmonic peak search (run on request, one [`Lane`]
+//! each here); the dashboard's live run and the closed-loop view's data in `live`.
 
 use std::sync::Arc;
 
@@ -138,43 +138,27 @@ pub enum TuneState {
 pub struct Jobs {
     /// How work runs: `Inline` by default (tests, benches); the app picks the platform's.
     pub exec: Exec,
-    pub sim: Lane<SimWork>,
     pub table: Lane<TableWork>,
     pub tune: Lane<TuneWork>,
     pub peak: Lane<PeakWork>,
     pub table_rows: Option<Result<Vec<TableRow>, String>>,
     pub tune_state: TuneState,
-    /// The dashboard's live run and the closed-loop view's data.
-    pub live: Live,
 }
 
 impl Default for Jobs {
     fn default() -> Self {
         Self {
             exec: Exec::Inline,
-            sim: Lane::new("simulation"),
             table: Lane::new("paper-table"),
             tune: Lane::new("tuning"),
             peak: Lane::new("peak"),
             table_rows: None,
             tune_state: TuneState::Idle,
-            live: Default::default(),
         }
     }
 }
 
-/// What finished this frame that the app itself must place.
-#[derive(Default)]
-pub struct Finished {
-    pub time: Option<Result<TimeAnalysis, String>>,
-    pub peak_hz: Option<f64>,
-}
-
 impl Jobs {
-    pub fn simulate(&mut self, built: Arc<BuiltDesign>, sim: SimSettings, ctx: &egui::Context) {
-        self.sim.start(SimWork::new(built, sim), self.exec, ctx);
-    }
-
     pub fn run_table(&mut self, set: u8, law: ResetLaw, ctx: &egui::Context) {
         self.table.start(TableWork::new(set, law), self.exec, ctx);
     }
@@ -198,8 +182,9 @@ impl Jobs {
         self.peak.start(PeakWork::new(design), self.exec, ctx);
     }
 
-    /// Collect what the lanes finished (and advance sliced work by a frame's budget).
-    pub fn poll(&mut self, ctx: &egui::Context) -> Finished {
+    /// Collect what the lanes finished (and advance sliced work by a frame's budget); the peak
+    /// frequency the search found, for the app to place.
+    pub fn poll(&mut self, ctx: &egui::Context) -> Option<f64> {
         if let Some(rows) = self.table.poll(ctx) {
             self.table_rows = Some(rows);
         }
@@ -209,15 +194,11 @@ impl Jobs {
                 Err(e) => TuneState::Failed(e),
             };
         }
-        let mut finished = Finished {
-            time: self.sim.poll(ctx),
-            peak_hz: None,
-        };
         match self.peak.poll(ctx) {
-            Some(Ok(f)) => finished.peak_hz = Some(f),
+            Some(Ok(f)) => return Some(f),
             Some(Err(e)) => self.tune_state = TuneState::Failed(e),
             None => {}
         }
-        finished
+        None
     }
 }

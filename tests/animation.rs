@@ -39,7 +39,7 @@ fn time_view() -> (Harness<'static, ResetLabApp>, Vec<f64>) {
         .with_size(egui::vec2(1400.0, 1000.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
     h.run();
-    let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
+    let shown = &h.state().store.time().unwrap().as_ref().unwrap().closed;
     assert_eq!(shown.resets_s, resets, "the view animates another run");
     (h, resets)
 }
@@ -259,7 +259,7 @@ fn u_r_jumps_at_a_simulated_reset_by_what_the_reset_matrix_predicts() {
         .with_size(egui::vec2(1400.0, 1000.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
     h.run();
-    let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
+    let shown = &h.state().store.time().unwrap().as_ref().unwrap().closed;
     assert_eq!(shown.resets_s, resets, "the view animates another run");
     for k in [3, resets.len() / 2, resets.len()] {
         let r = resets[k - 1];

@@ -38,7 +38,7 @@ fn lambda(app: &ResetLabApp) -> f64 {
 
 /// The app's e(t) equals the core's simulation of the same design run in one go.
 fn assert_e_is_the_core_run(app: &ResetLabApp) {
-    let d = app.jobs.live.live_data().expect("live data");
+    let d = app.store.live.live_data().expect("live data");
     assert!(d.done, "the live run did not finish");
     let built = app.state.shared.design.build().expect("builds");
     let sim = &app.state.shared.sim;
@@ -87,7 +87,7 @@ fn dragging_lambda_redraws_e_each_frame_and_cancels_superseded_runs() {
         let r = slider.rect();
         let (y, x0) = (r.center().y, r.left() + 0.6 * r.width());
         let lambda0 = lambda(h.state());
-        let starts0 = h.state().jobs.live.live_starts;
+        let starts0 = h.state().store.live.live_starts;
         h.hover_at(egui::pos2(x0, y));
         h.step();
         h.drag_at(egui::pos2(x0, y));
@@ -102,7 +102,7 @@ fn dragging_lambda_redraws_e_each_frame_and_cancels_superseded_runs() {
             // A worker delivers the newest run's first piece a few frames later (the pointer
             // still held, not moving).
             for _ in 0..2000 {
-                if h.state().jobs.live.live_delivered() {
+                if h.state().store.live.live_delivered() {
                     break;
                 }
                 std::thread::sleep(std::time::Duration::from_millis(2));
@@ -112,7 +112,7 @@ fn dragging_lambda_redraws_e_each_frame_and_cancels_superseded_runs() {
                 h.ctx.input(|i| i.pointer.any_down()),
                 "the pointer was released"
             );
-            let e = (h.state().jobs.live.live_data())
+            let e = (h.state().store.live.live_data())
                 .map(|d| d.e.clone())
                 .unwrap_or_default();
             frames.push((lambda(h.state()), e));
@@ -134,15 +134,15 @@ fn dragging_lambda_redraws_e_each_frame_and_cancels_superseded_runs() {
         let app = h.state();
         assert!(lambda(app) < lambda0 - 0.05, "{exec:?}: λ did not move");
         assert!(
-            app.jobs.live.live_starts - starts0 >= 6,
+            app.store.live.live_starts - starts0 >= 6,
             "{exec:?}: {} restarts",
-            app.jobs.live.live_starts - starts0
+            app.store.live.live_starts - starts0
         );
         h.drop_at(egui::pos2(x0 - 48.0, y));
         // Let the newest run finish; every superseded one was cancelled, none delivered.
         for _ in 0..20_000 {
             h.step();
-            if !h.state().jobs.live.live_running() {
+            if !h.state().store.live.live_running() {
                 break;
             }
             if exec == Exec::Worker {
@@ -151,13 +151,13 @@ fn dragging_lambda_redraws_e_each_frame_and_cancels_superseded_runs() {
         }
         let app = h.state();
         assert!(
-            !app.jobs.live.live_running(),
+            !app.store.live.live_running(),
             "{exec:?}: the run never ended"
         );
         assert!(
-            app.jobs.live.live.cancelled() >= 5,
+            app.store.live.live.cancelled() >= 5,
             "{exec:?}: {} cancelled",
-            app.jobs.live.live.cancelled()
+            app.store.live.live.cancelled()
         );
         assert_e_is_the_core_run(app);
     }
@@ -171,14 +171,14 @@ fn closed_loop_view_of_the_pid_loop_is_its_linear_sensitivity() {
     h.run();
     assert!(h.query_by_label_contains("Error:").is_none());
     let app = h.state();
-    let p = match app.jobs.live.prediction() {
+    let p = match app.store.live.prediction() {
         Some(Ok(p)) => p,
         _ => panic!("no prediction"),
     };
     let built = preset("set1-pid").unwrap().build().unwrap();
     let w: Vec<f64> = p.f_hz.iter().map(|&f| hz_to_rad_s(f)).collect();
     let l = built.linear_open_loop(&w).unwrap();
-    let pid = app.jobs.live.pid_db().expect("PID curve");
+    let pid = app.store.live.pid_db().expect("PID curve");
     let s1 = &p.s_db.iter().find(|(n, _)| *n == 1).expect("S_1").1;
     for k in 0..w.len() {
         let truth = -20.0 * (1.0 + l[k]).norm().log10();
@@ -195,7 +195,7 @@ fn closed_loop_view_of_the_pid_loop_is_its_linear_sensitivity() {
         "a linear loop has two crossings everywhere"
     );
     // The simulated points: the linear loop's max|e| is |S| at each frequency (after settling).
-    let sims = app.jobs.live.sim_points();
+    let sims = app.store.live.sim_points();
     assert_eq!(sims.len(), 20);
     let fs = log_space(0.2, 500.0, 20);
     for (s, f) in sims.iter().zip(&fs) {
@@ -222,7 +222,7 @@ fn closed_loop_view_shows_the_papers_table_and_the_unreliable_band() {
     h.step();
     h.step();
     let app = h.state();
-    let p = match app.jobs.live.prediction() {
+    let p = match app.store.live.prediction() {
         Some(Ok(p)) => p,
         _ => panic!("no prediction"),
     };

@@ -170,7 +170,7 @@ fn a_newer_simulation_cancels_the_older() {
         .with_size(egui::vec2(1280.0, 900.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
     h.step();
-    assert!(h.state().jobs.sim.running());
+    assert!(h.state().store.sim.running());
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "amplitude");
     slider.focus();
     h.step();
@@ -178,11 +178,11 @@ fn a_newer_simulation_cancels_the_older() {
     h.step();
     let amplitude = h.state().state.shared.sim.amplitude;
     assert!(amplitude > 1.0);
-    frames_until_idle(&mut h, |a| a.jobs.sim.running());
-    frames_until_idle(&mut h, |a| a.jobs.sim.cancelled() == 0);
-    assert_eq!(h.state().jobs.sim.cancelled(), 1);
+    frames_until_idle(&mut h, |a| a.store.sim.running());
+    frames_until_idle(&mut h, |a| a.store.sim.cancelled() == 0);
+    assert_eq!(h.state().store.sim.cancelled(), 1);
     // The run shown is the newer request's: its reference has the new amplitude.
-    let t = match h.state().analysis.time() {
+    let t = match h.state().store.time() {
         Some(Ok(t)) => t,
         _ => panic!("no run"),
     };
@@ -205,7 +205,7 @@ fn a_long_simulation_runs_in_slices_and_equals_one_run() {
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 900.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
-    let frames = frames_until_idle(&mut h, |a| a.jobs.sim.running());
+    let frames = frames_until_idle(&mut h, |a| a.store.sim.running());
     assert!(frames > 20, "only {frames} frames");
     // The core's simulation run in one go with the options the time view states (sine of the
     // side panel, 3000 samples, the chattering guard at 50 000 resets): the same run.
@@ -222,7 +222,7 @@ fn a_long_simulation_runs_in_slices_and_equals_one_run() {
     opts.samples = 3000;
     opts.max_resets = 50_000;
     let whole = resetlab_core::sim::simulate_closed_loop(&built, &opts).unwrap();
-    let sliced = match h.state().analysis.time() {
+    let sliced = match h.state().store.time() {
         Some(Ok(t)) => &t.closed,
         _ => panic!("no run"),
     };

@@ -196,7 +196,7 @@ fn the_dwell_time_slider_regularises_the_chattering_continuously() {
     app.state.shared.sim.law = resetlab_core::sim::ResetLaw::Dwell { tau_s: 1e-3 };
     let mut h = harness(app);
     let per_period = |h: &Harness<'_, ResetLabApp>| {
-        let t = h.state().analysis.time().expect("simulated");
+        let t = h.state().store.time().expect("simulated");
         let run = &t.as_ref().expect("ok").closed;
         run.steady_state
             .as_ref()

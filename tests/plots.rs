@@ -140,7 +140,6 @@ fn a_pinned_design_reads_out_beside_the_current_one() {
     app.state.shared.tab = Tab::Bode;
     app.state.shared.of = HosidfOf::Element;
     app.state.shared.harmonics = [false, true, false, false];
-    app.invalidate();
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 900.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);

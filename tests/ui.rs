@@ -87,7 +87,7 @@ fn time_tab_simulates_and_reports_resets() {
     assert!(h.query_by_label_contains("law exact").is_some());
     let t = h
         .state()
-        .analysis
+        .store
         .time()
         .expect("computed")
         .as_ref()
@@ -176,7 +176,7 @@ fn background_simulation_gives_the_same_result_as_in_the_frame() {
         // takes tens of milliseconds now, so only the result is compared.)
         h.step();
         for _ in 0..3000 {
-            if !h.state().jobs.sim.running() {
+            if !h.state().store.sim.running() {
                 break;
             }
             std::thread::sleep(std::time::Duration::from_millis(2));
@@ -184,10 +184,10 @@ fn background_simulation_gives_the_same_result_as_in_the_frame() {
         }
         h.run_ok();
         assert!(
-            !h.state().jobs.sim.running(),
+            !h.state().store.sim.running(),
             "the background run did not finish"
         );
-        let t = h.state().analysis.time().expect("computed");
+        let t = h.state().store.time().expect("computed");
         let t = t.as_ref().expect("ok");
         (t.closed.clone(), t.step.clone())
     };
@@ -200,7 +200,7 @@ fn background_simulation_gives_the_same_result_as_in_the_frame() {
 
 /// The steady-state RMS of the last closed-loop run.
 fn shown_rms(h: &Harness<'static, ResetLabApp>) -> f64 {
-    match h.state().analysis.time() {
+    match h.state().store.time() {
         Some(Ok(t)) => t.closed.steady_state.as_ref().map_or(f64::NAN, |s| s.rms),
         _ => f64::NAN,
     }
@@ -213,8 +213,8 @@ fn one_design_build_per_slider_change() {
     app.load_preset("set1-sosre");
     app.state.shared.tab = Tab::Results;
     let mut h = harness(app);
-    assert_eq!(h.state().analysis.builds(), 1, "first frame");
-    assert!(h.state().analysis.checks().is_some());
+    assert_eq!(h.state().store.builds(), 1, "first frame");
+    assert!(h.state().store.checks().is_some());
     let mut rms = shown_rms(&h);
     assert!(rms.is_finite());
     let slider = h.get_by_role_and_label(egui::accesskit::Role::Slider, "ω_rα (Hz)");
@@ -223,7 +223,7 @@ fn one_design_build_per_slider_change() {
     for k in 1..=3 {
         h.key_press(egui::Key::ArrowRight);
         h.run();
-        assert_eq!(h.state().analysis.builds(), 1 + k, "slider change {k}");
+        assert_eq!(h.state().store.builds(), 1 + k, "slider change {k}");
         // Everything was recomputed from that one build: ω_lb (= ω_rα for a SOSRE), the
         // checks, and the run.
         let w_ra = match &h.state().state.shared.design.element {
@@ -234,8 +234,8 @@ fn one_design_build_per_slider_change() {
             .query_all_by_label_contains(&format!("{w_ra:.4} Hz"))
             .next()
             .is_some());
-        assert!(h.state().analysis.checks().is_some());
-        assert!(!h.state().analysis.time_stale());
+        assert!(h.state().store.checks().is_some());
+        assert!(!h.state().store.time_stale());
         let now = shown_rms(&h);
         assert!(
             now.is_finite() && now != rms,
@@ -249,6 +249,6 @@ fn one_design_build_per_slider_change() {
     h.run();
     h.key_press(egui::Key::ArrowRight);
     h.run();
-    assert_eq!(h.state().analysis.builds(), 4);
+    assert_eq!(h.state().store.builds(), 4);
     assert!(shown_rms(&h) != rms);
 }

@@ -69,7 +69,7 @@ fn check(h: &mut Harness<'static, ResetLabApp>, step: usize, what: &str) {
     if let Ok(a) = app.analysis() {
         assert!(a.all_finite(), "step {step} ({what}): a NaN curve");
     }
-    if let Some(Ok(t)) = app.analysis.time() {
+    if let Some(Ok(t)) = app.store.time() {
         let c = &t.closed;
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         assert!(
@@ -121,7 +121,6 @@ fn a_thousand_random_actions_no_panic_no_nan() {
                 } else {
                     s.norm_of = of;
                 }
-                h.state_mut().analysis.view_changed();
                 what = "part";
             }
             3 => {
@@ -145,7 +144,6 @@ fn a_thousand_random_actions_no_panic_no_nan() {
                     },
                     _ => d.controller.w_c_hz = rng.value(1.0, 1e4),
                 }
-                app.invalidate();
                 what = "slider";
             }
             4 | 5 => {
@@ -182,7 +180,6 @@ fn a_thousand_random_actions_no_panic_no_nan() {
                 let s = &mut app.state.shared.sim;
                 s.freq_hz = rng.value(0.05, 200.0).clamp(0.05, 200.0);
                 s.amplitude = rng.value(0.01, 10.0).clamp(0.01, 10.0);
-                app.analysis.sim_changed();
                 what = "settings";
             }
         }

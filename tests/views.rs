@@ -127,7 +127,7 @@ fn an_unstable_loop_is_a_message_not_a_blank_plot() {
     app.state.shared.tab = Tab::Time;
     let h = harness(app);
     assert!(has(&h, "Unstable loop"), "no message for the unstable loop");
-    let t = h.state().analysis.time().unwrap().as_ref().unwrap();
+    let t = h.state().store.time().unwrap().as_ref().unwrap();
     assert!(t.closed.steady_state.is_none());
     assert!(t.closed.unstable_pole.is_some());
 }
@@ -140,7 +140,7 @@ fn two_reset_verdict_is_shown_beside_the_numbers() {
     app.state.shared.sim.law = resetlab_core::sim::ResetLaw::TwoReset;
     app.state.shared.tab = Tab::Results;
     let h = harness(app);
-    let t = h.state().analysis.time().unwrap().as_ref().unwrap();
+    let t = h.state().store.time().unwrap().as_ref().unwrap();
     let tr = t.closed.two_reset.clone().expect("a two-reset report");
     let verdict = if tr.valid { "valid; " } else { "INVALID" };
     assert!(has(&h, verdict));
@@ -266,7 +266,6 @@ fn with_the_alpha_rule_infeasible_psi_and_the_element_still_draw() {
     // Loading refuses it (the design does not build); set it as a slider would.
     app.notice = None;
     app.state.shared.design = d.clone();
-    app.invalidate();
     app.state.shared.tab = Tab::Psi;
     let mut h = harness(app);
     let a = h
@@ -292,7 +291,6 @@ fn with_the_alpha_rule_infeasible_psi_and_the_element_still_draw() {
     }
     // The element's HOSIDF still draws.
     h.state_mut().state.shared.of = HosidfOf::Element;
-    h.state_mut().invalidate();
     h.state_mut().state.shared.tab = Tab::Bode;
     h.run();
     let a = h.state_mut().analysis().clone().unwrap();
@@ -313,7 +311,7 @@ fn step_window_follows_the_design_and_the_law() {
         app.state.shared.tab = Tab::Time;
         let h = harness(app);
         let b = h.state().state.shared.design.build().unwrap();
-        let t = h.state().analysis.time().unwrap().as_ref().unwrap();
+        let t = h.state().store.time().unwrap().as_ref().unwrap();
         // Five 2 % settling times of the slowest base-linear pole, within the bounds.
         let poles = b.base_linear_closed_loop().unwrap().poles().unwrap();
         let slowest = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
@@ -343,7 +341,7 @@ fn the_element_state_plot_has_its_resets_input_and_output() {
     app.load_preset("set1-sosre");
     app.state.shared.tab = Tab::Time;
     let h = harness(app);
-    let t = h.state().analysis.time().unwrap().as_ref().unwrap();
+    let t = h.state().store.time().unwrap().as_ref().unwrap();
     let o = t.orbit.as_ref().expect("the element's orbit");
     // The element alone under e = sin ωt, exact orbit: two resets per period, at e = 0.
     assert_eq!(o.resets_s.len(), 2);

@@ -120,7 +120,8 @@ const STEPS_PER_PIECE: u64 = 2000;
 pub struct TimeRun {
     built: Arc<BuiltDesign>,
     sim: SimSettings,
-    orbit: Option<Option<OrbitSamples>>,
+    /// Set once the orbit was computed (`None` inside: the design has no element).
+    orbit: std::cell::OnceCell<Option<OrbitSamples>>,
     closed_job: Option<SimJob>,
     closed: Option<SimResult>,
     step_job: Option<SimJob>,
@@ -132,7 +133,7 @@ impl TimeRun {
         Self {
             built,
             sim,
-            orbit: None,
+            orbit: std::cell::OnceCell::new(),
             closed_job: None,
             closed: None,
             step_job: None,
@@ -150,7 +151,7 @@ impl TimeRun {
 
     /// What the next piece is doing.
     pub fn stage(&self) -> &'static str {
-        match (&self.orbit, &self.closed) {
+        match (self.orbit.get(), &self.closed) {
             (None, _) => "the element's steady state",
             (Some(_), None) => "the closed loop",
             _ => "the step response",
@@ -160,11 +161,12 @@ impl TimeRun {
     fn piece(&mut self) -> resetlab_core::Result<Option<TimeAnalysis>> {
         let built = self.built.clone();
         let w = hz_to_rad_s(self.sim.freq_hz);
-        if self.orbit.is_none() {
-            self.orbit = Some(match &built.element {
+        if self.orbit.get().is_none() {
+            let orbit = match &built.element {
                 Some(el) => Some(orbit_samples(el, &open_loop_orbit(el, w)?, 600)?),
                 None => None,
-            });
+            };
+            let _ = self.orbit.set(orbit);
             return Ok(None);
         }
         if self.closed.is_none() {

@@ -6,13 +6,11 @@
 mod checks;
 mod law;
 mod list;
-mod presentation;
 mod strip;
 
 pub use checks::Verdict;
 pub use law::law_slider;
 pub use list::LESSONS;
-pub use presentation::{install_fonts, line_width, presentation_bar, sync};
 pub use strip::strip;
 
 use resetlab_core::sim::SimResult;

@@ -1,32 +1,24 @@
-//! The strip above the panels: the presentation switches (fonts, zoom, theme, line width), the
-//! lessons menu and the open lesson's card.
+//! The strip above the panels: the presentation switches (zoom, theme, line width; applied by
+//! `crate::presentation`), the lessons menu and the open lesson's card.
 
 use resetlab_core::sim::SimResult;
 
 use super::LessonAction;
-use super::{card, install_fonts, line_width, menu, presentation_bar, sync, CheckCache};
+use super::{card, menu, CheckCache};
 use crate::action::Action;
+use crate::presentation::presentation_bar;
 use crate::state::AppState;
 
-/// Draw the strip. `first` on the app's first frame (the remembered zoom is applied then),
-/// `time` the closed-loop run of the current state once it is fresh (the card's check reads it).
+/// Draw the strip. `time` is the closed-loop run of the current state once it is fresh (the card's check reads it).
 /// Presentation changes go straight into `state` (they are no edit of the design); what the
 /// learner asked for (open or close a lesson) is returned.
 pub fn strip(
     ui: &mut egui::Ui,
     state: &mut AppState,
-    first: bool,
     time: Option<&SimResult>,
     checks: &mut CheckCache,
     actions: &mut Vec<Action>,
 ) -> Option<LessonAction> {
-    let ctx = ui.ctx().clone();
-    install_fonts(&ctx);
-    if let Some(p) = sync(&ctx, &state.presentation, first) {
-        state.presentation = p;
-    }
-    let width = line_width(&state.presentation);
-    crate::style::set_line_width(&ctx, width);
     let mut asked = None;
     egui::Panel::top("teaching").show(ui, |ui| {
         ui.horizontal(|ui| {

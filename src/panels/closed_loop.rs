@@ -11,6 +11,7 @@ use crate::analysis::closed_loop::{
 };
 use crate::curves;
 use crate::state::Tab;
+use crate::store::Needs;
 use crate::style;
 
 /// Draw the closed-loop plot (the view and the dashboard's panel). `compact`: no legend.
@@ -151,6 +152,15 @@ pub struct ClosedLoopPanel;
 impl Panel for ClosedLoopPanel {
     fn tab(&self) -> Tab {
         Tab::ClosedLoop
+    }
+
+    fn needs(&self, _ctx: &egui::Context) -> Needs {
+        Needs {
+            freq: true,
+            prediction: true,
+            sim_points: true,
+            ..Needs::default()
+        }
     }
 
     fn title(&self) -> &'static str {

@@ -15,6 +15,7 @@ use crate::action::Action;
 use crate::animation::{self, sample_at};
 use crate::plots::time_line;
 use crate::state::{SharedState, Tab};
+use crate::store::Needs;
 
 pub struct ElementPanel;
 
@@ -85,6 +86,13 @@ fn width(ui: &egui::Ui) -> f32 {
 impl Panel for ElementPanel {
     fn tab(&self) -> Tab {
         Tab::Element
+    }
+
+    fn needs(&self, _ctx: &egui::Context) -> Needs {
+        Needs {
+            freq: true,
+            ..Needs::default()
+        }
     }
 
     fn title(&self) -> &'static str {

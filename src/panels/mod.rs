@@ -14,8 +14,9 @@ mod tune;
 use resetlab_core::paper::TableRow;
 
 use crate::action::Action;
-use crate::analysis::{Analysis, Checks, FreqAnalysis, TimeAnalysis};
+use crate::analysis::{Checks, FreqAnalysis, TimeAnalysis};
 use crate::state::{AppState, SharedState, Tab, TuneInputs};
+use crate::store::{Needs, Store};
 use crate::tasks::{Jobs, TableProgress, TuneState, TuneStatus};
 
 /// Everything a view may read: the current analysis and the state it came from.
@@ -41,6 +42,8 @@ pub struct View<'a> {
     pub locating_peak: bool,
     /// The dashboard's live run and the closed-loop prediction.
     pub live: &'a crate::tasks::Live,
+    /// The current build's crossover (Hz), when it builds.
+    w_c_hz: Option<f64>,
 }
 
 impl<'a> View<'a> {
@@ -48,11 +51,11 @@ impl<'a> View<'a> {
     pub fn new(
         state: &'a AppState,
         freq: &'a FreqAnalysis,
-        analysis: &'a Analysis,
+        store: &'a Store,
         jobs: &'a Jobs,
         dragging: bool,
     ) -> Self {
-        let pinned = analysis.pinned();
+        let pinned = store.pinned();
         View {
             shared: &state.shared,
             freq,
@@ -60,10 +63,10 @@ impl<'a> View<'a> {
                 .enumerate()
                 .map(|(i, (n, _))| (n.as_str(), pinned.get(i).and_then(Option::as_ref)))
                 .collect(),
-            checks: analysis.checks(),
-            time: analysis.time(),
-            time_stale: analysis.time_stale(),
-            simulating: jobs.sim.running(),
+            checks: store.checks(),
+            time: store.time(),
+            time_stale: store.time_stale(),
+            simulating: store.sim.running(),
             dragging,
             table: jobs.table_rows.as_ref(),
             table_progress: jobs.table.progress(),
@@ -73,7 +76,8 @@ impl<'a> View<'a> {
             tune_status: jobs.tune.progress(),
             tune_running: jobs.tune.running(),
             locating_peak: jobs.peak.running(),
-            live: &jobs.live,
+            live: &store.live,
+            w_c_hz: store.w_c_hz(),
         }
     }
 
@@ -95,19 +99,19 @@ impl<'a> View<'a> {
         self.freq
             .build_error
             .is_none()
-            .then(|| self.live.w_c_hz())
+            .then_some(self.w_c_hz)
             .flatten()
     }
 
     /// The view of the current analysis once computed, or why the design has none.
     pub fn current(
         state: &'a AppState,
-        analysis: &'a Analysis,
+        store: &'a Store,
         jobs: &'a Jobs,
         dragging: bool,
     ) -> Option<Result<Self, &'a str>> {
-        Some(match analysis.freq()? {
-            Ok(a) => Ok(Self::new(state, a, analysis, jobs, dragging)),
+        Some(match store.freq()? {
+            Ok(a) => Ok(Self::new(state, a, store, jobs, dragging)),
             Err(e) => Err(e.as_str()),
         })
     }
@@ -120,6 +124,10 @@ pub trait Panel: Sync {
     fn title(&self) -> &'static str;
     /// What the view shows, its equation, and what to try.
     fn explain(&self) -> &'static str;
+    /// What the view reads, for the store to serve (`ctx`: a view's own settings kept there).
+    fn needs(&self, _ctx: &egui::Context) -> Needs {
+        Needs::SWEEPS
+    }
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>);
     /// Every series the view shows, as CSV with units in the header.
     fn csv(&self, view: &View<'_>) -> String;
@@ -137,11 +145,6 @@ pub const PANELS: &[&dyn Panel] = &[
     &tune::TunePanel,
     &element::ElementPanel,
 ];
-
-/// Whether the closed-loop prediction is on screen: its view, or the dashboard's last row.
-pub fn shows_prediction(tab: Tab, ctx: &egui::Context) -> bool {
-    tab == Tab::ClosedLoop || (tab == Tab::Dashboard && dashboard::extra_is_closed_loop(ctx))
-}
 
 /// The view of a tab.
 pub fn panel(tab: Tab) -> &'static dyn Panel {

@@ -7,12 +7,22 @@ use resetlab_core::units::rad_s_to_hz;
 use super::{Panel, View};
 use crate::action::Action;
 use crate::state::Tab;
+use crate::store::Needs;
 
 pub struct ResultsPanel;
 
 impl Panel for ResultsPanel {
     fn tab(&self) -> Tab {
         Tab::Results
+    }
+
+    fn needs(&self, _ctx: &egui::Context) -> Needs {
+        Needs {
+            freq: true,
+            checks: true,
+            time: true,
+            ..Needs::default()
+        }
     }
 
     fn title(&self) -> &'static str {

@@ -10,12 +10,21 @@ use crate::action::Action;
 use crate::animation;
 use crate::plots::{time_label, time_line};
 use crate::state::Tab;
+use crate::store::Needs;
 
 pub struct TimePanel;
 
 impl Panel for TimePanel {
     fn tab(&self) -> Tab {
         Tab::Time
+    }
+
+    fn needs(&self, _ctx: &egui::Context) -> Needs {
+        Needs {
+            freq: true,
+            time: true,
+            ..Needs::default()
+        }
     }
 
     fn title(&self) -> &'static str {

@@ -5,6 +5,7 @@ use resetlab_core::tune::TuneStep;
 use super::{Panel, View};
 use crate::action::Action;
 use crate::state::Tab;
+use crate::store::Needs;
 use crate::tasks::TuneState;
 
 pub struct TunePanel;
@@ -12,6 +13,13 @@ pub struct TunePanel;
 impl Panel for TunePanel {
     fn tab(&self) -> Tab {
         Tab::Tune
+    }
+
+    fn needs(&self, _ctx: &egui::Context) -> Needs {
+        Needs {
+            freq: true,
+            ..Needs::default()
+        }
     }
 
     fn title(&self) -> &'static str {

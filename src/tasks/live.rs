@@ -8,12 +8,12 @@ use resetlab_core::presets::preset;
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
 };
-use resetlab_core::units::{db, hz_to_rad_s, rad_s_to_hz};
+use resetlab_core::units::{db, hz_to_rad_s};
 
 use crate::analysis::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
-use crate::analysis::Analysis;
 use crate::jobs::{Exec, Lane, Step, Work};
-use crate::state::{AppState, SimSettings, Tab};
+use crate::state::{AppState, SimSettings};
+use crate::store::{BuildId, Needs};
 
 /// Flow steps per piece of the live run (a piece is a fraction of a millisecond in the browser:
 /// the budget below is kept to about that).
@@ -43,8 +43,6 @@ pub struct LiveFrame {
     pub exec: Exec,
     /// A pointer is down: a slider is moving.
     pub dragging: bool,
-    /// The closed-loop prediction is on screen (its view, or the dashboard's last row).
-    pub wants_prediction: bool,
     /// When the frame began (s, `platform::now_s`): the browser's live run gets what is left.
     pub start_s: f64,
 }
@@ -67,7 +65,8 @@ pub struct LiveData {
 pub struct LiveWork {
     built: Arc<BuiltDesign>,
     sim: SimSettings,
-    orbit: Option<Option<Arc<OrbitSamples>>>,
+    /// Set once the orbit was tried (`None` inside: no element, or no orbit).
+    orbit: std::cell::OnceCell<Option<Arc<OrbitSamples>>>,
     job: Option<SimJob>,
     t_end: f64,
 }
@@ -77,7 +76,7 @@ impl LiveWork {
         Self {
             built,
             sim,
-            orbit: None,
+            orbit: std::cell::OnceCell::new(),
             job: None,
             t_end: 0.0,
         }
@@ -85,7 +84,7 @@ impl LiveWork {
 
     fn snapshot(&self, done: bool, stopped: Option<String>) -> Arc<LiveData> {
         let mut d = LiveData {
-            orbit: self.orbit.clone().flatten(),
+            orbit: self.orbit.get().cloned().flatten(),
             t_end: self.t_end,
             done,
             stopped,
@@ -127,15 +126,14 @@ impl Work for LiveWork {
     type Progress = Arc<LiveData>;
     type Output = Arc<LiveData>;
     fn step(&mut self) -> Step<Arc<LiveData>, Arc<LiveData>> {
-        if self.orbit.is_none() {
+        // The orbit is cheap (one shooting solve): the first piece of the run follows at once.
+        self.orbit.get_or_init(|| {
             let w = hz_to_rad_s(self.sim.freq_hz);
-            let orbit = self.built.element.as_ref().and_then(|el| {
+            self.built.element.as_ref().and_then(|el| {
                 let o = open_loop_orbit(el, w).ok()?;
                 orbit_samples(el, &o, 400).ok().map(Arc::new)
-            });
-            // The orbit is cheap (one shooting solve): the first piece of the run follows at once.
-            self.orbit = Some(orbit);
-        }
+            })
+        });
         if self.job.is_none() {
             match self.start() {
                 Ok(job) => self.job = Some(job),
@@ -156,21 +154,23 @@ impl Work for LiveWork {
     }
 }
 
-/// The live run, the closed-loop prediction and the simulated points, kept across frames.
+/// The live run, the closed-loop prediction and the simulated points, kept across frames with
+/// the build they belong to (the store's rule: a value is current while its key is).
 pub struct Live {
-    /// The build the prediction and the live run belong to.
-    built: Option<Arc<BuiltDesign>>,
-    prediction: Option<Result<Prediction, String>>,
-    pid_db: Option<Option<Vec<f64>>>,
-    w_c_hz: Option<f64>,
+    prediction: Option<(BuildId, Result<Prediction, String>)>,
+    pid_db: std::cell::OnceCell<Option<Vec<f64>>>,
     pub points: Lane<SimPointsWork>,
-    points_for: Option<(Arc<BuiltDesign>, ResetLaw)>,
+    points_for: Option<(BuildId, ResetLaw)>,
     points_done: Option<Result<Vec<SimPoint>, String>>,
+    /// How many simulated-points jobs were started.
+    pub points_starts: usize,
     pub live: Lane<LiveWork>,
-    live_for: Option<(Arc<BuiltDesign>, SimSettings)>,
+    live_for: Option<(BuildId, SimSettings)>,
     live_last: Option<Arc<LiveData>>,
     /// How many live runs were started (each newer one cancels the older).
     pub live_starts: usize,
+    /// How many closed-loop predictions were computed.
+    pub predictions: usize,
     /// The last frame ran no piece of the live run (its analyses took the frame's work).
     live_held: bool,
     /// Warm-up frames done (browser only).
@@ -181,17 +181,17 @@ pub struct Live {
 impl Default for Live {
     fn default() -> Self {
         Self {
-            built: None,
             prediction: None,
-            pid_db: None,
-            w_c_hz: None,
+            pid_db: std::cell::OnceCell::new(),
             points: Lane::new("closed-loop-points"),
             points_for: None,
             points_done: None,
+            points_starts: 0,
             live: Lane::new("live"),
             live_for: None,
             live_last: None,
             live_starts: 0,
+            predictions: 0,
             live_held: false,
             warmed: 0,
             frame_ms: Vec::with_capacity(FRAMES_PER_LOG),
@@ -199,70 +199,40 @@ impl Default for Live {
     }
 }
 
-fn same(a: &Option<Arc<BuiltDesign>>, b: &Arc<BuiltDesign>) -> bool {
-    a.as_ref().is_some_and(|a| Arc::ptr_eq(a, b))
-}
-
 impl Live {
-    /// Bring what the current tab shows up to date, start or restart jobs, collect their results.
-    pub fn frame(
+    /// Serve what `needs` names of the current build (or its error): compute the prediction,
+    /// start or restart the jobs whose inputs changed, collect their results.
+    pub fn serve(
         &mut self,
+        current: &Result<(BuildId, Arc<BuiltDesign>), String>,
+        needs: Needs,
         state: &AppState,
-        analysis: &mut Analysis,
         frame: &LiveFrame,
         ctx: &egui::Context,
     ) {
-        let tab = state.shared.tab;
         let LiveFrame {
             exec,
-            dragging,
-            wants_prediction,
             start_s: frame_start_s,
+            ..
         } = *frame;
-        let built = analysis.built(&state.shared.design);
-        match &built {
-            Ok(b) if !same(&self.built, b) => {
-                self.built = Some(b.clone());
-                self.w_c_hz = Some(rad_s_to_hz(b.w_c));
-                self.prediction = None;
-            }
-            Ok(_) => {}
-            Err(e) => {
-                self.built = None;
-                self.prediction = Some(Err(e.clone()));
-            }
+        if needs.prediction {
+            self.serve_prediction(current);
+            self.pid_db.get_or_init(pid_sensitivity_db);
         }
-        if wants_prediction {
-            if let (None, Some(b)) = (&self.prediction, &self.built) {
-                let w = closed_loop::grid_rad_s();
-                self.prediction = Some(
-                    analysis
-                        .closed_loop(&state.shared.design, &w, closed_loop::MAX_HARMONIC)
-                        .map(|r| closed_loop::curves(&r, b.w_c)),
-                );
-            }
-            if self.pid_db.is_none() {
-                self.pid_db = Some(pid_sensitivity_db());
-            }
-        }
-        if let Some(b) = &self.built {
+        if let Ok((id, b)) = current {
             let law = state.shared.sim.law;
-            let fresh = self
-                .points_for
-                .as_ref()
-                .is_some_and(|(pb, pl)| Arc::ptr_eq(pb, b) && *pl == law);
-            if tab == Tab::ClosedLoop && !dragging && !fresh {
-                self.points_for = Some((b.clone(), law));
+            let key = (*id, law);
+            if needs.sim_points && self.points_for != Some(key) {
+                self.points_for = Some(key);
                 self.points_done = None;
+                self.points_starts += 1;
                 self.points
                     .start(SimPointsWork::new(b.clone(), law), exec, ctx);
             }
-            let fresh = self
-                .live_for
-                .as_ref()
-                .is_some_and(|(lb, ls)| Arc::ptr_eq(lb, b) && *ls == state.shared.sim);
-            if tab == Tab::Dashboard && !fresh {
-                self.live_for = Some((b.clone(), state.shared.sim.clone()));
+            let fresh = (self.live_for.as_ref())
+                .is_some_and(|(lb, ls)| lb == id && *ls == state.shared.sim);
+            if needs.live && !fresh {
+                self.live_for = Some((*id, state.shared.sim.clone()));
                 self.live_starts += 1;
                 let exec = match exec {
                     Exec::Sliced { budget_s } => Exec::Sliced {
@@ -292,9 +262,9 @@ impl Live {
                 (self.live).set_slice_budget(left.clamp(0.0, budget_s.min(LIVE_BUDGET_S)));
             }
         }
-        let idle = !dragging && !self.live.running();
-        if let (Exec::Sliced { .. }, true, Some(b)) = (exec, idle, &self.built) {
-            if tab == Tab::Dashboard && self.warmed < WARM_UP_FRAMES {
+        let idle = !frame.dragging && !self.live.running();
+        if let (Exec::Sliced { .. }, true, true, Ok((_, b))) = (exec, idle, needs.live, current) {
+            if self.warmed < WARM_UP_FRAMES {
                 self.warmed += 1;
                 crate::analysis::warm_up(&state.shared.design, b, &state.shared);
                 let _ = LiveWork::new(b.clone(), state.shared.sim.clone()).step();
@@ -308,19 +278,43 @@ impl Live {
         }
     }
 
+    /// The prediction of the current build, computed once per build.
+    fn serve_prediction(&mut self, current: &Result<(BuildId, Arc<BuiltDesign>), String>) {
+        let id = current.as_ref().ok().map(|(id, _)| *id);
+        if self
+            .prediction
+            .as_ref()
+            .is_some_and(|(pid, _)| Some(*pid) == id)
+        {
+            return;
+        }
+        match current {
+            Ok((id, b)) => {
+                self.predictions += 1;
+                let w = closed_loop::grid_rad_s();
+                let p = (b.closed_loop_hosisf(&w, closed_loop::MAX_HARMONIC))
+                    .map(|r| closed_loop::curves(&r, b.w_c))
+                    .map_err(|e| e.to_string());
+                self.prediction = Some((*id, p));
+            }
+            // A design that does not build: its error until one does (never recomputed, as
+            // nothing was built).
+            Err(e) => {
+                if !matches!(&self.prediction, Some((_, Err(old))) if old == e) {
+                    self.prediction = Some((BuildId::NONE, Err(e.clone())));
+                }
+            }
+        }
+    }
+
     /// The closed-loop prediction of the current build, once computed.
     pub fn prediction(&self) -> Option<&Result<Prediction, String>> {
-        self.prediction.as_ref()
+        self.prediction.as_ref().map(|(_, p)| p)
     }
 
     /// |1/(1 + L)| of the paper's PID loop (set 1) on the prediction's grid, in dB.
     pub fn pid_db(&self) -> Option<&Vec<f64>> {
-        self.pid_db.as_ref().and_then(Option::as_ref)
-    }
-
-    /// The crossover frequency of the current build (Hz).
-    pub fn w_c_hz(&self) -> Option<f64> {
-        self.w_c_hz
+        self.pid_db.get().and_then(Option::as_ref)
     }
 
     /// The simulated points so far (all of them once done).

@@ -18,6 +18,7 @@ use split::{splitter, Moved, Splits, MIN_PX};
 use super::{closed_loop, Panel, View};
 use crate::action::Action;
 use crate::state::Tab;
+use crate::store::Needs;
 
 /// Which panel the dashboard's last row shows (kept in egui's memory: a view's own choice).
 fn extra_id() -> egui::Id {
@@ -38,6 +39,15 @@ pub struct DashboardPanel;
 impl Panel for DashboardPanel {
     fn tab(&self) -> Tab {
         Tab::Dashboard
+    }
+
+    fn needs(&self, ctx: &egui::Context) -> Needs {
+        Needs {
+            live: true,
+            // The last row draws the prediction or the normalised harmonics.
+            prediction: extra_is_closed_loop(ctx),
+            ..Needs::SWEEPS
+        }
     }
 
     fn title(&self) -> &'static str {

@@ -1,11 +1,14 @@
-//! Presentation for a room: an embedded font with the math glyphs, UI zoom (Ctrl +/−/0, egui's
-//! own shortcuts, remembered in the persisted state), a light theme, thick plot lines.
+//! How the app looks, for a desk or a lecture room: an embedded font with the math glyphs, UI
+//! zoom (Ctrl +/−/0, egui's own shortcuts, remembered in the persisted state), a light theme,
+//! thick plot lines. The app installs the fonts at start ([`install_fonts`]) and applies the
+//! remembered settings before anything is drawn each frame ([`apply`]); the lesson strip only
+//! offers the switches ([`presentation_bar`]).
 
 use crate::state::Presentation;
 
 /// DejaVu Sans cut to Latin, Greek, sub/superscripts, arrows and the mathematical operators
 /// (licence in the same folder): ω₁, ψ, ∠, ≤, √, ∞ without ASCII stand-ins.
-const MATH_FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-math.ttf");
+const MATH_FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans-math.ttf");
 
 /// Add the math font behind egui's own fonts (it only supplies the glyphs they lack). Once per
 /// context.
@@ -80,4 +83,14 @@ pub fn line_width(p: &Presentation) -> f32 {
     } else {
         1.5
     }
+}
+
+/// Apply `p` to the context for this frame (theme, zoom, plot line width); what to remember
+/// when the keyboard changed the zoom.
+pub fn apply(ctx: &egui::Context, p: &Presentation, first_frame: bool) -> Option<Presentation> {
+    install_fonts(ctx);
+    let changed = sync(ctx, p, first_frame);
+    let width = line_width(changed.as_ref().unwrap_or(p));
+    crate::style::set_line_width(ctx, width);
+    changed
 }
