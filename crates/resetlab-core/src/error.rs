@@ -38,6 +38,14 @@ pub enum Error {
     /// A result came out NaN or infinite (an overflowing exponential, a pole at the frequency …).
     #[error("{what} is not finite{context}")]
     NotFinite { what: &'static str, context: String },
+    /// A scalar solve ([`crate::solve`]) cannot start or did not converge: what the method needs,
+    /// and what it was given.
+    #[error("{method} {requirement}, got {got}")]
+    Solve {
+        method: &'static str,
+        requirement: &'static str,
+        got: String,
+    },
     /// A named preset does not exist.
     #[error("unknown preset '{0}' (run `resetlab presets` for the list)")]
     UnknownPreset(String),

@@ -16,6 +16,8 @@
 //!   its realisation with the k_p and α rules and the phase margins.
 //! - [`stability`]: Lemma 1 and the H_β condition; [`closed_loop`]: the loop as one state space.
 //! - [`sim`]: the exact hybrid time simulation under the reset laws; [`paper`]: the paper's tables.
+//! - [`units`] and [`solve`]: unit conversions and grids; the scalar solvers (bisection, bracketed
+//!   Newton, secant, golden section) every search above uses.
 //! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
 //!   analysis (HOSISFs, pseudo-sensitivity), beyond the paper.
 //!
@@ -212,6 +214,7 @@ pub mod paper;
 pub mod presets;
 pub mod psi;
 pub mod sim;
+pub mod solve;
 pub mod stability;
 pub mod tune;
 pub mod units;

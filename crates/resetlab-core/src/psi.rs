@@ -14,6 +14,7 @@ use crate::element::{ElementKind, ResetElement};
 use crate::error::{frequencies, frequency, lambda as check_lambda, Error, Result};
 use crate::hosidf::Modal;
 use crate::lti::resolvent_apply;
+use crate::solve::{self, Split};
 
 /// Which realisation of the fractional operator ψ is evaluated with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -166,38 +167,20 @@ fn roots(t: &Transfer<'_>, w_min: f64, w_max: f64) -> Result<Vec<f64>> {
         if h0.im == 0.0 && h0.re > 0.0 {
             roots.push(w0);
         } else if h0.im * h1.im < 0.0 && h0.re > 0.0 && h1.re > 0.0 {
-            roots.push(bisect(|w| f(w).map(|h| h.im), w0, w1, h0.im)?);
+            // Bisection in log ω to the last bit (the scan cell is 1/200 decade).
+            roots.push(solve::bisect(
+                |w| f(w).map(|h| h.im),
+                w0,
+                w1,
+                Split::Log,
+                0.0,
+                200,
+            )?);
         }
         w0 = w1;
         h0 = h1;
     }
     Ok(roots)
-}
-
-/// Bisection in log ω on a bracketing interval, to the last bit.
-pub(crate) fn bisect(
-    g: impl Fn(f64) -> Result<f64>,
-    mut lo: f64,
-    mut hi: f64,
-    g_lo: f64,
-) -> Result<f64> {
-    let s_lo = g_lo.signum();
-    for _ in 0..200 {
-        let mid = (lo * hi).sqrt();
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        let gm = g(mid)?;
-        if gm == 0.0 {
-            return Ok(mid);
-        }
-        if gm.signum() == s_lo {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok((lo * hi).sqrt())
 }
 
 /// Inverse design of a FOSRE (closed form from eq:w_lb): the ω_rα giving ψ(ω_lb) = 0 for the exact

@@ -12,6 +12,7 @@ use crate::closed_loop::ClosedLoop;
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::lti::{dot_real_row, eigenvalues, HessenbergResolvent};
+use crate::solve::{self, Goal};
 use crate::units::{hz_to_rad_s, log_space, rad_s_to_hz};
 use crate::Result;
 
@@ -446,25 +447,9 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
         .collect();
     peaks.sort_by(|&i, &j| grid[j].total_cmp(&grid[i]));
     for &k in peaks.iter().take(LEMMA1_PEAKS) {
-        let (mut x0, mut x3) = (at(k - 1), at(k + 1));
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x1, mut x2) = (x3 - g * (x3 - x0), x0 + g * (x3 - x0));
-        let (mut f1, mut f2) = (rho_at(x1)?, rho_at(x2)?);
-        for _ in 0..LEMMA1_REFINE {
-            if f1 >= f2 {
-                (x3, x2, f2) = (x2, x1, f1);
-                x1 = x3 - g * (x3 - x0);
-                f1 = rho_at(x1)?;
-            } else {
-                (x0, x1, f1) = (x1, x2, f2);
-                x2 = x0 + g * (x3 - x0);
-                f2 = rho_at(x2)?;
-            }
-        }
-        for (f, x) in [(f1, x1), (f2, x2)] {
-            if f > best.0 {
-                best = (f, x.exp());
-            }
+        let m = solve::golden(&rho_at, at(k - 1), at(k + 1), Goal::Max, 0.0, LEMMA1_REFINE)?;
+        if m.fx > best.0 {
+            best = (m.fx, m.x.exp());
         }
     }
     Ok(Lemma1Report {

@@ -17,6 +17,7 @@ use crate::design::{CglpSpec, Design, ElementSpec};
 use crate::error::{positive, Error, Result};
 use crate::hosidf::harmonics_at;
 use crate::psi::w_ra_for_w_lb;
+use crate::solve::{self, Bracket, Goal, Split};
 use crate::units::{db, hz_to_rad_s, log_point, rad_s_to_hz};
 
 /// ψ(ω_c) must be below this (step 5).
@@ -73,7 +74,7 @@ pub enum TuneProgress {
 
 enum Phase {
     Shape,
-    Gamma { lo: f64, hi: f64, iter: usize },
+    Gamma { bracket: Bracket, iter: usize },
     Finished,
 }
 
@@ -188,18 +189,9 @@ impl Tuner {
             }
         }
         let step = (b0 - a0) / (n - 1) as f64;
-        let (mut a, mut b) = ((best.1 - step).max(a0), (best.1 + step).min(b0));
-        let gr = (5f64.sqrt() - 1.0) / 2.0;
-        for _ in 0..60 {
-            let c = b - gr * (b - a);
-            let d = a + gr * (b - a);
-            if cost(c)? < cost(d)? {
-                b = d;
-            } else {
-                a = c;
-            }
-        }
-        let w_l = 10f64.powf(0.5 * (a + b));
+        let (a, b) = ((best.1 - step).max(a0), (best.1 + step).min(b0));
+        let m = solve::golden_fresh(cost, a, b, Goal::Min, 0.0, 60)?;
+        let w_l = 10f64.powf(0.5 * (m.lo + m.hi));
         let (c, w_ra) = psi_cost(self.lambda, self.beta, w_l, w_lb)?;
         self.w_l_hz = rad_s_to_hz(w_l);
         self.w_ra_hz = rad_s_to_hz(w_ra);
@@ -241,8 +233,7 @@ impl Tuner {
                 ))));
             }
             self.phase = Phase::Gamma {
-                lo: -1.0,
-                hi: 1.0 - 1e-9,
+                bracket: Bracket::new(-1.0, 1.0 - 1e-9, Split::Linear)?,
                 iter: 0,
             };
             return Ok(None);
@@ -263,21 +254,14 @@ impl Tuner {
     }
 
     /// One bisection step of step 7: PM grows as γ decreases (more phase lead).
-    fn gamma_step(&mut self, lo: f64, hi: f64, iter: usize) -> Result<Option<TuneProgress>> {
-        let mid = 0.5 * (lo + hi);
-        let pm = self.pm(mid)?;
-        let (lo, hi) = if pm > self.req.pm_deg {
-            (mid, hi)
-        } else {
-            (lo, mid)
-        };
-        if iter + 1 >= 40 || (hi - lo) < 1e-10 {
-            let gamma = 0.5 * (lo + hi);
-            return self.finish(gamma).map(Some);
+    fn gamma_step(&mut self, mut bracket: Bracket, iter: usize) -> Result<Option<TuneProgress>> {
+        let pm = self.pm(bracket.mid())?;
+        bracket.halve(pm > self.req.pm_deg);
+        if iter + 1 >= 40 || bracket.narrower_than(1e-10) {
+            return self.finish(bracket.mid()).map(Some);
         }
         self.phase = Phase::Gamma {
-            lo,
-            hi,
+            bracket,
             iter: iter + 1,
         };
         Ok(None)
@@ -340,7 +324,7 @@ impl Tuner {
     pub fn step(&mut self) -> TuneProgress {
         let out = match self.phase {
             Phase::Shape => self.shape(),
-            Phase::Gamma { lo, hi, iter } => self.gamma_step(lo, hi, iter),
+            Phase::Gamma { bracket, iter } => self.gamma_step(bracket, iter),
             Phase::Finished => Ok(Some(TuneProgress::Failed("the tuner has finished".into()))),
         };
         match out {
@@ -398,18 +382,15 @@ pub fn third_harmonic_peak_hz(design: &Design) -> Result<f64> {
         }
     }
     let step = (hi - lo) / (n - 1) as f64;
-    let (mut a, mut b) = (best.1 - step, best.1 + step);
-    let gr = (5f64.sqrt() - 1.0) / 2.0;
-    for _ in 0..60 {
-        let c = b - gr * (b - a);
-        let d = a + gr * (b - a);
-        if l3(c.exp())? > l3(d.exp())? {
-            b = d;
-        } else {
-            a = c;
-        }
-    }
-    Ok(rad_s_to_hz((0.5 * (a + b)).exp()))
+    let m = solve::golden_fresh(
+        |x| l3(x.exp()),
+        best.1 - step,
+        best.1 + step,
+        Goal::Max,
+        0.0,
+        60,
+    )?;
+    Ok(rad_s_to_hz((0.5 * (m.lo + m.hi)).exp()))
 }
 
 /// Run the whole guideline.

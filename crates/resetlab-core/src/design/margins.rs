@@ -10,6 +10,7 @@ use super::BuiltDesign;
 use crate::element::ResetElement;
 use crate::error::{Error, Result};
 use crate::hosidf::{harmonics_at, Modal};
+use crate::solve::{self, Split};
 use crate::units::{hz_to_rad_s, log_point, points_for_decades, rad_s_to_hz};
 
 /// Phase margins and crossover of a loop (first-harmonic / DF based).
@@ -121,18 +122,11 @@ fn crossover_and_margin(l: impl Fn(f64) -> Result<Complex64>) -> Result<(f64, f6
         }
         prev = cur;
     }
-    let (mut a, mut b) = found.ok_or_else(|| {
+    let (a, b) = found.ok_or_else(|| {
         Error::Infeasible("the open loop has no gain crossover between 0.01 Hz and 100 kHz".into())
     })?;
-    for _ in 0..100 {
-        let m = (a * b).sqrt();
-        if l(m)?.norm() >= 1.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    let wc = (a * b).sqrt();
+    // In log ω to the last bit: |L₁| ≥ 1 below the crossover.
+    let wc = solve::bisect_by(|w| Ok(l(w)?.norm() >= 1.0), a, b, Split::Log, 0.0, 100)?.mid();
     let pm = 180.0 + l(wc)?.arg().to_degrees();
     let pm = if pm > 180.0 { pm - 360.0 } else { pm };
     Ok((wc, pm))
@@ -165,15 +159,11 @@ mod tests {
 
     fn pm_independent(b: &BuiltDesign, base_linear: bool) -> f64 {
         // Plain bisection on |L₁| − 1 around ω_c's decade.
-        let (mut lo, mut hi) = (b.w_c / 20.0, b.w_c * 20.0);
-        for _ in 0..200 {
-            let m = 0.5 * (lo + hi);
-            if l1_independent(b, m, base_linear).norm() > 1.0 {
-                lo = m;
-            } else {
-                hi = m;
-            }
-        }
+        let above = |w: f64| Ok(l1_independent(b, w, base_linear).norm() > 1.0);
+        let (lo, hi, split) = (b.w_c / 20.0, b.w_c * 20.0, crate::solve::Split::Linear);
+        let lo = crate::solve::bisect_by(above, lo, hi, split, 0.0, 200)
+            .unwrap()
+            .lo();
         180.0 + l1_independent(b, lo, base_linear).arg().to_degrees()
     }
 

@@ -12,13 +12,14 @@ use num_complex::Complex64;
 
 use super::lead::LeadKind;
 use crate::error::{Error, Result};
+use crate::solve::{self, Split};
 use crate::units::rad_s_to_hz;
 
 /// The α rule for an element whose first harmonic at ω_c has magnitude `g1`.
 pub(super) fn alpha_rule(g1: f64, kind: &LeadKind, w_c: f64) -> Result<f64> {
     let s = Complex64::new(0.0, w_c);
     let f = |a: f64| (g1 * kind.numerator(a, s).norm()).ln();
-    let (mut lo, mut hi) = (1e-4f64, 1e4f64);
+    let (lo, hi) = (1e-4f64, 1e4f64);
     let (f_lo, f_hi) = (f(lo), f(hi));
     if !(f_lo.is_finite() && f_hi.is_finite()) || f_lo.signum() == f_hi.signum() {
         return Err(Error::Infeasible(format!(
@@ -27,15 +28,19 @@ pub(super) fn alpha_rule(g1: f64, kind: &LeadKind, w_c: f64) -> Result<f64> {
             if f_lo > 0.0 { "above" } else { "below" }
         )));
     }
-    for _ in 0..200 {
-        let mid = (lo * hi).sqrt();
-        if f(mid).signum() == f_lo.signum() {
-            lo = mid;
+    // In log α to the last bit; a value of exactly 0 counts with the positive side.
+    let side = |a: f64| {
+        let v = f(a);
+        if v.is_nan() {
+            Err(Error::NotFinite {
+                what: "the α rule's |G₁ᴿ·D|",
+                context: format!(" at α = {a}"),
+            })
         } else {
-            hi = mid;
+            Ok(v.signum() == f_lo.signum())
         }
-    }
-    Ok((lo * hi).sqrt())
+    };
+    Ok(solve::bisect_by(side, lo, hi, Split::Log, 0.0, 200)?.mid())
 }
 
 /// The k_p rule, from the element's first harmonic at ω_c (1 without an element) and the tail's
@@ -101,18 +106,8 @@ mod tests {
             }
             LeadKind::Fosre { .. } => {
                 let s = Complex64::new(0.0, w_c);
-                let f = |la: f64| (g1 * kind.numerator(la.exp(), s).norm()).ln();
-                let (mut x0, mut x1) = (0.0f64, 0.5f64);
-                for _ in 0..100 {
-                    let (f0, f1) = (f(x0), f(x1));
-                    if f1 == f0 {
-                        break;
-                    }
-                    let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
-                    x0 = x1;
-                    x1 = x2;
-                }
-                x1.exp()
+                let f = |la: f64| Ok((g1 * kind.numerator(la.exp(), s).norm()).ln());
+                crate::solve::secant(f, 0.0, 0.5, 1e-15, 100).unwrap().exp()
             }
         }
     }

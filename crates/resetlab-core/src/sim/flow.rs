@@ -391,33 +391,3 @@ impl Cheb {
         }
     }
 }
-
-/// A root of g in [lo, hi] with g(lo) > 0 ≥ g(hi): Newton steps kept inside the bracket, bisection
-/// otherwise, until a step is below `rel` of the bracket's magnitude (or the bracket closes).
-pub(crate) fn refine(g: impl Fn(f64) -> (f64, f64), mut lo: f64, mut hi: f64, rel: f64) -> f64 {
-    let tol = rel * lo.abs().max(hi.abs()).max(hi - lo) + f64::MIN_POSITIVE;
-    let mut x = 0.5 * (lo + hi);
-    for _ in 0..100 {
-        let (v, dv) = g(x);
-        if v == 0.0 {
-            return x;
-        }
-        if v > 0.0 {
-            lo = x;
-        } else {
-            hi = x;
-        }
-        let newton = x - v / dv;
-        let next = if dv != 0.0 && newton > lo && newton < hi {
-            newton
-        } else {
-            0.5 * (lo + hi)
-        };
-        let done = (next - x).abs() <= tol || hi - lo <= tol;
-        x = next;
-        if done {
-            break;
-        }
-    }
-    x
-}

@@ -13,6 +13,7 @@ use super::engine::{integrate, output_dt, Hybrid, Kit};
 use super::integrals::{Ends, Integrals, Window};
 use super::{SimOptions, SimResult, SteadyState, TwoResetReport};
 use crate::error::{Error, Result};
+use crate::solve::{Bracket, Split};
 
 /// Points of the scan of e(t₁) over a half period.
 const SCAN: usize = 400;
@@ -53,8 +54,7 @@ enum Stage {
     },
     Bisect {
         i: usize,
-        a: f64,
-        b: f64,
+        bracket: Bracket,
         fa: f64,
         iter: usize,
         cur: f64,
@@ -177,8 +177,7 @@ impl TwoResetRun {
                 if prev == 0.0 || prev * cur < 0.0 {
                     Stage::Bisect {
                         i,
-                        a: self.scan_t(i - 1),
-                        b: self.scan_t(i),
+                        bracket: Bracket::new(self.scan_t(i - 1), self.scan_t(i), Split::Linear)?,
                         fa: prev,
                         iter: 0,
                         cur,
@@ -189,30 +188,23 @@ impl TwoResetRun {
             }
             Stage::Bisect {
                 i,
-                mut a,
-                mut b,
+                mut bracket,
                 fa,
                 iter,
                 cur,
             } => {
-                let mid = 0.5 * (a + b);
-                let fm = self.residual(mid)?;
-                if fm == 0.0 || (fm > 0.0) == (fa > 0.0) {
-                    a = mid;
-                } else {
-                    b = mid;
-                }
+                let fm = self.residual(bracket.mid())?;
+                bracket.halve(fm == 0.0 || (fm > 0.0) == (fa > 0.0));
                 if iter + 1 < ROOT_BISECTIONS {
                     Stage::Bisect {
                         i,
-                        a,
-                        b,
+                        bracket,
                         fa,
                         iter: iter + 1,
                         cur,
                     }
                 } else {
-                    self.roots.push(0.5 * (a + b));
+                    self.roots.push(bracket.mid());
                     self.after_scan(i, cur)?
                 }
             }

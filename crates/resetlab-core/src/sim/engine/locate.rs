@@ -3,8 +3,9 @@
 //! settle) bisection on the exact flow with the dyadic exponentials.
 
 use super::{sgn, FlowRun, LOCATE_COST};
-use crate::sim::flow::{refine, Cheb};
+use crate::sim::flow::Cheb;
 use crate::sim::integrals::LEVELS;
+use crate::solve;
 
 /// Sub-intervals of a bracket scanned for the first sign change of the series.
 const ROOT_SCAN: usize = 8;
@@ -68,7 +69,8 @@ impl FlowRun {
     }
 
     /// Bisection on [a, a + Δ/2^level] with the dyadic exponentials to Δ·2⁻⁴⁵ (the state just
-    /// after the sign change in `self.zc`).
+    /// after the sign change in `self.zc`). Not `solve::bisect`: each step applies the next dyadic
+    /// exponential to the state at lo, so the times are sums of Δ/2^k and the state comes with them.
     fn bisect(&mut self, a: f64, level: usize) -> f64 {
         let n = self.kit.n;
         let kit = &mut self.kit;
@@ -104,7 +106,8 @@ fn first_crossing(p: &Cheb, a: f64, b: f64, s: f64) -> Option<f64> {
         let fh = f(hi);
         if armed && fh <= 0.0 {
             let d = p.derivative();
-            return Some(refine(|t| (f(t), s * d.eval(t)), lo, hi, 1e-15));
+            // A NaN on the series (the solver refuses it) leaves the crossing to the bisection.
+            return solve::newton_bracketed(|t| Ok((f(t), s * d.eval(t))), lo, hi, 1e-15, 100).ok();
         }
         armed |= fh > 0.0;
         lo = hi;

@@ -6,6 +6,7 @@ use num_complex::Complex64;
 
 use super::{Integrals, Scratch, Window, LEVELS};
 use crate::sim::flow::{dot, Flow};
+use crate::solve::{self, Split};
 
 impl Integrals {
     /// The exact fallback for the piece [t + lo, t + hi] of a step from state `z` at t (cut to
@@ -38,18 +39,15 @@ impl Integrals {
                     };
                     self.dyadic_piece(flow, sc, &za, t + lo, hi - lo, s);
                 } else {
-                    // Bisect the crossing in [lo, hi].
+                    // Bisect the crossing in [lo, hi] (a valid bracket: e changes sign in it,
+                    // so lo < hi; the predicate cannot fail).
                     let s_a = e_a.signum();
-                    let (mut a, mut b) = (lo, hi);
-                    for _ in 0..60 {
-                        let mid = 0.5 * (a + b);
+                    let side = |mid: f64| {
                         flow.advance(z, mid, &mut zb, &mut sc.d);
-                        if self.e(&zb) * s_a > 0.0 {
-                            a = mid;
-                        } else {
-                            b = mid;
-                        }
-                    }
+                        Ok(self.e(&zb) * s_a > 0.0)
+                    };
+                    let a = solve::bisect_by(side, lo, hi, Split::Linear, 0.0, 60)
+                        .map_or(lo, |br| br.lo());
                     self.dyadic_piece(flow, sc, &za, t + lo, a - lo, s_a);
                     flow.advance(z, a, &mut zb, &mut sc.d);
                     self.dyadic_piece(flow, sc, &zb, t + a, hi - a, -s_a);

@@ -5,7 +5,8 @@
 use num_complex::Complex64;
 
 use super::{Ends, Integrals};
-use crate::sim::flow::{refine, Cheb};
+use crate::sim::flow::Cheb;
+use crate::solve;
 
 /// 16-point Gauss–Legendre nodes and weights on [0, 1] (exact for the series squared, degree 34,
 /// to its last coefficients' size, and for the harmonics' factor e^{−jnωs} over a step of T/400).
@@ -84,9 +85,12 @@ impl Integrals {
                     if fa * fb < 0.0 {
                         let s = fa.signum();
                         let d = p.derivative();
-                        let r = refine(|x| (s * p.eval(x), s * d.eval(x)), a, b, 1e-15);
-                        sum += (anti.eval(r) - anti.eval(a)).abs();
-                        a = r;
+                        let g = |x: f64| Ok((s * p.eval(x), s * d.eval(x)));
+                        // A NaN on the series has no crossing to split at.
+                        if let Ok(r) = solve::newton_bracketed(g, a, b, 1e-15, 100) {
+                            sum += (anti.eval(r) - anti.eval(a)).abs();
+                            a = r;
+                        }
                     }
                     fa = fb;
                 }
@@ -143,8 +147,10 @@ fn peak_scan(p: &Cheb, lo: f64, hi: f64, scan: usize) -> f64 {
         let fb = d.eval(b);
         if fa * fb < 0.0 {
             let s = fa.signum();
-            let r = refine(|x| (s * d.eval(x), s * dd.eval(x)), a, b, 1e-9);
-            best = best.max(p.eval(r).abs());
+            let g = |x: f64| Ok((s * d.eval(x), s * dd.eval(x)));
+            if let Ok(r) = solve::newton_bracketed(g, a, b, 1e-9, 100) {
+                best = best.max(p.eval(r).abs());
+            }
         }
         a = b;
         fa = fb;

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::element::ResetElement;
+use crate::solve::{bisect, bisect_by, Split};
 
 #[test]
 fn open_loop_reset_instants_are_the_zero_crossings_of_r() {
@@ -18,16 +19,7 @@ fn open_loop_reset_instants_are_the_zero_crossings_of_r() {
     for i in 0..n {
         let (a, b) = (3.0 * i as f64 / n as f64, 3.0 * (i + 1) as f64 / n as f64);
         if f(a) * f(b) < 0.0 {
-            let (mut lo, mut hi) = (a, b);
-            for _ in 0..100 {
-                let m = 0.5 * (lo + hi);
-                if f(m) * f(lo) > 0.0 {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
-            truth.push(0.5 * (lo + hi));
+            truth.push(bisect(|t| Ok(f(t)), a, b, Split::Linear, 0.0, 100).unwrap());
         }
     }
     assert_eq!(
@@ -74,15 +66,10 @@ fn rk4_resets(h: &Hybrid, t_end: f64, dt: f64) -> Vec<f64> {
     while t < t_end {
         let z1 = rk(&z, dt);
         if e(&z) * e(&z1) < 0.0 {
-            let (mut lo, mut hi) = (0.0, dt);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if e(&rk(&z, mid)) * e(&z) > 0.0 {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
+            let side = |mid: f64| Ok(e(&rk(&z, mid)) * e(&z) > 0.0);
+            let hi = bisect_by(side, 0.0, dt, Split::Linear, 0.0, 60)
+                .unwrap()
+                .hi();
             let tc = t + hi;
             let mut zc = rk(&z, hi);
             let xr: Vec<f64> = (0..k)
