@@ -111,8 +111,9 @@ fn bracketed_newton_converges_where_plain_newton_diverges() {
     let x = newton_bracketed(g, 0.0, 1.0, 1e-15, 100).unwrap();
     assert!((x - DOTTIE).abs() <= 2.0 * f64::EPSILON, "{x}");
     let g = |x: f64| Ok((5.0 + 2.0 * x - x * x * x, 2.0 - 3.0 * x * x));
+    // The stop rule's tolerance, 10⁻¹⁵·max(|lo|, |hi|, hi − lo) = 3·10⁻¹⁵.
     let x = newton_bracketed(g, 2.0, 3.0, 1e-15, 100).unwrap();
-    assert!((x - WALLIS).abs() <= 2.0 * f64::EPSILON * WALLIS, "{x}");
+    assert!((x - WALLIS).abs() <= 3e-15, "{x}");
     // 3x − x³ on [−2, 0]: g′ = 0 at the first midpoint −1 (a bisection step instead); the root at
     // hi = 0 is not the one inside, −√3.
     let g = |x: f64| Ok((3.0 * x - x * x * x, 3.0 - 3.0 * x * x));
@@ -122,7 +123,7 @@ fn bracketed_newton_converges_where_plain_newton_diverges() {
     // either sign), g > 0 above it, and the root at hi = 0 counts.
     let g = |x: f64| Ok((x * x * x - 3.0 * x, 3.0 * x * x - 3.0));
     let x = newton_bracketed(g, -3f64.sqrt(), 0.0, 1e-15, 100).unwrap();
-    assert!(x.abs() < 1e-15, "{x}");
+    assert!(x.abs() <= 1e-15 * 3f64.sqrt(), "{x}"); // the stop rule's tolerance
 }
 
 #[test]
@@ -136,11 +137,11 @@ fn secant_on_smooth_functions() {
     assert!((x - LN_10).abs() <= 4.0 * f64::EPSILON, "{x}");
 }
 
-#[test]
-fn golden_section_minimum_maximum_and_an_extremum_at_an_end() {
-    for search in [golden, golden_fresh] {
+/// The same checks for both forms of the search.
+macro_rules! golden_checks {
+    ($search:ident) => {{
         // (x − 2)² + 1: the minimum is flat to rounding within ~1e-8 of 2, the value exact.
-        let m = search(
+        let m = $search(
             |x| Ok((x - 2.0).powi(2) + 1.0),
             0.0,
             5.0,
@@ -155,20 +156,20 @@ fn golden_section_minimum_maximum_and_an_extremum_at_an_end() {
         );
         assert!(m.lo <= m.x && m.x <= m.hi && m.lo < 2.0 + 1e-7 && m.hi > 2.0 - 1e-7);
         // sin on [0, 3]: the maximum 1 at π/2.
-        let m = search(|x| Ok(x.sin()), 0.0, 3.0, Goal::Max, 0.0, 100).unwrap();
+        let m = $search(|x| Ok(x.sin()), 0.0, 3.0, Goal::Max, 0.0, 100).unwrap();
         assert!(
             (m.x - FRAC_PI_2).abs() < 1e-7 && (m.fx - 1.0).abs() < 1e-15,
             "{m:?}"
         );
         // eˣ on [1, 3]: the minimum at the end x = 1, approached to the steps' resolution.
-        let m = search(|x| Ok(x.exp()), 1.0, 3.0, Goal::Min, 0.0, 100).unwrap();
+        let m = $search(|x| Ok(x.exp()), 1.0, 3.0, Goal::Min, 0.0, 100).unwrap();
         assert!(
             (m.x - 1.0).abs() < 1e-15 && (m.fx - E).abs() < 1e-14,
             "{m:?}"
         );
         // … and at the upper end for the maximum; a width stop after ~ln(2/10⁻⁶)/ln φ steps.
         let mut calls = 0;
-        let m = search(
+        let m = $search(
             |x| {
                 calls += 1;
                 Ok(x.exp())
@@ -182,7 +183,13 @@ fn golden_section_minimum_maximum_and_an_extremum_at_an_end() {
         .unwrap();
         assert!((m.x - 3.0).abs() < 1e-6 && m.hi - m.lo <= 1e-6, "{m:?}");
         assert!(calls <= 2 * 32, "{calls}");
-    }
+    }};
+}
+
+#[test]
+fn golden_section_minimum_maximum_and_an_extremum_at_an_end() {
+    golden_checks!(golden);
+    golden_checks!(golden_fresh);
 }
 
 #[test]
