@@ -17,7 +17,7 @@
 //! - [`stability`]: Lemma 1 and the H_β condition; [`closed_loop`]: the loop as one state space.
 //! - [`sim`]: the exact hybrid time simulation under the reset laws; [`paper`]: the paper's tables.
 //! - [`units`] and [`solve`]: unit conversions and grids; the scalar solvers (bisection, bracketed
-//!   Newton, secant, golden section) every search above uses.
+//!   Newton, secant, golden section) that every root and optimum search of the core calls.
 //! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
 //!   analysis (HOSISFs, pseudo-sensitivity), beyond the paper.
 //!

@@ -256,7 +256,9 @@ impl MaxSearch<'_> {
         self.cell(mid, b, depth + 1);
     }
 
-    /// Safeguarded Newton on v′ in a bracket where v′ changes sign once.
+    /// Safeguarded Newton on v′ in a bracket where v′ changes sign once. Not
+    /// `solve::newton_bracketed`: every evaluation is a candidate for the maximum (`self.end`
+    /// records it), and it stops when v is flat to the maximum's tolerance, not on a root's.
     fn newton(&mut self, a: End, b: End) {
         let (mut lo, mut hi) = (a.th, b.th);
         let lo_sign = a.v[1] > 0.0;
