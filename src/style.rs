@@ -5,32 +5,25 @@
 use egui::Color32;
 use egui_plot::{LineStyle, PlotUi, VLine};
 
-/// Harmonics n = 1, 3, 5, 7 in the paper's order of colours (blue, red, yellow, purple).
-const HARMONIC_COLORS: [Color32; 4] = [
-    Color32::from_rgb(0, 114, 189),
-    Color32::from_rgb(217, 83, 25),
-    Color32::from_rgb(237, 177, 32),
-    Color32::from_rgb(126, 47, 142),
-];
+use resetlab_core::palette::{self, Dash, Rgb};
 
-/// Colour of harmonic `n` (odd n; n ≥ 9 grey).
-pub fn harmonic_color(n: usize) -> Color32 {
-    match n {
-        1 => HARMONIC_COLORS[0],
-        3 => HARMONIC_COLORS[1],
-        5 => HARMONIC_COLORS[2],
-        7 => HARMONIC_COLORS[3],
-        _ => Color32::from_gray(140),
-    }
+/// A colour of the core's palette (the table the CLI's figures draw with too).
+const fn rgb([r, g, b]: Rgb) -> Color32 {
+    Color32::from_rgb(r, g, b)
 }
 
-/// Line style of design `k`: 0 the current one (solid), 1… the pinned ones.
+/// Colour of harmonic `n` (odd n; n ≥ 9 grey): [`palette::harmonic`].
+pub fn harmonic_color(n: usize) -> Color32 {
+    rgb(palette::harmonic(n))
+}
+
+/// Line style of design `k`: 0 the current one (solid), 1… the pinned ones
+/// ([`palette::design`]; egui_plot's dashes have the palette's golden-ratio gap).
 pub fn design_style(k: usize) -> LineStyle {
-    match k {
-        0 => LineStyle::Solid,
-        1 => LineStyle::dashed_loose(),
-        2 => LineStyle::dotted_dense(),
-        _ => LineStyle::dashed_dense(),
+    match palette::design(k) {
+        Dash::Solid => LineStyle::Solid,
+        Dash::Dashed { length } => LineStyle::Dashed { length },
+        Dash::Dotted { spacing } => LineStyle::Dotted { spacing },
     }
 }
 
@@ -58,18 +51,18 @@ pub fn line_sample(ui: &mut egui::Ui, style: LineStyle, width: f32) -> egui::Res
 }
 
 /// Colours of the curves that are not harmonics.
-pub const LINEAR_COLOR: Color32 = Color32::from_rgb(119, 172, 48);
-pub const PID_COLOR: Color32 = Color32::from_gray(110);
+pub const LINEAR_COLOR: Color32 = rgb(palette::LINEAR);
+pub const PID_COLOR: Color32 = rgb(palette::PID);
 /// ψ and the pseudo-sensitivity: the strongest text colour of the theme (near black on the
 /// light theme, as in the paper's figures; near white on the dark one, where black would vanish).
 pub fn pseudo_color(ctx: &egui::Context) -> Color32 {
     ctx.global_style().visuals.strong_text_color()
 }
-pub const SIM_COLOR: Color32 = Color32::from_rgb(200, 30, 30);
-pub const PAPER_COLOR: Color32 = Color32::from_rgb(0, 150, 150);
+pub const SIM_COLOR: Color32 = rgb(palette::SIM);
+pub const PAPER_COLOR: Color32 = rgb(palette::PAPER);
 pub const RESET_COLOR: Color32 = Color32::RED;
 /// ψ of the realised CRONE cascade beside the exact ψ.
-pub const REALISED_COLOR: Color32 = Color32::from_rgb(77, 190, 238);
+pub const REALISED_COLOR: Color32 = rgb(palette::REALISED);
 pub const BAND_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 60, 0, 40);
 
 /// The central panel without its fill: the window is cleared to the panel colour (the app's
@@ -112,5 +105,42 @@ pub fn freq_markers(p: &mut PlotUi<'_>, w_lb_hz: &[f64], w_c_hz: Option<f64>) {
                 .style(LineStyle::dotted_loose())
                 .width(width),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The app's colours and line styles, as they were written here before they moved to the
+    /// core's palette: bit for bit the same.
+    #[test]
+    fn the_app_draws_with_the_core_palette_unchanged() {
+        let harmonics = [
+            (1, Color32::from_rgb(0, 114, 189)),
+            (3, Color32::from_rgb(217, 83, 25)),
+            (5, Color32::from_rgb(237, 177, 32)),
+            (7, Color32::from_rgb(126, 47, 142)),
+            (9, Color32::from_gray(140)),
+        ];
+        for (n, c) in harmonics {
+            assert_eq!(harmonic_color(n), c, "n = {n}");
+            assert_eq!(c.to_array()[..3], palette::harmonic(n));
+        }
+        let styles = [
+            LineStyle::Solid,
+            LineStyle::dashed_loose(),
+            LineStyle::dotted_dense(),
+            LineStyle::dashed_dense(),
+            LineStyle::dashed_dense(),
+        ];
+        for (k, s) in styles.into_iter().enumerate() {
+            assert_eq!(design_style(k), s, "k = {k}");
+        }
+        assert_eq!(LINEAR_COLOR, Color32::from_rgb(119, 172, 48));
+        assert_eq!(PID_COLOR, Color32::from_gray(110));
+        assert_eq!(SIM_COLOR, Color32::from_rgb(200, 30, 30));
+        assert_eq!(PAPER_COLOR, Color32::from_rgb(0, 150, 150));
+        assert_eq!(REALISED_COLOR, Color32::from_rgb(77, 190, 238));
     }
 }

@@ -1,7 +1,14 @@
-//! The one JSON document on stdout. Before anything is written the value is walked for numbers
-//! that are not finite: serde_json would print them as `null`, which a script would read as "no
-//! value". Such a number is bad input that made the computation overflow, and is reported as such,
-//! with the path of the first offending key.
+//! The one JSON document on stdout, refused (exit 2, the path of the key) if a number in it is not
+//! finite: serde_json would print it as `null`, which a script reads as "no value".
+//!
+//! Why a serializer that writes nothing, and not a check where the numbers are made: serde_json
+//! cannot be asked (its `serialize_f64` sends NaN and ±∞ to the formatter's `write_null`, the call
+//! `None` makes, so no `Formatter` tells them apart; `to_value` gives `Null` for both). The core
+//! already refuses the non-finite values it can produce (`Error::NotFinite` from the HOSIDF, ψ and
+//! the closed-loop prediction; its fuzz test holds every `Ok` finite), but the output also holds
+//! numbers the commands derive (Hz, degrees) from a dozen response types, and a check missed in
+//! one of them would print `null` silently. One walk at the one writer covers every command by
+//! construction. The walker keeps no state: the path is put together as the error unwinds.
 
 use std::fmt;
 use std::io::{BufWriter, Write};
@@ -27,337 +34,158 @@ pub fn write_json<T: Serialize + ?Sized>(value: &T) -> Result<(), Fail> {
 
 /// The path (`harmonics[1].re[17]`) and value of the first number that is NaN or infinite.
 pub fn first_non_finite<T: Serialize + ?Sized>(value: &T) -> Option<(String, f64)> {
-    let mut w = Walker::default();
-    match value.serialize(&mut w) {
-        Err(Stop::NonFinite(x)) => Some((w.path(), x)),
-        _ => None,
-    }
+    let (x, steps) = value.serialize(Walk).err()?.0?;
+    let path: String = steps.iter().rev().map(String::as_str).collect();
+    Some((path.trim_start_matches('.').to_string(), x))
 }
 
-/// Every key path of `value`, array indices written `[]` (for the documentation check).
-#[cfg(test)]
-pub fn key_paths<T: Serialize + ?Sized>(value: &T) -> Vec<String> {
-    let mut w = Walker {
-        collect: true,
-        ..Walker::default()
-    };
-    let _ = value.serialize(&mut w);
-    w.seen.sort();
-    w.seen.dedup();
-    w.seen
-}
-
-#[derive(Debug, Clone)]
-enum Seg {
-    Key(String),
-    Index(usize),
-}
-
-/// A serializer that writes nothing: it follows the structure, remembering where it is.
-#[derive(Default)]
-struct Walker {
-    path: Vec<Seg>,
-    collect: bool,
-    seen: Vec<String>,
-}
-
-impl Walker {
-    fn path(&self) -> String {
-        self.render(true)
-    }
-
-    fn render(&self, indices: bool) -> String {
-        let mut s = String::new();
-        for seg in &self.path {
-            match seg {
-                Seg::Key(k) => {
-                    if !s.is_empty() {
-                        s.push('.');
-                    }
-                    s.push_str(k);
-                }
-                Seg::Index(i) if indices => s.push_str(&format!("[{i}]")),
-                Seg::Index(_) => s.push_str("[]"),
-            }
-        }
-        s
-    }
-
-    fn enter_key(&mut self, key: String) {
-        self.path.push(Seg::Key(key));
-        if self.collect {
-            let p = self.render(false);
-            self.seen.push(p);
-        }
-    }
-}
-
+/// Why the walk stopped: a non-finite number and its path (`.key` and `[index]` steps, innermost
+/// first), or `None` for an error of a `Serialize` impl.
 #[derive(Debug)]
-enum Stop {
-    NonFinite(f64),
-    Other(String),
-}
+struct Stop(Option<(f64, Vec<String>)>);
 
 impl fmt::Display for Stop {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Stop::NonFinite(x) => write!(f, "non-finite number {x}"),
-            Stop::Other(m) => f.write_str(m),
-        }
+        write!(f, "{:?}", self.0)
     }
 }
-
 impl std::error::Error for Stop {}
-
 impl ser::Error for Stop {
-    fn custom<T: fmt::Display>(msg: T) -> Self {
-        Stop::Other(msg.to_string())
+    fn custom<T: fmt::Display>(_: T) -> Self {
+        Stop(None)
     }
 }
 
-/// A sequence or map in progress: its element index, or the key just seen.
-struct Compound<'a> {
-    w: &'a mut Walker,
+/// Follows the structure and writes nothing.
+struct Walk;
+
+/// A sequence, map or struct in progress: the next index, the map key just seen, and the enum
+/// variant it is (a step of the path too).
+#[derive(Default)]
+struct Inner {
     index: usize,
+    key: String,
+    variant: Option<&'static str>,
 }
 
-impl<'a> Compound<'a> {
-    fn element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Stop> {
-        self.w.path.push(Seg::Index(self.index));
-        self.index += 1;
-        v.serialize(&mut *self.w)?;
-        self.w.path.pop();
-        Ok(())
-    }
-
-    fn field<T: Serialize + ?Sized>(&mut self, key: String, v: &T) -> Result<(), Stop> {
-        self.w.enter_key(key);
-        v.serialize(&mut *self.w)?;
-        self.w.path.pop();
-        Ok(())
-    }
-}
-
-fn finite(x: f64) -> Result<(), Stop> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(Stop::NonFinite(x))
+impl Inner {
+    /// Walk `v`, the step `step` below this compound; on an error's way out, note the step.
+    fn walk<T: Serialize + ?Sized>(
+        &self,
+        v: &T,
+        step: impl FnOnce() -> String,
+    ) -> Result<(), Stop> {
+        v.serialize(Walk).map_err(|Stop(e)| {
+            Stop(e.map(|(x, mut steps)| {
+                steps.push(step());
+                steps.extend(self.variant.map(|n| format!(".{n}")));
+                (x, steps)
+            }))
+        })
     }
 }
 
-impl<'a> ser::Serializer for &'a mut Walker {
+/// Serializer methods that walk nothing (`Ok(())`) or start a compound (`Inner`).
+macro_rules! methods {
+    ($ty:ty = $ret:expr; $($f:ident($($p:tt: $t:ty),*);)*) => {$(
+        fn $f(self, $($p: $t),*) -> Result<$ty, Stop> { Ok($ret) }
+    )*};
+}
+
+impl ser::Serializer for Walk {
     type Ok = ();
     type Error = Stop;
-    type SerializeSeq = Compound<'a>;
-    type SerializeTuple = Compound<'a>;
-    type SerializeTupleStruct = Compound<'a>;
-    type SerializeTupleVariant = Compound<'a>;
-    type SerializeMap = Compound<'a>;
-    type SerializeStruct = Compound<'a>;
-    type SerializeStructVariant = Compound<'a>;
+    type SerializeSeq = Inner;
+    type SerializeTuple = Inner;
+    type SerializeTupleStruct = Inner;
+    type SerializeTupleVariant = Inner;
+    type SerializeMap = Inner;
+    type SerializeStruct = Inner;
+    type SerializeStructVariant = Inner;
 
-    fn serialize_bool(self, _: bool) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_i64(self, _: i64) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_u64(self, _: u64) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_i8(self, _: i8) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_i16(self, _: i16) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_i32(self, _: i32) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_u8(self, _: u8) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_u16(self, _: u16) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_u32(self, _: u32) -> Result<(), Stop> {
-        Ok(())
+    fn serialize_f64(self, x: f64) -> Result<(), Stop> {
+        match x.is_finite() {
+            true => Ok(()),
+            false => Err(Stop(Some((x, Vec::new())))),
+        }
     }
     fn serialize_f32(self, x: f32) -> Result<(), Stop> {
-        finite(f64::from(x))
-    }
-    fn serialize_f64(self, x: f64) -> Result<(), Stop> {
-        finite(x)
-    }
-    fn serialize_char(self, _: char) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_str(self, _: &str) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_bytes(self, _: &[u8]) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_none(self) -> Result<(), Stop> {
-        Ok(())
+        self.serialize_f64(f64::from(x))
     }
     fn serialize_some<T: Serialize + ?Sized>(self, v: &T) -> Result<(), Stop> {
         v.serialize(self)
     }
-    fn serialize_unit(self) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_unit_struct(self, _: &'static str) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_unit_variant(self, _: &'static str, _: u32, _: &'static str) -> Result<(), Stop> {
-        Ok(())
-    }
-    fn serialize_newtype_struct<T: Serialize + ?Sized>(
-        self,
-        _: &'static str,
-        v: &T,
-    ) -> Result<(), Stop> {
+    fn serialize_newtype_struct<T: Serialize + ?Sized>(self, _: &str, v: &T) -> Result<(), Stop> {
         v.serialize(self)
     }
     fn serialize_newtype_variant<T: Serialize + ?Sized>(
         self,
-        _: &'static str,
+        _: &str,
         _: u32,
         variant: &'static str,
         v: &T,
     ) -> Result<(), Stop> {
-        Compound { w: self, index: 0 }.field(variant.to_string(), v)
+        Inner::default().walk(v, || format!(".{variant}"))
     }
-    fn serialize_seq(self, _: Option<usize>) -> Result<Compound<'a>, Stop> {
-        Ok(Compound { w: self, index: 0 })
+    methods! { () = ();
+        serialize_bool(_: bool); serialize_i8(_: i8); serialize_i16(_: i16); serialize_i32(_: i32);
+        serialize_i64(_: i64); serialize_u8(_: u8); serialize_u16(_: u16); serialize_u32(_: u32);
+        serialize_u64(_: u64); serialize_char(_: char); serialize_str(_: &str);
+        serialize_bytes(_: &[u8]); serialize_none(); serialize_unit();
+        serialize_unit_struct(_: &'static str);
+        serialize_unit_variant(_: &'static str, _: u32, _: &'static str);
     }
-    fn serialize_tuple(self, _: usize) -> Result<Compound<'a>, Stop> {
-        Ok(Compound { w: self, index: 0 })
+    methods! { Inner = Inner::default();
+        serialize_seq(_: Option<usize>); serialize_tuple(_: usize); serialize_map(_: Option<usize>);
+        serialize_tuple_struct(_: &'static str, _: usize); serialize_struct(_: &'static str, _: usize);
     }
-    fn serialize_tuple_struct(self, _: &'static str, _: usize) -> Result<Compound<'a>, Stop> {
-        Ok(Compound { w: self, index: 0 })
-    }
-    fn serialize_tuple_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        variant: &'static str,
-        _: usize,
-    ) -> Result<Compound<'a>, Stop> {
-        self.enter_key(variant.to_string());
-        Ok(Compound { w: self, index: 0 })
-    }
-    fn serialize_map(self, _: Option<usize>) -> Result<Compound<'a>, Stop> {
-        Ok(Compound { w: self, index: 0 })
-    }
-    fn serialize_struct(self, _: &'static str, _: usize) -> Result<Compound<'a>, Stop> {
-        Ok(Compound { w: self, index: 0 })
-    }
-    fn serialize_struct_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        variant: &'static str,
-        _: usize,
-    ) -> Result<Compound<'a>, Stop> {
-        self.enter_key(variant.to_string());
-        Ok(Compound { w: self, index: 0 })
+    methods! { Inner = Inner { variant: Some(v), ..Inner::default() };
+        serialize_tuple_variant(_: &'static str, _: u32, v: &'static str, _: usize);
+        serialize_struct_variant(_: &'static str, _: u32, v: &'static str, _: usize);
     }
 }
 
-impl ser::SerializeSeq for Compound<'_> {
-    type Ok = ();
-    type Error = Stop;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Stop> {
-        self.element(v)
-    }
-    fn end(self) -> Result<(), Stop> {
-        Ok(())
-    }
+/// The compounds: element-wise (sequences, tuples) and keyed (structs).
+macro_rules! compound {
+    ($($tr:ident::$f:ident($($key:ident)?);)*) => {$(
+        impl ser::$tr for Inner {
+            type Ok = ();
+            type Error = Stop;
+            fn $f<T: Serialize + ?Sized>(&mut self, $($key: &'static str,)? v: &T) -> Result<(), Stop> {
+                compound!(@walk self, v $(, $key)?)
+            }
+            fn end(self) -> Result<(), Stop> {
+                Ok(())
+            }
+        }
+    )*};
+    (@walk $s:ident, $v:ident) => {{
+        let i = $s.index;
+        $s.index += 1;
+        $s.walk($v, || format!("[{i}]"))
+    }};
+    (@walk $s:ident, $v:ident, $key:ident) => { $s.walk($v, || format!(".{}", $key)) };
 }
 
-impl ser::SerializeTuple for Compound<'_> {
-    type Ok = ();
-    type Error = Stop;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Stop> {
-        self.element(v)
-    }
-    fn end(self) -> Result<(), Stop> {
-        Ok(())
-    }
+compound! {
+    SerializeSeq::serialize_element(); SerializeTuple::serialize_element();
+    SerializeTupleStruct::serialize_field(); SerializeTupleVariant::serialize_field();
+    SerializeStruct::serialize_field(key); SerializeStructVariant::serialize_field(key);
 }
 
-impl ser::SerializeTupleStruct for Compound<'_> {
-    type Ok = ();
-    type Error = Stop;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Stop> {
-        self.element(v)
-    }
-    fn end(self) -> Result<(), Stop> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeTupleVariant for Compound<'_> {
-    type Ok = ();
-    type Error = Stop;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Stop> {
-        self.element(v)
-    }
-    fn end(self) -> Result<(), Stop> {
-        self.w.path.pop();
-        Ok(())
-    }
-}
-
-impl ser::SerializeMap for Compound<'_> {
+impl ser::SerializeMap for Inner {
     type Ok = ();
     type Error = Stop;
     fn serialize_key<T: Serialize + ?Sized>(&mut self, key: &T) -> Result<(), Stop> {
         // Keys are strings in every output; their JSON text names them.
         let k = serde_json::to_string(key).unwrap_or_default();
-        self.w.enter_key(k.trim_matches('"').to_string());
+        self.key = k.trim_matches('"').to_string();
         Ok(())
     }
     fn serialize_value<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), Stop> {
-        v.serialize(&mut *self.w)?;
-        self.w.path.pop();
-        Ok(())
+        self.walk(v, || format!(".{}", self.key))
     }
     fn end(self) -> Result<(), Stop> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeStruct for Compound<'_> {
-    type Ok = ();
-    type Error = Stop;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        v: &T,
-    ) -> Result<(), Stop> {
-        self.field(key.to_string(), v)
-    }
-    fn end(self) -> Result<(), Stop> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeStructVariant for Compound<'_> {
-    type Ok = ();
-    type Error = Stop;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        v: &T,
-    ) -> Result<(), Stop> {
-        self.field(key.to_string(), v)
-    }
-    fn end(self) -> Result<(), Stop> {
-        self.w.path.pop();
         Ok(())
     }
 }
@@ -414,13 +242,27 @@ mod tests {
         assert_eq!(first_non_finite(&v), None);
     }
 
+    #[derive(Serialize)]
+    enum Shape {
+        Newtype(f64),
+        Tuple(f64, f64),
+        Struct { x: f64 },
+    }
+
     #[test]
-    fn key_paths_list_every_key_once() {
-        let v = Outer {
-            n: 1,
-            gap: None,
-            harmonics: vec![Inner { re: vec![1.0] }, Inner { re: vec![] }],
-        };
-        assert_eq!(key_paths(&v), ["gap", "harmonics", "harmonics[].re", "n"]);
+    fn enum_variants_are_keys_of_the_path() {
+        let cases = [
+            (Shape::Newtype(f64::NAN), "Newtype"),
+            (Shape::Tuple(1.0, f64::INFINITY), "Tuple[1]"),
+            (Shape::Struct { x: f64::NAN }, "Struct.x"),
+        ];
+        for (v, want) in cases {
+            assert_eq!(
+                first_non_finite(&[v]).map(|p| p.0),
+                Some(format!("[0].{want}"))
+            );
+        }
+        let m: std::collections::BTreeMap<&str, Vec<f64>> = [("k", vec![0.0, f64::NAN])].into();
+        assert_eq!(first_non_finite(&m).map(|p| p.0).as_deref(), Some("k[1]"));
     }
 }

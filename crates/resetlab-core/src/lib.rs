@@ -18,6 +18,7 @@
 //! - [`sim`]: the exact hybrid time simulation under the reset laws; [`paper`]: the paper's tables.
 //! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
 //!   analysis (HOSISFs, pseudo-sensitivity), beyond the paper.
+//! - [`palette`]: the colours and line styles of every view (plain numbers; no UI here).
 //!
 //! # Examples
 //!
@@ -208,6 +209,7 @@ pub use error::{Error, Result};
 pub use num_complex::Complex64;
 pub mod closed_loop;
 pub mod design;
+pub mod palette;
 pub mod paper;
 pub mod presets;
 pub mod psi;

@@ -3,7 +3,6 @@
 
 use super::*;
 use crate::docs::markdown;
-use crate::output::key_paths;
 
 fn cli_md_path() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/cli.md")
@@ -25,6 +24,57 @@ fn docs_cli_md_is_the_rendering_of_the_definitions() {
         assert!(want.contains(&format!("## `resetlab {}`", sub.get_name())));
     }
     assert!(!want.contains("](http") && !want.contains("](../"));
+}
+
+/// Every key path of `value`, array indices written `[]`, sorted and each once. Walked on its
+/// `serde_json::Value`, where a non-finite number is `null`: harmless for the keys.
+fn key_paths<T: Serialize + ?Sized>(value: &T) -> Vec<String> {
+    fn walk(v: &serde_json::Value, path: &str, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, v) in m {
+                    let p = if path.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{path}.{k}")
+                    };
+                    out.push(p.clone());
+                    walk(v, &p, out);
+                }
+            }
+            serde_json::Value::Array(a) => {
+                for v in a {
+                    walk(v, &format!("{path}[]"), out);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    walk(&serde_json::to_value(value).unwrap(), "", &mut out);
+    out.sort();
+    out.dedup();
+    out
+}
+
+#[test]
+fn key_paths_list_every_key_once() {
+    #[derive(Serialize)]
+    struct Inner {
+        re: Vec<f64>,
+    }
+    #[derive(Serialize)]
+    struct Outer {
+        n: usize,
+        gap: Option<f64>,
+        harmonics: Vec<Inner>,
+    }
+    let v = Outer {
+        n: 1,
+        gap: None,
+        harmonics: vec![Inner { re: vec![1.0] }, Inner { re: vec![] }],
+    };
+    assert_eq!(key_paths(&v), ["gap", "harmonics", "harmonics[].re", "n"]);
 }
 
 struct Keys(Vec<String>);
