@@ -6,7 +6,9 @@
 //! 15 hide them below the loop's bandwidth — see docs/closed-loop.md), and the exact simulated
 //! steady state at 20 frequencies (max|e| and RMS·√2, which equal |S| for a sinusoidal e) under
 //! the literal law and under the figures' law, with the paper's table RMS·√2. SVG plus CSV
-//! (long format: series, frequency, value; every value finite). The numbers come from the core.
+//! (long format: series, frequency, value; every value finite). The numbers come from the core;
+//! the colours are the app's Closed-loop view's (`figure_style`): |S_n| in harmonic n's colour,
+//! |S_∞| black, the base-linear loop green and dashed, the simulation red, the paper teal.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -15,10 +17,16 @@ use plotters::prelude::*;
 
 use resetlab_core::design::BuiltDesign;
 use resetlab_core::hosisf::{HosisfResponse, SimulatedOptions, SimulatedResponse};
+use resetlab_core::palette::{self, Dash};
 use resetlab_core::paper::{PAPER_SET1, PAPER_SET2, TABLE_FREQS_HZ};
 use resetlab_core::presets::preset;
 use resetlab_core::sim::ResetLaw;
 use resetlab_core::units::{db, hz_list_to_rad_s, log_space};
+
+use crate::figure_style::{
+    decade_label, legend, legend_width, log_ticks, marker, rgb, styled_line, value_label, Drawn,
+    Marker, Sample, FONT, INK,
+};
 
 /// The four table loops of the figure.
 pub const LOOPS: [&str; 4] = ["set1-sosre", "set1-fosre", "set2-sosre", "set2-fosre"];
@@ -34,17 +42,8 @@ const SIM_HZ: (f64, f64, usize) = (0.2, 500.0, 20);
 
 /// A curve, a set of markers or the bands of one figure.
 enum Layer {
-    Line(String, RGBColor, Vec<(f64, f64)>),
-    Dashed(String, RGBColor, Vec<(f64, f64)>),
+    Line(String, RGBColor, Dash, Vec<(f64, f64)>),
     Points(String, Marker, RGBColor, Vec<(f64, f64)>),
-}
-
-#[derive(Clone, Copy)]
-enum Marker {
-    Filled,
-    Hollow,
-    Cross,
-    Triangle,
 }
 
 /// One closed-loop figure.
@@ -58,31 +57,15 @@ pub struct ClosedLoopFigure {
     crossings: Vec<(usize, Vec<(f64, usize)>)>,
 }
 
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const RED: RGBColor = RGBColor(214, 39, 40);
-const GREEN: RGBColor = RGBColor(44, 160, 44);
-const GREY: RGBColor = RGBColor(120, 120, 120);
-const PURPLE: RGBColor = RGBColor(148, 103, 189);
+/// The second law's simulated points (the app simulates one law: this colour is the figure's).
 const ORANGE: RGBColor = RGBColor(255, 127, 14);
-const BROWN: RGBColor = RGBColor(140, 86, 75);
-const DARK_RED: RGBColor = RGBColor(120, 20, 20);
+/// The base-linear loop, as the app draws it: loose dashes.
+const BASE_LINEAR_DASH: Dash = Dash::Dashed { length: 10.0 };
+/// |S_∞| with 999 harmonics beside the usual 15: dense dashes.
+const FULL_DASH: Dash = Dash::Dashed { length: 5.0 };
 /// Band shades for N = 15 and N = 999: opaque and light, drawn first, so every viewer shows them
 /// the same.
 const SHADES: [RGBColor; 2] = [RGBColor(246, 200, 200), RGBColor(253, 236, 214)];
-
-/// A marker at `p` (data or legend coordinates).
-fn marker<DB: DrawingBackend, C: Clone + 'static>(
-    m: Marker,
-    p: C,
-    c: RGBColor,
-) -> DynElement<'static, DB, C> {
-    match m {
-        Marker::Filled => Circle::new(p, 4, c.filled()).into_dyn(),
-        Marker::Hollow => Circle::new(p, 6, c.stroke_width(1)).into_dyn(),
-        Marker::Cross => Cross::new(p, 5, c.stroke_width(2)).into_dyn(),
-        Marker::Triangle => TriangleMarker::new(p, 5, c.filled()).into_dyn(),
-    }
-}
 
 /// Intervals of `f` where `bad` holds, from midpoint to midpoint of the grid.
 fn bands(f: &[f64], bad: &[bool]) -> Vec<(f64, f64)> {
@@ -178,27 +161,32 @@ fn figure_of(name: &str, law: ResetLaw) -> Result<ClosedLoopFigure, String> {
     let mut layers = vec![
         Layer::Line(
             "|S_1| (DF sensitivity)".into(),
-            BLUE,
+            rgb(palette::harmonic(1)),
+            Dash::Solid,
             db_points(&f, p.df_sensitivity_abs.iter().map(|&v| Some(v))),
         ),
         Layer::Line(
             "|S_∞| (pseudo-sensitivity, N = 15)".into(),
-            RED,
+            INK,
+            Dash::Solid,
             db_points(&f, p.pseudo_sensitivity.iter().map(|&v| Some(v))),
         ),
-        Layer::Dashed(
+        Layer::Line(
             "|S_∞| (N = 999)".into(),
-            DARK_RED,
+            INK,
+            FULL_DASH,
             db_points(&f_full, full.pseudo_sensitivity.iter().map(|&v| Some(v))),
         ),
         Layer::Line(
             "|S_3|".into(),
-            GREEN,
+            rgb(palette::harmonic(3)),
+            Dash::Solid,
             db_points(&f, s3.values.iter().map(|z| Some(z.norm()))),
         ),
         Layer::Line(
             "base-linear |1/(1+L_bl)|".into(),
-            GREY,
+            rgb(palette::LINEAR),
+            BASE_LINEAR_DASH,
             db_points(&f, p.base_linear_sensitivity_abs.iter().map(|&v| Some(v))),
         ),
     ];
@@ -214,7 +202,7 @@ fn figure_of(name: &str, law: ResetLaw) -> Result<ClosedLoopFigure, String> {
             .closed_loop_simulated(&ws, &SimulatedOptions::new(l, 1))
             .map_err(e)?;
         let (filled, color) = if i == 0 {
-            (Marker::Filled, PURPLE)
+            (Marker::Filled, rgb(palette::SIM))
         } else {
             (Marker::Triangle, ORANGE)
         };
@@ -231,7 +219,7 @@ fn figure_of(name: &str, law: ResetLaw) -> Result<ClosedLoopFigure, String> {
         layers.push(Layer::Points(
             "paper table RMS·√2".into(),
             Marker::Cross,
-            BROWN,
+            rgb(palette::PAPER),
             TABLE_FREQS_HZ
                 .iter()
                 .zip(rows)
@@ -267,9 +255,7 @@ pub fn closed_loop_figures(law: ResetLaw) -> Result<Vec<ClosedLoopFigure>, Strin
 impl ClosedLoopFigure {
     fn series(&self) -> impl Iterator<Item = (&str, &[(f64, f64)])> {
         self.layers.iter().map(|l| match l {
-            Layer::Line(n, _, p) | Layer::Dashed(n, _, p) | Layer::Points(n, _, _, p) => {
-                (n.as_str(), p.as_slice())
-            }
+            Layer::Line(n, _, _, p) | Layer::Points(n, _, _, p) => (n.as_str(), p.as_slice()),
         })
     }
 
@@ -314,68 +300,67 @@ impl ClosedLoopFigure {
         (PRED_HZ.0, PRED_HZ.1, y0 - pad, y1 + pad)
     }
 
-    fn svg(&self, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (1000, 600)).into_drawing_area();
+    fn svg(&self, path: &Path) -> Drawn {
+        const CHART: (u32, u32) = (1000, 600);
+        let band_names: Vec<String> = self
+            .bands
+            .iter()
+            .map(|(n, _)| format!("> 2 predicted crossings/period, N = {n}: not self-consistent"))
+            .collect();
+        let mut entries: Vec<(&str, Sample)> = band_names
+            .iter()
+            .zip(SHADES)
+            .map(|(name, shade)| (name.as_str(), Sample::Band(shade)))
+            .collect();
+        entries.extend(self.layers.iter().map(|l| match l {
+            Layer::Line(name, c, dash, _) => (name.as_str(), Sample::Line(*c, *dash)),
+            Layer::Points(name, m, c, _) => (name.as_str(), Sample::Mark(*m, *c)),
+        }));
+        let side = legend_width(entries.iter().map(|e| e.0));
+        let root = SVGBackend::new(path, (CHART.0 + side, CHART.1)).into_drawing_area();
         root.fill(&WHITE)?;
+        let root = root.titled(&self.title, ("sans-serif", 16))?;
+        let (plot, strip) = root.split_horizontally(CHART.0);
         let (x0, x1, y0, y1) = self.bounds();
-        let mut ch = ChartBuilder::on(&root)
-            .caption(&self.title, ("sans-serif", 16))
+        let (decades, minor) = log_ticks(x0, x1);
+        let x = (x0..x1)
+            .log_scale()
+            .with_key_points(decades)
+            .with_light_points(minor);
+        let mut ch = ChartBuilder::on(&plot)
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
+            .build_cartesian_2d(x, y0..y1)?;
         ch.configure_mesh()
             .x_desc("frequency (Hz)")
             .y_desc("|e| per unit amplitude (dB)")
+            .x_label_formatter(&|f| decade_label(*f))
+            .y_label_formatter(&value_label)
             .light_line_style(RGBColor(240, 240, 240))
             .bold_line_style(RGBColor(200, 200, 200))
             .draw()?;
         // The wider set (N = 999) first, the N = 15 bands over it.
-        for ((n, bands), shade) in self.bands.iter().zip(SHADES).rev() {
+        for ((_, bands), shade) in self.bands.iter().zip(SHADES).rev() {
             ch.draw_series(
                 bands
                     .iter()
                     .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], shade.filled())),
-            )?
-            .label(format!(
-                "> 2 predicted crossings/period, N = {n}: not self-consistent"
-            ))
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], shade.filled()));
+            )?;
         }
         let clip = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
             pts.iter().map(|&(x, y)| (x, y.max(y0))).collect()
         };
         for layer in &self.layers {
             match layer {
-                Layer::Line(name, c, pts) => {
-                    let c = *c;
-                    ch.draw_series(LineSeries::new(clip(pts), c.stroke_width(2)))?
-                        .label(name.as_str())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                        });
-                }
-                Layer::Dashed(name, c, pts) => {
-                    let c = *c;
-                    ch.draw_series(DashedLineSeries::new(clip(pts), 6, 4, c.stroke_width(2)))?
-                        .label(name.as_str())
-                        .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(1))
-                        });
-                }
-                Layer::Points(name, m, c, pts) => {
+                Layer::Line(_, c, dash, pts) => styled_line(&mut ch, clip(pts), *c, *dash)?,
+                Layer::Points(_, m, c, pts) => {
                     let (m, c) = (*m, *c);
-                    ch.draw_series(clip(pts).into_iter().map(|p| marker(m, p, c)))?
-                        .label(name.as_str())
-                        .legend(move |(x, y)| marker(m, (x + 10, y), c));
+                    ch.draw_series(clip(pts).into_iter().map(|p| marker(m, p, c)))?;
                 }
             }
         }
-        ch.configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend(&strip, 12 + FONT.1 as i32, &entries)?;
         root.present()?;
         Ok(())
     }

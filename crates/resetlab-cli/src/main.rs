@@ -7,6 +7,7 @@ mod closed_loop_figure;
 mod commands;
 mod docs;
 mod fail;
+mod figure_style;
 mod output;
 mod paper_figures;
 

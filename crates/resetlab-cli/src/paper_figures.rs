@@ -1,6 +1,9 @@
 //! Every paper figure that has data (`resetlab figures`), as SVG plus CSV (long format: series,
 //! x, y with units in the header). The data come from resetlab-core; this module only draws and
-//! writes them.
+//! writes them, in the app's colours and line styles (`figure_style`): a harmonic has its colour,
+//! a design its line style (FOSRE solid, SOSRE dashed, PID dotted and grey). A family of one
+//! quantity over a parameter (ψ for several λ) has no view in the app; its members take the
+//! palette's colours in order.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -10,12 +13,82 @@ use plotters::prelude::*;
 use resetlab_core::crone::Crone;
 use resetlab_core::design::HosidfOf;
 use resetlab_core::element::ResetElement;
+use resetlab_core::palette::{self, Dash};
 use resetlab_core::presets::preset;
 use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, simulate_closed_loop, Reference, ResetLaw, SimOptions,
 };
 use resetlab_core::units::{db, hz_list_to_rad_s, hz_to_rad_s, log_space};
+
+use crate::figure_style::{
+    decade_label, legend, legend_width, log_ticks, rgb, styled_line, value_label, Drawn, Sample,
+    FONT, INK,
+};
+
+/// One curve: its name (the CSV's series), colour, line style and points.
+pub struct Series {
+    pub name: String,
+    pub color: RGBColor,
+    pub dash: Dash,
+    pub pts: Vec<(f64, f64)>,
+}
+
+impl Series {
+    fn new(name: impl Into<String>, (color, dash): (RGBColor, Dash), pts: Vec<(f64, f64)>) -> Self {
+        let name = name.into();
+        Series {
+            name,
+            color,
+            dash,
+            pts,
+        }
+    }
+}
+
+/// Member `i` of a family: the palette's colours in order, solid.
+fn family(i: usize) -> (RGBColor, Dash) {
+    let colors = [
+        palette::HARMONICS[0],
+        palette::HARMONICS[1],
+        palette::HARMONICS[2],
+        palette::HARMONICS[3],
+        palette::LINEAR,
+        palette::REALISED,
+    ];
+    (rgb(colors[i % colors.len()]), Dash::Solid)
+}
+
+/// The line style of a preset's design: FOSRE 0 (solid), SOSRE 1 (dashed), PID 2 (dotted).
+fn design_dash(preset: &str) -> Dash {
+    palette::design(design_index(preset))
+}
+
+fn design_index(preset: &str) -> usize {
+    if preset.ends_with("fosre") {
+        0
+    } else if preset.ends_with("sosre") {
+        1
+    } else {
+        2
+    }
+}
+
+/// A design in a time figure (no harmonics there): its line style, in the PID grey or the
+/// family colour of its index.
+fn design_style(preset: &str) -> (RGBColor, Dash) {
+    let color = if preset.ends_with("pid") {
+        rgb(palette::PID)
+    } else {
+        family(design_index(preset)).0
+    };
+    (color, design_dash(preset))
+}
+
+/// Harmonic `n` of a preset's design: its colour, the design's line style.
+fn harmonic_style(preset: &str, n: usize) -> (RGBColor, Dash) {
+    (rgb(palette::harmonic(n)), design_dash(preset))
+}
 
 /// One figure: labelled series on shared axes.
 pub struct Figure {
@@ -24,25 +97,16 @@ pub struct Figure {
     pub x_label: String,
     pub y_label: String,
     pub log_x: bool,
-    pub series: Vec<(String, Vec<(f64, f64)>)>,
+    pub series: Vec<Series>,
     pub hline: Option<f64>,
 }
-
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-];
 
 impl Figure {
     fn bounds(&self) -> (f64, f64, f64, f64) {
         let pts = self
             .series
             .iter()
-            .flat_map(|s| s.1.iter())
+            .flat_map(|s| s.pts.iter())
             .filter(|p| p.1.is_finite());
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
@@ -66,7 +130,7 @@ impl Figure {
 
     pub fn write(&self, dir: &Path) -> Result<(), String> {
         let mut csv = format!("series,{},{}\n", self.x_label, self.y_label);
-        for (name, pts) in &self.series {
+        for Series { name, pts, .. } in &self.series {
             for (x, y) in pts {
                 let _ = writeln!(csv, "{name},{x:e},{y:e}");
             }
@@ -78,48 +142,57 @@ impl Figure {
             .map_err(|e| format!("{}: {e}", svg_path.display()))
     }
 
-    fn svg(&self, path: &Path) -> Result<(), Box<dyn std::error::Error>> {
-        let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+    fn svg(&self, path: &Path) -> Drawn {
+        const CHART: (u32, u32) = (900, 520);
+        let side = legend_width(self.series.iter().map(|s| s.name.as_str()));
+        let root = SVGBackend::new(path, (CHART.0 + side, CHART.1)).into_drawing_area();
         root.fill(&WHITE)?;
+        let root = root.titled(&self.title, ("sans-serif", 18))?;
+        let (plot, strip) = root.split_horizontally(CHART.0);
         let (x0, x1, y0, y1) = self.bounds();
-        let mut builder = ChartBuilder::on(&root);
+        let mut builder = ChartBuilder::on(&plot);
         let chart = builder
-            .caption(&self.title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(70);
         macro_rules! draw {
             ($ch:expr) => {{
                 let mut ch = $ch;
-                ch.configure_mesh()
-                    .x_desc(self.x_label.as_str())
+                let mut mesh = ch.configure_mesh();
+                mesh.x_desc(self.x_label.as_str())
                     .y_desc(self.y_label.as_str())
-                    .draw()?;
+                    .y_label_formatter(&value_label);
+                if self.log_x {
+                    mesh.x_label_formatter(&|f| decade_label(*f));
+                } else {
+                    mesh.x_label_formatter(&value_label);
+                }
+                mesh.draw()?;
                 if let Some(h) = self.hline {
                     ch.draw_series(LineSeries::new(vec![(x0, h), (x1, h)], BLACK.mix(0.4)))?;
                 }
-                for (i, (name, pts)) in self.series.iter().enumerate() {
-                    let c = COLORS[i % COLORS.len()];
-                    ch.draw_series(LineSeries::new(
-                        pts.iter().copied().filter(|p| p.1.is_finite()),
-                        c.stroke_width(2),
-                    ))?
-                    .label(name.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
+                for s in &self.series {
+                    let pts = s.pts.iter().copied().filter(|p| p.1.is_finite());
+                    styled_line(&mut ch, pts.collect(), s.color, s.dash)?;
                 }
-                ch.configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()?;
             }};
         }
         if self.log_x {
-            draw!(chart.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?);
+            let (decades, minor) = log_ticks(x0, x1);
+            let x = (x0..x1)
+                .log_scale()
+                .with_key_points(decades)
+                .with_light_points(minor);
+            draw!(chart.build_cartesian_2d(x, y0..y1)?);
         } else {
             draw!(chart.build_cartesian_2d(x0..x1, y0..y1)?);
         }
+        let entries: Vec<(&str, Sample)> = self
+            .series
+            .iter()
+            .map(|s| (s.name.as_str(), Sample::Line(s.color, s.dash)))
+            .collect();
+        legend(&strip, 12 + FONT.1 as i32, &entries)?;
         root.present()?;
         Ok(())
     }
@@ -127,13 +200,15 @@ impl Figure {
 
 fn psi_sweep(
     name: &str,
+    style: (RGBColor, Dash),
     el: &ResetElement,
     f: &[f64],
-) -> Result<(String, Vec<(f64, f64)>), String> {
+) -> Result<Series, String> {
     let w = hz_list_to_rad_s(f);
     let r = psi_response(el, &w, PsiMethod::Exact).map_err(|e| e.to_string())?;
-    Ok((
-        name.into(),
+    Ok(Series::new(
+        name,
+        style,
         f.iter()
             .zip(&r.psi)
             .map(|(x, p)| (*x, p.to_degrees()))
@@ -153,8 +228,9 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
     let mut figs = Vec::new();
     // fig:lambda and fig:w_l
     let mut s = Vec::new();
-    for l in [-0.2, -0.4, -0.6, -0.8] {
-        s.push(psi_sweep(&format!("λ = {l}"), &fosre(3.18, l, 0.001)?, &f)?);
+    for (i, l) in [-0.2, -0.4, -0.6, -0.8].into_iter().enumerate() {
+        let el = fosre(3.18, l, 0.001)?;
+        s.push(psi_sweep(&format!("λ = {l}"), family(i), &el, &f)?);
     }
     figs.push(Figure {
         file: "fig_lambda".into(),
@@ -166,9 +242,10 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         hline: Some(0.0),
     });
     let mut s = Vec::new();
-    for wl in [0.01, 0.1, 1.0, 3.0, 10.0] {
+    for (i, wl) in [0.01, 0.1, 1.0, 3.0, 10.0].into_iter().enumerate() {
         s.push(psi_sweep(
             &format!("ω_l = {wl} Hz"),
+            family(i),
             &fosre(3.18, -0.4, wl)?,
             &f,
         )?);
@@ -190,8 +267,9 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         let b = preset(name).map_err(e)?.build().map_err(e)?;
         let h = b.hosidf(HosidfOf::Cglp, &wb, &[1, 3]).map_err(e)?;
         for hn in &h.harmonics {
-            mag.push((
+            mag.push(Series::new(
                 format!("{name} n={}", hn.n),
+                harmonic_style(name, hn.n),
                 fb.iter()
                     .zip(&hn.values)
                     .map(|(x, g)| (*x, db(g.norm())))
@@ -199,7 +277,8 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
             ));
         }
         if let Some(el) = &b.element {
-            psi.push(psi_sweep(&format!("{name} ψ"), el, &fb)?);
+            let style = (INK, design_dash(name));
+            psi.push(psi_sweep(&format!("{name} ψ"), style, el, &fb)?);
         }
     }
     figs.push(Figure {
@@ -228,16 +307,18 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
             let b = preset(&name).map_err(e)?.build().map_err(e)?;
             if b.element.is_none() {
                 let l = b.linear_open_loop(&wb).map_err(e)?;
-                ol.push((
+                ol.push(Series::new(
                     format!("{name} L"),
+                    design_style(&name),
                     fb.iter().zip(&l).map(|(x, g)| (*x, db(g.norm()))).collect(),
                 ));
                 continue;
             }
             let h = b.hosidf(HosidfOf::OpenLoop, &wb, &[1, 3, 5]).map_err(e)?;
             for hn in &h.harmonics {
-                ol.push((
+                ol.push(Series::new(
                     format!("{name} n={}", hn.n),
+                    harmonic_style(&name, hn.n),
                     fb.iter()
                         .zip(&hn.values)
                         .map(|(x, g)| (*x, db(g.norm())))
@@ -246,8 +327,9 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
             }
             for (n, v) in h.normalised().map_err(e)? {
                 if n > 1 {
-                    norm.push((
+                    norm.push(Series::new(
                         format!("{name} |L{n}|/|L1|"),
+                        harmonic_style(&name, n),
                         fb.iter().zip(&v).map(|(x, r)| (*x, db(*r))).collect(),
                     ));
                 }
@@ -278,12 +360,16 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         let el = preset(name).map_err(e)?.build_element_only().map_err(e)?;
         let orbit = open_loop_orbit(&el, hz_to_rad_s(1.0)).map_err(e)?;
         let o = orbit_samples(&el, &orbit, 1000).map_err(e)?;
-        s.push((
+        // The resetting state in the first harmonic's colour, its base-linear twin in the
+        // base-linear colour; the design by line style.
+        s.push(Series::new(
             format!("{name} x2"),
+            (rgb(palette::harmonic(1)), design_dash(name)),
             o.t.iter().zip(&o.x_reset).map(|(t, x)| (*t, *x)).collect(),
         ));
-        s.push((
+        s.push(Series::new(
             format!("{name} x2 base-linear"),
+            (rgb(palette::LINEAR), design_dash(name)),
             o.t.iter()
                 .zip(&o.x_reset_linear)
                 .map(|(t, x)| (*t, *x))
@@ -332,8 +418,8 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                         .map(|(t, y)| (*t - t_from, *y))
                         .collect()
                 };
-                s.push((name.clone(), pick(&r.e)));
-                u.push((name.clone(), pick(&r.u)));
+                s.push(Series::new(&name, design_style(&name), pick(&r.e)));
+                u.push(Series::new(&name, design_style(&name), pick(&r.u)));
             }
             let tag = format!("{fr}").replace('.', "_");
             figs.push(Figure {
@@ -368,7 +454,8 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         let mut opts = SimOptions::new(Reference::step(1.0).map_err(e)?, 0.05, ResetLaw::Exact);
         opts.samples = 2000;
         let r = simulate_closed_loop(&b, &opts).map_err(e)?;
-        s.push((name, r.t.iter().zip(&r.y).map(|(t, y)| (*t, *y)).collect()));
+        let pts = r.t.iter().zip(&r.y).map(|(t, y)| (*t, *y)).collect();
+        s.push(Series::new(&name, design_style(&name), pts));
     }
     figs.push(Figure {
         file: "fig_step".into(),
@@ -380,4 +467,71 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         hline: Some(1.0),
     });
     Ok(figs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A figure of two harmonics of two designs, drawn: the app's colours of n = 1 and n = 3
+    /// (src/style.rs: 0, 114, 189 and 217, 83, 25) are in the SVG, the frequency ticks are the
+    /// decades as numbers, and the legend lies right of the data area.
+    #[test]
+    fn a_figure_has_the_app_colours_decade_ticks_and_the_legend_outside() {
+        let f = log_space(0.1, 500.0, 50);
+        let series = ["fig-fosre", "fig-sosre"]
+            .into_iter()
+            .flat_map(|name| [1, 3].map(|n| (name, n)))
+            .map(|(name, n)| {
+                let pts = f
+                    .iter()
+                    .map(|&x| (x, -20.0 * x.log10() / n as f64))
+                    .collect();
+                Series::new(format!("{name} n={n}"), harmonic_style(name, n), pts)
+            })
+            .collect();
+        let fig = Figure {
+            file: "fig_style_test".into(),
+            title: "style".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "magnitude (dB)".into(),
+            log_x: true,
+            series,
+            hline: None,
+        };
+        let dir = std::env::temp_dir().join(format!("resetlab-style-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        fig.write(&dir).unwrap();
+        let svg = std::fs::read_to_string(dir.join("fig_style_test.svg")).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert!(svg.contains("#0072BD"), "harmonic 1");
+        assert!(svg.contains("#D95319"), "harmonic 3");
+        // Every text of the SVG: its x and its content.
+        let texts: Vec<(f64, &str)> = svg
+            .split("<text ")
+            .skip(1)
+            .map(|t| {
+                let x = t.split("x=\"").nth(1).and_then(|x| x.split('"').next());
+                let body = t.split_once('>').map_or("", |b| b.1);
+                let body = body.split("</text>").next().unwrap_or("").trim();
+                (x.and_then(|x| x.parse().ok()).unwrap_or(f64::NAN), body)
+            })
+            .collect();
+        let has = |label: &str| texts.iter().any(|t| t.1 == label);
+        for tick in ["0.1", "1", "10", "100"] {
+            assert!(has(tick), "{tick}");
+        }
+        for bad in ["1.0", "10.0", "100.0", "0.2", "2", "50", "500"] {
+            assert!(!has(bad), "{bad}");
+        }
+        // Every legend entry starts right of the chart (900 px wide).
+        let x_of = |name: &str| texts.iter().find(|t| t.1 == name).map(|t| t.0);
+        for name in ["fig-fosre n=1", "fig-sosre n=3"] {
+            assert!(
+                x_of(name).is_some_and(|x| x > 900.0),
+                "{name}: {:?}",
+                x_of(name)
+            );
+        }
+    }
 }
