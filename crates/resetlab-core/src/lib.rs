@@ -13,7 +13,8 @@
 //!   [`crone`]: the CRONE approximation inside a FOSRE; [`lti`]: state spaces and the loop's blocks.
 //! - [`hosidf`]: higher-order sinusoidal-input describing functions; [`psi`]: ψ(ω) and ω_lb.
 //! - [`design`] and [`presets`]: a whole loop (element, CgLp lead, PID, plant) as serde data, and
-//!   its realisation with the k_p and α rules and the phase margins.
+//!   its realisation with the k_p and α rules and the phase margins; [`catalogue`] (kept in
+//!   `design`): every element kind, design parameter and block factor with its parameters.
 //! - [`stability`]: Lemma 1 and the H_β condition; [`closed_loop`]: the loop as one state space.
 //! - [`sim`]: the exact hybrid time simulation under the reset laws; [`paper`]: the paper's tables.
 //! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
@@ -208,6 +209,7 @@ pub use error::{Error, Result};
 pub use num_complex::Complex64;
 pub mod closed_loop;
 pub mod design;
+pub use design::catalogue;
 pub mod paper;
 pub mod presets;
 pub mod psi;

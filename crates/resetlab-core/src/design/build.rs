@@ -5,14 +5,12 @@
 //! integrator keeps its exact zero pole, which one dense solve of the chained realisation blurs
 //! at low frequencies.
 
-use nalgebra::{DMatrix, DVector, RowDVector};
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use super::lead::{Lead, LeadKind};
 use super::rules::{alpha_rule, kp_rule};
 use super::{Design, ElementSpec};
-use crate::crone::Crone;
 use crate::element::ResetElement;
 use crate::error::{frequency, positive, Error, Result};
 use crate::hosidf::{harmonics_at, hosidf, HosidfResponse};
@@ -20,7 +18,7 @@ use crate::lti::{StateSpace, KP_MAX};
 use crate::units::hz_to_rad_s;
 
 /// A frequency of the schema (Hz) in rad/s, inside the core's frequency range.
-fn rad_s(name: &'static str, f_hz: f64) -> Result<f64> {
+pub(in crate::design) fn rad_s(name: &'static str, f_hz: f64) -> Result<f64> {
     frequency(name, hz_to_rad_s(f_hz))
 }
 
@@ -55,60 +53,6 @@ fn no_element() -> Error {
     Error::Infeasible(
         "the design has no reset element (a PID): its HOSIDF is its linear frequency response with no higher harmonics".into(),
     )
-}
-
-impl ElementSpec {
-    /// Realise the element in rad/s.
-    pub fn build(&self) -> Result<ResetElement> {
-        match self {
-            ElementSpec::Clegg => Ok(ResetElement::clegg()),
-            ElementSpec::Gci { gamma } => ResetElement::gci(*gamma),
-            ElementSpec::Fore { w_ra_hz, gamma } => {
-                ResetElement::fore(rad_s("ω_rα", *w_ra_hz)?, *gamma)
-            }
-            ElementSpec::Sore {
-                w_ra_hz,
-                beta,
-                gamma,
-            } => ResetElement::sore(rad_s("ω_rα", *w_ra_hz)?, *beta, *gamma),
-            ElementSpec::Sosre {
-                w_ra_hz,
-                beta,
-                gamma,
-            } => ResetElement::sosre(rad_s("ω_rα", *w_ra_hz)?, *beta, *gamma),
-            ElementSpec::Fosre {
-                w_ra_hz,
-                beta,
-                gamma,
-                lambda,
-                w_l_hz,
-                w_h_hz,
-                crone_n,
-            } => {
-                let w_h = w_h_hz.map(|f| rad_s("ω_h", f)).transpose()?;
-                let crone = Crone::new(*lambda, rad_s("ω_l", *w_l_hz)?, w_h, *crone_n)?;
-                ResetElement::fosre(rad_s("ω_rα", *w_ra_hz)?, *beta, *gamma, crone)
-            }
-            ElementSpec::General { a, b, c, d, a_rho } => {
-                let n = b.len();
-                let rows = |m: &Vec<Vec<f64>>, what: &str| -> Result<DMatrix<f64>> {
-                    if m.len() != n || m.iter().any(|r| r.len() != n) {
-                        return Err(Error::Dimension(format!(
-                            "{what} must be {n}×{n} (B has {n} rows)"
-                        )));
-                    }
-                    Ok(DMatrix::from_fn(n, n, |i, j| m[i][j]))
-                };
-                ResetElement::general(
-                    rows(a, "A")?,
-                    DVector::from_column_slice(b),
-                    RowDVector::from_row_slice(c),
-                    *d,
-                    rows(a_rho, "A_ρ")?,
-                )
-            }
-        }
-    }
 }
 
 impl Design {

@@ -16,9 +16,13 @@
 //! - `lead`: the CgLp lead D(s) ([`Lead`], [`LeadKind`]);
 //! - `rules`: the α and k_p rules of docs/conventions.md (the paper leaves both open: k_p gives
 //!   |L₁(jω_c)| = 1, α gives the CgLp unit first-harmonic gain at ω_c; either can be given instead);
-//! - `margins`: first-harmonic loop, crossover and phase margins ([`Margins`]).
+//! - `margins`: first-harmonic loop, crossover and phase margins ([`Margins`]);
+//! - [`catalogue`]: every element kind, design parameter and block factor with its parameters
+//!   (also `resetlab_core::catalogue`); the element kinds' realisations
+//!   ([`ElementSpec::build`]), get/set by name and [`Design::apply`] live there.
 
 mod build;
+pub mod catalogue;
 mod lead;
 mod margins;
 mod overrides;
@@ -28,5 +32,5 @@ mod schema;
 pub use build::{BuiltDesign, HosidfOf};
 pub use lead::{Lead, LeadKind};
 pub use margins::Margins;
-pub use overrides::Override;
+pub use overrides::{Override, OVERRIDE_PARAMS};
 pub use schema::{CglpSpec, ControllerSpec, Design, ElementSpec, PlantSpec};

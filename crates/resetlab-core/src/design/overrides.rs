@@ -1,9 +1,10 @@
-//! Parameter overrides (CLI flags, app sliders), applied to a design in order. An override only
-//! edits the schema; range checks happen when the design is built, so every entry point reports
+//! Parameter overrides (the CLI's flags), applied to a design in order by [`Design::apply`]
+//! (in `catalogue`: an override is its catalogue parameter set by name). An override only edits
+//! the schema; range checks happen when the design is built, so every entry point reports
 //! out-of-range values the same way.
 
-use super::{Design, ElementSpec};
-use crate::error::{Error, Result};
+#[cfg(doc)]
+use super::Design;
 
 /// One parameter override.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,74 +20,48 @@ pub enum Override {
     Kp(f64),
 }
 
-fn no_param(param: &str, spec: &Option<ElementSpec>) -> Error {
-    let kind = match spec {
-        None => "no reset element".to_string(),
-        Some(e) => format!("a {} element", e.kind_name()),
-    };
-    Error::Infeasible(format!("{param} does not apply: the design has {kind}"))
-}
+/// The catalogue names of the overrides, in the order the CLI applies them (docs/cli.md); the
+/// flag is `--` and the name with `-` for `_`.
+pub const OVERRIDE_PARAMS: &[&str] = &[
+    "lambda", "w_l_hz", "w_h_hz", "crone_n", "w_ra_hz", "beta", "gamma", "alpha", "kp",
+];
 
-impl Design {
-    /// Apply one override; an override the design has no place for is an error naming it.
-    pub fn apply(&mut self, o: Override) -> Result<()> {
-        use ElementSpec as E;
-        let el = &mut self.element;
-        match o {
-            Override::Lambda(x) => match el {
-                Some(E::Fosre { lambda, .. }) => *lambda = x,
-                _ => return Err(no_param("λ (--lambda)", el)),
-            },
-            Override::WlHz(x) => match el {
-                Some(E::Fosre { w_l_hz, .. }) => *w_l_hz = x,
-                _ => return Err(no_param("ω_l (--w-l-hz)", el)),
-            },
-            Override::WhHz(x) => match el {
-                Some(E::Fosre { w_h_hz, .. }) => *w_h_hz = Some(x),
-                _ => return Err(no_param("ω_h (--w-h-hz)", el)),
-            },
-            Override::CroneN(x) => match el {
-                Some(E::Fosre { crone_n, .. }) => *crone_n = Some(x),
-                _ => return Err(no_param("CRONE N (--crone-n)", el)),
-            },
-            Override::WraHz(x) => match el {
-                Some(E::Fore { w_ra_hz, .. })
-                | Some(E::Sore { w_ra_hz, .. })
-                | Some(E::Sosre { w_ra_hz, .. })
-                | Some(E::Fosre { w_ra_hz, .. }) => *w_ra_hz = x,
-                _ => return Err(no_param("ω_rα (--w-ra-hz)", el)),
-            },
-            Override::Beta(x) => match el {
-                Some(E::Sore { beta, .. })
-                | Some(E::Sosre { beta, .. })
-                | Some(E::Fosre { beta, .. }) => *beta = x,
-                _ => return Err(no_param("β (--beta)", el)),
-            },
-            Override::Gamma(x) => match el {
-                Some(E::Gci { gamma })
-                | Some(E::Fore { gamma, .. })
-                | Some(E::Sore { gamma, .. })
-                | Some(E::Sosre { gamma, .. })
-                | Some(E::Fosre { gamma, .. }) => *gamma = x,
-                _ => return Err(no_param("γ (--gamma)", el)),
-            },
-            Override::Alpha(x) => match &mut self.cglp {
-                Some(c) => c.alpha = Some(x),
-                None => {
-                    return Err(Error::Infeasible(
-                        "α (--alpha) does not apply: the design has no CgLp lead".into(),
-                    ))
-                }
-            },
-            Override::Kp(x) => self.controller.kp = Some(x),
+impl Override {
+    /// The catalogue parameter it sets (`catalogue::param`); [`Design::apply`] sets it.
+    pub fn param(&self) -> &'static str {
+        match self {
+            Override::Lambda(_) => "lambda",
+            Override::WlHz(_) => "w_l_hz",
+            Override::WhHz(_) => "w_h_hz",
+            Override::CroneN(_) => "crone_n",
+            Override::WraHz(_) => "w_ra_hz",
+            Override::Beta(_) => "beta",
+            Override::Gamma(_) => "gamma",
+            Override::Alpha(_) => "alpha",
+            Override::Kp(_) => "kp",
         }
-        Ok(())
+    }
+
+    /// The value it carries.
+    pub fn value(&self) -> f64 {
+        match *self {
+            Override::CroneN(n) => n as f64,
+            Override::Lambda(x)
+            | Override::WlHz(x)
+            | Override::WhHz(x)
+            | Override::WraHz(x)
+            | Override::Beta(x)
+            | Override::Gamma(x)
+            | Override::Alpha(x)
+            | Override::Kp(x) => x,
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::design::ElementSpec;
     use crate::presets::preset;
 
     #[test]
