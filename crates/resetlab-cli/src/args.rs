@@ -4,6 +4,7 @@
 
 use clap::Args;
 
+use resetlab_core::catalogue::flag;
 use resetlab_core::design::{Design, Override};
 use resetlab_core::presets::preset;
 use resetlab_core::sim::ResetLaw;
@@ -63,21 +64,20 @@ impl DesignArgs {
             }
             (None, None) => return Err(Fail::input("give --preset NAME or --design FILE.json")),
         };
+        // In the order of docs/cli.md; each flag is its catalogue parameter's.
         let overrides = [
-            (self.lambda.map(Override::Lambda), "--lambda"),
-            (self.w_l_hz.map(Override::WlHz), "--w-l-hz"),
-            (self.w_h_hz.map(Override::WhHz), "--w-h-hz"),
-            (self.crone_n.map(Override::CroneN), "--crone-n"),
-            (self.w_ra_hz.map(Override::WraHz), "--w-ra-hz"),
-            (self.beta.map(Override::Beta), "--beta"),
-            (self.gamma.map(Override::Gamma), "--gamma"),
-            (self.alpha.map(Override::Alpha), "--alpha"),
-            (self.kp.map(Override::Kp), "--kp"),
+            self.lambda.map(Override::Lambda),
+            self.w_l_hz.map(Override::WlHz),
+            self.w_h_hz.map(Override::WhHz),
+            self.crone_n.map(Override::CroneN),
+            self.w_ra_hz.map(Override::WraHz),
+            self.beta.map(Override::Beta),
+            self.gamma.map(Override::Gamma),
+            self.alpha.map(Override::Alpha),
+            self.kp.map(Override::Kp),
         ];
-        for (o, flag) in overrides {
-            if let Some(o) = o {
-                d.apply(o).map_err(|e| Fail::flag(flag, e))?;
-            }
+        for o in overrides.into_iter().flatten() {
+            d.apply(o).map_err(|e| Fail::flag(&flag(o.param()), e))?;
         }
         Ok(d)
     }

@@ -64,6 +64,9 @@ pub enum Command {
     /// Print the command reference as markdown (docs/cli.md is this output).
     #[command(hide = true)]
     HelpMarkdown,
+    /// Print the catalogue of element kinds, parameters and factors as markdown (docs/catalogue.md is this output).
+    #[command(hide = true)]
+    CatalogueMarkdown,
 }
 
 /// Every documented command in the order of the reference.
@@ -104,6 +107,10 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
         Command::Figures(a) => sink.emit(&figures::run(a)?),
         Command::HelpMarkdown => {
             print!("{}", crate::docs::markdown(Cli::command(), DOCS));
+            Ok(())
+        }
+        Command::CatalogueMarkdown => {
+            print!("{}", resetlab_core::catalogue::markdown());
             Ok(())
         }
     }

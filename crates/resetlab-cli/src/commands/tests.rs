@@ -27,6 +27,53 @@ fn docs_cli_md_is_the_rendering_of_the_definitions() {
     assert!(!want.contains("](http") && !want.contains("](../"));
 }
 
+#[test]
+fn docs_catalogue_md_is_the_rendering_of_the_catalogue() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/catalogue.md");
+    let have = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        have == resetlab_core::catalogue::markdown(),
+        "docs/catalogue.md is stale: run `cargo run -q -p resetlab-cli -- catalogue-markdown > docs/catalogue.md`"
+    );
+}
+
+#[test]
+fn every_override_flag_names_a_catalogue_parameter() {
+    use resetlab_core::catalogue::param;
+    use resetlab_core::design::OVERRIDE_PARAMS;
+    // The design's flags of a command that takes a design, in their order, after the choice.
+    let mut cmd = Cli::command();
+    cmd.build();
+    let hosidf = cmd.find_subcommand("hosidf").expect("the hosidf command");
+    let flags: Vec<String> = hosidf
+        .get_arguments()
+        .filter_map(|a| a.get_long())
+        .skip_while(|l| *l != "design")
+        .skip(1)
+        .take(OVERRIDE_PARAMS.len())
+        .map(String::from)
+        .collect();
+    let want: Vec<String> = OVERRIDE_PARAMS
+        .iter()
+        .map(|n| n.replace('_', "-"))
+        .collect();
+    assert_eq!(flags, want);
+    for name in OVERRIDE_PARAMS {
+        let p = param(name).unwrap_or_else(|| panic!("{name} is not in the catalogue"));
+        // The flag's help names the parameter's symbol (or, for the CRONE order, its CRONE).
+        let arg = hosidf
+            .get_arguments()
+            .find(|a| a.get_long() == Some(&name.replace('_', "-")))
+            .expect("the flag");
+        let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
+        let symbol = p.label.split(' ').next().unwrap_or(p.label);
+        assert!(
+            help.contains(symbol),
+            "--{name}: {help:?} does not name {symbol}"
+        );
+    }
+}
+
 struct Keys(Vec<String>);
 
 impl Sink for Keys {

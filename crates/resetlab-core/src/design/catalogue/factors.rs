@@ -282,7 +282,7 @@ const ZETA: ParamSpec = ParamSpec {
     default: 1.0,
     scale: Scale::Linear,
     integer: false,
-    tooltip: "ζ: damping of the low-pass; 1 is the critically damped low-pass of D(s), below 1/√2 it peaks at ω",
+    tooltip: "ζ: damping of the low-pass; 1 is the critically damped low-pass of D(s); below 1/√2 the gain peaks near ω (1/(2ζ) at ω)",
     rule: None,
 };
 

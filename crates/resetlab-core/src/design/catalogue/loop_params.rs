@@ -69,12 +69,14 @@ const W_C: ParamSpec = ParamSpec {
     rule: None,
 };
 
+/// The range holds the rule's k_p of every preset (6 … 3650); the default is about that of the
+/// CgLp presets.
 const KP: ParamSpec = ParamSpec {
     name: "kp",
     label: "k_p",
     unit: "",
     range: (0.01, 1e4),
-    default: 1.0,
+    default: 20.0,
     scale: Scale::Log,
     integer: false,
     tooltip: "k_p: gain of the PI k_p(1 + ω_i/s), the loop's gain",

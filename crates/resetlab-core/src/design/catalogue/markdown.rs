@@ -3,8 +3,7 @@
 
 use std::fmt::Write as _;
 
-use super::loop_params::flag;
-use super::{ParamSpec, Scale, DESIGN_PARAMS, ELEMENTS, FACTORS};
+use super::{flag, ParamSpec, Scale, DESIGN_PARAMS, ELEMENTS, FACTORS};
 use crate::design::OVERRIDE_PARAMS;
 use crate::error::Num;
 

@@ -28,7 +28,7 @@ mod tests;
 
 pub use elements::{ElementEntry, ELEMENTS};
 pub use factors::{FactorEntry, FactorSpec, FACTORS};
-pub use loop_params::DESIGN_PARAMS;
+pub use loop_params::{flag, DESIGN_PARAMS};
 pub use markdown::markdown;
 
 use crate::error::{Error, Result};
