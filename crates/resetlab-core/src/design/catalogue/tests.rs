@@ -384,7 +384,7 @@ fn lead_phase_peaks_at_the_geometric_mean_of_its_corners() {
             w_z_hz: z,
             w_p_hz: p,
         };
-        let w_m = hz((z * p as f64).sqrt());
+        let w_m = hz((z * p).sqrt());
         let phi = f.response(w_m).arg();
         assert!((phi - ((p - z) / (p + z)).asin()).abs() < 1e-12, "{z} {p}");
         assert!(f.response(w_m * 1.01).arg() < phi && f.response(w_m / 1.01).arg() < phi);
@@ -432,8 +432,8 @@ fn the_other_factors_have_their_textbook_values() {
         w_d_hz: d,
         w_t_hz: t,
     };
-    let g = td.response(hz((d * t as f64).sqrt()));
-    assert!((g.norm() - (t / d as f64).sqrt()).abs() < 1e-12);
+    let g = td.response(hz((d * t).sqrt()));
+    assert!((g.norm() - (t / d).sqrt()).abs() < 1e-12);
 }
 
 #[test]
