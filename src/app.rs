@@ -194,7 +194,7 @@ impl ResetLabApp {
         match action {
             Action::LoadPreset(name) => self.load_preset(&name),
             Action::CopyLink => {
-                self.notice = Some(crate::export::copy_link(ctx, &self.state.shared))
+                self.notice = Some(crate::export::copy_link(ctx, &self.state.shared));
             }
             Action::ExportCsv => {
                 let csv = self.current_csv();
@@ -202,7 +202,7 @@ impl ResetLabApp {
             }
             Action::ExportPng => self.screenshot.request(ctx),
             Action::SaveDesign => {
-                self.notice = Some(crate::export::save_design(&self.state.shared.design))
+                self.notice = Some(crate::export::save_design(&self.state.shared.design));
             }
             Action::OpenDialog => {
                 crate::files::pick_json(self.opened.clone(), ctx.clone());

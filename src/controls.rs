@@ -13,14 +13,6 @@ const SAVE_SHORTCUT: egui::KeyboardShortcut =
 const OPEN_SHORTCUT: egui::KeyboardShortcut =
     egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::O);
 
-/// The laws the side panel offers.
-const LAWS: [ResetLaw; 4] = [
-    ResetLaw::Exact,
-    ResetLaw::TwoReset,
-    ResetLaw::Dwell { tau_s: 0.001 },
-    ResetLaw::Sampled { f_s_hz: 10000.0 },
-];
-
 /// The side panel's own state between frames: the paste box.
 #[derive(Default)]
 pub struct Controls {
@@ -198,7 +190,7 @@ fn simulation(ui: &mut egui::Ui, shared: &SharedState, actions: &mut Vec<Action>
     egui::ComboBox::from_label("reset law")
         .selected_text(sim.law.label())
         .show_ui(ui, |ui| {
-            for law in LAWS {
+            for law in ResetLaw::OFFERED {
                 ui.selectable_value(&mut sim.law, law, law.label());
             }
         });

@@ -53,7 +53,7 @@ pub fn holding(v: f64, range: std::ops::RangeInclusive<f64>) -> std::ops::RangeI
 }
 
 /// The slider of one parameter showing `v`, with its tooltip; the new value if it was moved.
-fn param_slider(ui: &mut egui::Ui, p: &ParamSpec, v: f64) -> Option<f64> {
+pub fn param_slider(ui: &mut egui::Ui, p: &ParamSpec, v: f64) -> Option<f64> {
     let mut x = v;
     let mut slider =
         egui::Slider::new(&mut x, holding(v, p.range.0..=p.range.1)).text(p.slider_text());

@@ -171,9 +171,8 @@ fn closed_loop_view_of_the_pid_loop_is_its_linear_sensitivity() {
     h.run();
     assert!(h.query_by_label_contains("Error:").is_none());
     let app = h.state();
-    let p = match app.store.live.prediction() {
-        Some(Ok(p)) => p,
-        _ => panic!("no prediction"),
+    let Some(Ok(p)) = app.store.live.prediction() else {
+        panic!("no prediction");
     };
     let built = preset("set1-pid").unwrap().build().unwrap();
     let w: Vec<f64> = p.f_hz.iter().map(|&f| hz_to_rad_s(f)).collect();
@@ -222,9 +221,8 @@ fn closed_loop_view_shows_the_papers_table_and_the_unreliable_band() {
     h.step();
     h.step();
     let app = h.state();
-    let p = match app.store.live.prediction() {
-        Some(Ok(p)) => p,
-        _ => panic!("no prediction"),
+    let Some(Ok(p)) = app.store.live.prediction() else {
+        panic!("no prediction");
     };
     // The documented band of more than two crossings for this loop: about 9.4 to 64 Hz.
     assert_eq!(p.bands.len(), 1, "{:?}", p.bands);

@@ -108,9 +108,8 @@ fn a_newer_table_request_cancels_the_older() {
         // The set-1 run stops at its next row (a worker finishes the row it is on first).
         frames_until_idle(&mut h, |a| a.jobs.table.cancelled() == 0);
         assert_eq!(h.state().jobs.table.cancelled(), 1, "{exec:?}");
-        let rows = match &h.state().jobs.table_rows {
-            Some(Ok(rows)) => rows,
-            _ => panic!("no table ({exec:?})"),
+        let Some(Ok(rows)) = &h.state().jobs.table_rows else {
+            panic!("no table ({exec:?})");
         };
         assert_eq!(rows.len(), TABLE_ROWS);
         assert!(
@@ -182,9 +181,8 @@ fn a_newer_simulation_cancels_the_older() {
     frames_until_idle(&mut h, |a| a.store.sim.cancelled() == 0);
     assert_eq!(h.state().store.sim.cancelled(), 1);
     // The run shown is the newer request's: its reference has the new amplitude.
-    let t = match h.state().store.time() {
-        Some(Ok(t)) => t,
-        _ => panic!("no run"),
+    let Some(Ok(t)) = h.state().store.time() else {
+        panic!("no run");
     };
     let peak = t.closed.r.iter().fold(0.0f64, |m, r| m.max(r.abs()));
     assert!(

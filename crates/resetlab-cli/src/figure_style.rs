@@ -152,7 +152,7 @@ pub fn legend(area: &Area<'_>, top: i32, entries: &[(&str, Sample)]) -> Drawn {
         let seg = vec![(x0, y), (x1, y)];
         match *sample {
             Sample::Line(c, Dash::Solid) => {
-                area.draw(&PathElement::new(seg, c.stroke_width(LINE_WIDTH)))?
+                area.draw(&PathElement::new(seg, c.stroke_width(LINE_WIDTH)))?;
             }
             Sample::Line(c, dash @ Dash::Dashed { length }) => area.draw(
                 &DashedPathElement::new(seg, px(length), px(dash.gap()), c.stroke_width(2)),
@@ -160,11 +160,11 @@ pub fn legend(area: &Area<'_>, top: i32, entries: &[(&str, Sample)]) -> Drawn {
             Sample::Line(c, Dash::Dotted { spacing }) => {
                 area.draw(&DottedPathElement::new(seg, 0, px(spacing), move |p| {
                     Circle::new(p, LINE_WIDTH / 2 + 1, c.filled())
-                }))?
+                }))?;
             }
             Sample::Mark(m, c) => area.draw(&marker(m, ((x0 + x1) / 2, y), c))?,
             Sample::Band(c) => {
-                area.draw(&Rectangle::new([(x0, y - 6), (x1, y + 6)], c.filled()))?
+                area.draw(&Rectangle::new([(x0, y - 6), (x1, y + 6)], c.filled()))?;
             }
         }
         let font = FONT

@@ -75,6 +75,8 @@ fn key_paths_list_every_key_once() {
         harmonics: vec![Inner { re: vec![1.0] }, Inner { re: vec![] }],
     };
     assert_eq!(key_paths(&v), ["gap", "harmonics", "harmonics[].re", "n"]);
+}
+
 #[test]
 fn docs_catalogue_md_is_the_rendering_of_the_catalogue() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/catalogue.md");

@@ -116,7 +116,7 @@ fn gemv_kernel(a: &[f64], ld: usize, x: &[f64], out: &mut [f64]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn gemv_avx2(a: &[f64], ld: usize, x: &[f64], out: &mut [f64]) {
-    gemv_kernel(a, ld, x, out)
+    gemv_kernel(a, ld, x, out);
 }
 
 /// out = A x for column-major A with `ld` rows (a multiple of BLOCK).
@@ -130,7 +130,7 @@ fn gemv(a: &[f64], ld: usize, x: &[f64], out: &mut [f64]) {
             return;
         }
     }
-    gemv_kernel(a, ld, x, out)
+    gemv_kernel(a, ld, x, out);
 }
 
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -361,7 +361,7 @@ impl Cheb {
             d[0] *= 0.5;
         }
         let s = 2.0 / self.len;
-        for v in d.iter_mut() {
+        for v in &mut d {
             *v *= s;
         }
         Cheb {
@@ -382,7 +382,7 @@ impl Cheb {
         }
         a[1] = c(0) - 0.5 * c(2);
         let s = 0.5 * self.len;
-        for v in a.iter_mut() {
+        for v in &mut a {
             *v *= s;
         }
         Cheb {

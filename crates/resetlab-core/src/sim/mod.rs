@@ -13,6 +13,7 @@ mod flow;
 mod integrals;
 mod job;
 mod metrics;
+mod offered;
 pub mod orbit;
 mod reference;
 mod two_reset;

@@ -254,7 +254,7 @@ impl Integrals {
     fn rotations(&mut self, t: f64) {
         let r1 = Complex64::from_polar(1.0, -self.w * t);
         let mut r = Complex64::new(1.0, 0.0);
-        for slot in self.rot.iter_mut() {
+        for slot in &mut self.rot {
             r *= r1;
             *slot = r;
         }
