@@ -20,6 +20,8 @@ use crate::lti::StateSpace;
 pub enum ElementKind {
     Clegg,
     Gci,
+    /// Proportional-Clegg integrator: a proportional path beside a resetting integrator.
+    Pci,
     Fore,
     Sore,
     Sosre,
@@ -135,6 +137,15 @@ impl ResetElement {
     /// Generalised Clegg integrator: 1/s, x⁺ = γ x.
     pub fn gci(gamma: f64) -> Result<Self> {
         Ok(Self::integrator(ElementKind::Gci, check_gamma(gamma)?))
+    }
+
+    /// Proportional-Clegg integrator (PCI): 1 + ω_ri/s, the integrator's state reset by γ
+    /// (x⁺ = γ x); the proportional path is the feedthrough D = 1, so it never jumps.
+    pub fn pci(w_ri: f64, gamma: f64) -> Result<Self> {
+        let mut el = Self::integrator(ElementKind::Pci, check_gamma(gamma)?);
+        el.sys.c[0] = frequency("ω_ri", w_ri)?;
+        el.sys.d = 1.0;
+        Ok(el)
     }
 
     fn integrator(kind: ElementKind, gamma: f64) -> Self {
@@ -375,5 +386,38 @@ mod tests {
         )
         .unwrap();
         assert_eq!(e.reset_state, Some(1));
+    }
+
+    #[test]
+    fn pci_is_a_proportional_path_beside_a_clegg_integrator() {
+        use crate::hosidf::harmonics_at;
+        use crate::sim::{open_loop_orbit, orbit_harmonics};
+        let w_ri = 2.0 * PI * 10.0;
+        for w in [2.0 * PI * 1.0, 2.0 * PI * 10.0, 2.0 * PI * 300.0] {
+            // γ = 0: the Clegg DF (1/ω)(4/π − j) and its harmonics 4/(nπω), scaled by ω_ri, plus
+            // the unit proportional path in the first harmonic only.
+            let pci = ResetElement::pci(w_ri, 0.0).unwrap();
+            let g = harmonics_at(&pci, w, &[1, 3, 5]).unwrap();
+            let g1 = 1.0 + w_ri / w * Complex64::new(4.0 / PI, -1.0);
+            assert!((g[0] - g1).norm() < 1e-12 * g1.norm(), "{w}: {} vs {g1}", g[0]);
+            for (k, n) in [(1, 3.0), (2, 5.0)] {
+                let gn = w_ri * 4.0 / (n * PI * w);
+                assert!((g[k] - gn).norm() < 1e-12 * gn, "{w}, n = {n}: {}", g[k]);
+            }
+            // The simulated periodic steady state has the same harmonics.
+            let orbit = open_loop_orbit(&pci, w).unwrap();
+            let sim = orbit_harmonics(&pci, &orbit, &[1, 3, 5]).unwrap();
+            for (a, b) in sim.iter().zip(&g) {
+                assert!((a - b).norm() < 1e-10 * g[0].norm(), "{w}: {a} vs {b}");
+            }
+            // A_ρ = I: the base-linear 1 + ω_ri/(jω), no harmonics.
+            let lin = ResetElement::pci(w_ri, 1.0).unwrap();
+            let g = harmonics_at(&lin, w, &[1, 3]).unwrap();
+            let want = 1.0 + w_ri / Complex64::new(0.0, w);
+            assert!((g[0] - want).norm() < 1e-12 * want.norm());
+            assert!(g[1].norm() < 1e-12 * want.norm());
+        }
+        assert!(ResetElement::pci(-1.0, 0.0).is_err());
+        assert!(ResetElement::pci(w_ri, 1.5).is_err());
     }
 }

@@ -12,6 +12,11 @@ pub enum ElementSpec {
     Gci {
         gamma: f64,
     },
+    /// Proportional-Clegg integrator: 1 + ω_ri/s, the integrator reset by γ.
+    Pci {
+        w_ri_hz: f64,
+        gamma: f64,
+    },
     Fore {
         w_ra_hz: f64,
         gamma: f64,
@@ -55,6 +60,7 @@ impl ElementSpec {
         match self {
             ElementSpec::Clegg => "clegg",
             ElementSpec::Gci { .. } => "gci",
+            ElementSpec::Pci { .. } => "pci",
             ElementSpec::Fore { .. } => "fore",
             ElementSpec::Sore { .. } => "sore",
             ElementSpec::Sosre { .. } => "sosre",

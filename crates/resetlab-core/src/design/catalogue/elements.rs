@@ -47,6 +47,18 @@ const GAMMA: ParamSpec = ParamSpec {
     rule: None,
 };
 
+const W_RI: ParamSpec = ParamSpec {
+    name: "w_ri_hz",
+    label: "ω_ri",
+    unit: "Hz",
+    range: (0.01, 1000.0),
+    default: 10.0,
+    scale: Scale::Log,
+    integer: false,
+    tooltip: "ω_ri: corner of the PCI, where its resetting integral path equals its proportional path",
+    rule: None,
+};
+
 const LAMBDA: ParamSpec = ParamSpec {
     name: "lambda",
     label: "λ",
@@ -269,6 +281,28 @@ pub const ELEMENTS: &[ElementEntry] = &[
         build: |s| match s {
             ElementSpec::Gci { gamma } => ResetElement::gci(*gamma),
             _ => Err(not_this_kind("gci", s)),
+        },
+    },
+    ElementEntry {
+        kind: "pci",
+        title: "Proportional-Clegg integrator (PCI)",
+        law: "1 + ω_ri/s; the integrator's state x⁺ = γ x",
+        params: &[W_RI, GAMMA],
+        cglp: false,
+        note: None,
+        template: Some(|| ElementSpec::Pci {
+            w_ri_hz: W_RI.default,
+            gamma: GAMMA.default,
+        }),
+        slots: |s| match s {
+            ElementSpec::Pci { w_ri_hz, gamma } => vec![Slot::Real(w_ri_hz), Slot::Real(gamma)],
+            _ => Vec::new(),
+        },
+        build: |s| match s {
+            ElementSpec::Pci { w_ri_hz, gamma } => {
+                ResetElement::pci(rad_s("ω_ri", *w_ri_hz)?, *gamma)
+            }
+            _ => Err(not_this_kind("pci", s)),
         },
     },
     ElementEntry {
