@@ -18,6 +18,27 @@
 //! A range is where a slider starts, not a validity limit: a design may carry a value outside it
 //! (from a file or a link), the setters store it as given, and the build checks it (the core's
 //! limits, docs/conventions.md).
+//!
+//! A parameter by name, as a map axis sets it, and a factor against its formula (a notch's gain
+//! at its centre is ζ_z/ζ_p):
+//!
+//! ```
+//! use resetlab_core::catalogue::{self, FactorSpec};
+//! use resetlab_core::presets::preset;
+//! # fn main() -> resetlab_core::Result<()> {
+//! let mut d = preset("set1-fosre")?;
+//! d.set_param("gamma", -0.3)?;
+//! assert_eq!(d.param("gamma")?, Some(-0.3));
+//! assert!(d.set_param("lambda", -0.2).is_ok() && preset("set1-sosre")?.param("lambda").is_err());
+//! assert_eq!(catalogue::param("w_ra_hz").map(|p| p.slider_text()), Some("ω_rα (Hz)".into()));
+//! let notch = FactorSpec::Notch { w_n_hz: 50.0, zeta_z: 0.1, zeta_p: 0.4 };
+//! assert!((notch.response(2.0 * std::f64::consts::PI * 50.0).norm() - 0.25).abs() < 1e-12);
+//! # Ok(())
+//! # }
+//! ```
+
+#[cfg(doc)]
+use crate::design::{Design, ElementSpec};
 
 mod elements;
 mod factors;
@@ -167,8 +188,8 @@ impl Slot<'_> {
 
 /// A parameter settable on a design (the element's or the loop's) by its name: what a map axis
 /// or a script names. Names shared by several kinds (γ, β, ω_rα) have one spec (test
-/// `shared_names_have_one_spec`). Block factors' parameters are per factor: see
-/// [`FactorEntry::params`].
+/// `shared_names_have_one_spec_and_defaults_lie_in_their_ranges`). Block factors' parameters
+/// are per factor: see [`FactorEntry::params`].
 pub fn param(name: &str) -> Option<&'static ParamSpec> {
     DESIGN_PARAMS
         .iter()
