@@ -37,7 +37,7 @@ impl Crone {
         };
         if w_h <= w_l {
             return Err(Error::Parameter {
-                name: "ω_h",
+                name: "ω_h".into(),
                 requirement: "must be above ω_l",
                 value: w_h,
             });
@@ -46,7 +46,7 @@ impl Crone {
         // range would round the corners onto each other.
         if w_h / w_l > CRONE_SPAN_MAX {
             return Err(Error::Parameter {
-                name: "ω_h/ω_l (CRONE band)",
+                name: "ω_h/ω_l (CRONE band)".into(),
                 requirement: "must be at most 1e12 (12 decades)",
                 value: w_h / w_l,
             });
@@ -54,14 +54,14 @@ impl Crone {
         let n = match n {
             Some(0) => {
                 return Err(Error::Parameter {
-                    name: "CRONE N",
+                    name: "CRONE N".into(),
                     requirement: "must be at least 1",
                     value: 0.0,
                 })
             }
             Some(n) if n > 64 => {
                 return Err(Error::Parameter {
-                    name: "CRONE N",
+                    name: "CRONE N".into(),
                     requirement: "must be at most 64",
                     value: n as f64,
                 })

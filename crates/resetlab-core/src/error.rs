@@ -9,7 +9,7 @@ pub enum Error {
     /// A parameter is outside its admissible range (or not finite).
     #[error("{name} {requirement}, got {}", Num(*.value))]
     Parameter {
-        name: &'static str,
+        name: Param,
         requirement: &'static str,
         value: f64,
     },
@@ -18,7 +18,7 @@ pub enum Error {
     Dimension(String),
     /// A frequency list or range is empty.
     #[error("{0} is empty")]
-    Empty(&'static str),
+    Empty(Param),
     /// The computation is impossible for this design (singular matrix, no root, unstable loop …).
     #[error("{0}")]
     Infeasible(String),
@@ -29,7 +29,7 @@ pub enum Error {
     /// A computation would exceed one of the work budgets that keep every answer within seconds.
     #[error("{what} would need {value:.3e} {unit}, more than the limit of {limit:.2e}; {hint}")]
     Budget {
-        what: &'static str,
+        what: Work,
         value: f64,
         unit: &'static str,
         limit: f64,
@@ -44,6 +44,112 @@ pub enum Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The quantity an [`Error::Parameter`] or [`Error::Empty`] is about. The options a caller
+/// carries in one place of its own (the CLI's flags) have a case, so it can name that place by
+/// the case, not by the message's words; every other quantity is [`Param::Named`]. `Display` is
+/// the name the message gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Param {
+    /// A simulation's length t_end (s).
+    TEnd,
+    /// A simulation's number of uniform output samples.
+    Samples,
+    /// A simulation's reset cap.
+    ResetCap,
+    /// The number of harmonics of e a simulation reports with its steady state.
+    Harmonics,
+    /// The number of harmonics of e a simulated sweep reports.
+    SimulatedHarmonics,
+    /// A simulated sweep's reset cap per period.
+    ResetCapPerPeriod,
+    /// The closed-loop prediction's highest harmonic N.
+    MaxHarmonic,
+    /// One order of a list of harmonics.
+    HarmonicOrder,
+    /// A list of harmonic orders.
+    HarmonicList,
+    /// Any other quantity, by its name.
+    Named(&'static str),
+}
+
+impl Param {
+    /// A harmonic order or number of harmonics (the orders of a sweep, the highest one, how many
+    /// are reported); the list of orders itself is [`Param::HarmonicList`].
+    pub fn is_harmonic(self) -> bool {
+        matches!(
+            self,
+            Self::Harmonics | Self::SimulatedHarmonics | Self::MaxHarmonic | Self::HarmonicOrder
+        )
+    }
+
+    /// A reset cap, of a run or per period of a sweep.
+    pub fn is_reset_cap(self) -> bool {
+        matches!(self, Self::ResetCap | Self::ResetCapPerPeriod)
+    }
+
+    /// The name the messages give.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TEnd => "t_end (s)",
+            Self::Samples => "output sample count",
+            Self::ResetCap => "reset cap",
+            Self::Harmonics => "number of harmonics of e",
+            Self::SimulatedHarmonics => "number of simulated harmonics of e",
+            Self::ResetCapPerPeriod => "reset cap per period",
+            Self::MaxHarmonic => "highest harmonic N (--max-harmonic)",
+            Self::HarmonicOrder => "harmonic order",
+            Self::HarmonicList => "harmonic list",
+            Self::Named(name) => name,
+        }
+    }
+}
+
+impl std::fmt::Display for Param {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A quantity without a case of its own.
+impl From<&'static str> for Param {
+    fn from(name: &'static str) -> Self {
+        Self::Named(name)
+    }
+}
+
+/// What an [`Error::Budget`] limits: the work a caller sets in one place of its own (a run's
+/// length, a sweep's frequency list) has a case, as [`Param`] has; `Display` is the message's
+/// words.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Work {
+    /// One simulation (its reference periods or flow steps).
+    Run,
+    /// A simulation's uniform output samples.
+    Output,
+    /// A simulated sweep's frequencies (each a whole simulation).
+    SimulatedSweep,
+    /// Any other work, by its name.
+    Named(&'static str),
+}
+
+impl std::fmt::Display for Work {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Run => "the run",
+            Self::Output => "the output",
+            Self::SimulatedSweep => "the simulated sweep",
+            Self::Named(what) => what,
+        })
+    }
+}
+
+/// Work without a case of its own.
+impl From<&'static str> for Work {
+    fn from(what: &'static str) -> Self {
+        Self::Named(what)
+    }
+}
 
 /// A number as a user reads it in a message: plain in 1e-4 … 1e6, else in exponent form
 /// (`1e-80`, not eighty zeros).
@@ -82,12 +188,12 @@ pub(crate) fn frequency(name: &'static str, w: f64) -> Result<f64> {
 }
 
 /// `value` must be finite and strictly positive.
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
+pub(crate) fn positive(name: impl Into<Param>, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
         Err(Error::Parameter {
-            name,
+            name: name.into(),
             requirement: "must be a finite number > 0",
             value,
         })
@@ -95,12 +201,12 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
 }
 
 /// `value` must be finite.
-pub(crate) fn finite(name: &'static str, value: f64) -> Result<f64> {
+pub(crate) fn finite(name: impl Into<Param>, value: f64) -> Result<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
         Err(Error::Parameter {
-            name,
+            name: name.into(),
             requirement: "must be a finite number",
             value,
         })
@@ -113,7 +219,7 @@ pub(crate) fn lambda(value: f64) -> Result<f64> {
         Ok(value)
     } else {
         Err(Error::Parameter {
-            name: "λ (lambda)",
+            name: Param::Named("λ (lambda)"),
             requirement: "must lie in (−1, 0]",
             value,
         })
@@ -126,7 +232,7 @@ pub(crate) fn gamma(value: f64) -> Result<f64> {
         Ok(value)
     } else {
         Err(Error::Parameter {
-            name: "γ (gamma)",
+            name: Param::Named("γ (gamma)"),
             requirement: "must lie in [−1, 1]",
             value,
         })
@@ -140,7 +246,7 @@ pub(crate) fn beta(value: f64) -> Result<f64> {
         Ok(value)
     } else {
         Err(Error::Parameter {
-            name: "β (beta)",
+            name: Param::Named("β (beta)"),
             requirement: "must lie in [0, 1000]",
             value,
         })
@@ -151,11 +257,11 @@ pub(crate) fn beta(value: f64) -> Result<f64> {
 /// most `FREQ_LIST_MAX` points.
 pub(crate) fn frequencies(name: &'static str, w: &[f64]) -> Result<()> {
     if w.is_empty() {
-        return Err(Error::Empty(name));
+        return Err(Error::Empty(Param::Named(name)));
     }
     if w.len() > FREQ_LIST_MAX {
         return Err(Error::Budget {
-            what: "the frequency list",
+            what: Work::Named("the frequency list"),
             value: w.len() as f64,
             unit: "points",
             limit: FREQ_LIST_MAX as f64,

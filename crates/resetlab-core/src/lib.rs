@@ -204,7 +204,7 @@ pub mod hosidf;
 pub mod hosisf;
 pub mod lti;
 
-pub use error::{Error, Result};
+pub use error::{Error, Param, Result, Work};
 pub use num_complex::Complex64;
 pub mod closed_loop;
 pub mod design;

@@ -142,7 +142,7 @@ pub fn reproduce_row(set: u8, index: usize, law: ResetLaw) -> Result<TableRow> {
     let (controller, values) = paper
         .get(index / TABLE_FREQS_HZ.len())
         .ok_or(Error::Parameter {
-            name: "table row",
+            name: "table row".into(),
             requirement: "must be below 12",
             value: index as f64,
         })?;
@@ -163,7 +163,7 @@ fn table_source(set: u8) -> Result<(&'static PrintedTable, &'static str)> {
         1 => Ok((&PAPER_SET1, "set1")),
         2 => Ok((&PAPER_SET2, "set2")),
         _ => Err(Error::Parameter {
-            name: "table set",
+            name: "table set".into(),
             requirement: "must be 1 or 2",
             value: f64::from(set),
         }),
@@ -196,9 +196,10 @@ fn row(
     let ss = r.steady_state.ok_or_else(|| {
         Error::Infeasible(format!(
             "{controller} at {f} Hz has no steady state: {}",
-            r.stopped
-                .as_deref()
-                .unwrap_or("the run ended before a whole period")
+            r.stopped.as_ref().map_or_else(
+                || "the run ended before a whole period".to_string(),
+                ToString::to_string
+            )
         ))
     })?;
     Ok(TableRow {

@@ -145,7 +145,7 @@ pub fn w_lb_roots(
     frequency("lower end of the ω_lb search range", w_min)?;
     frequency("upper end of the ω_lb search range", w_max)?;
     if w_max <= w_min {
-        return Err(Error::Empty("ω_lb search range"));
+        return Err(Error::Empty("ω_lb search range".into()));
     }
     roots(&Transfer::new(elem, method), w_min, w_max)
 }

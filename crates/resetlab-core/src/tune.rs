@@ -116,7 +116,7 @@ impl Tuner {
         positive("ω_c (Hz)", req.w_c_hz)?;
         if !(req.pm_deg.is_finite() && req.pm_deg > 0.0 && req.pm_deg < 90.0) {
             return Err(Error::Parameter {
-                name: "phase margin (deg)",
+                name: "phase margin (deg)".into(),
                 requirement: "must lie in (0, 90)",
                 value: req.pm_deg,
             });

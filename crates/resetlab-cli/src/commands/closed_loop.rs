@@ -13,7 +13,7 @@ use serde::Serialize;
 use resetlab_core::hosisf::{SimulatedOptions, DEFAULT_MAX_RESETS_PER_PERIOD};
 use resetlab_core::sim::{ResetLaw, MAX_HARMONICS};
 use resetlab_core::units::checked_hz_list;
-use resetlab_core::Error;
+use resetlab_core::{Error, Work};
 
 use super::hosidf::HarmonicOut;
 use super::Doc;
@@ -80,13 +80,14 @@ pub struct ClosedLoopOutput {
 /// Errors that come from the harmonic order or the reset cap are those flags'.
 fn attribute(e: Error) -> Fail {
     match &e {
-        Error::Parameter { name, .. } if name.contains("harmonic") => {
-            Fail::flag("--max-harmonic", e)
-        }
-        Error::Parameter { name, .. } if name.contains("reset cap") => {
+        Error::Parameter { name, .. } if name.is_harmonic() => Fail::flag("--max-harmonic", e),
+        Error::Parameter { name, .. } if name.is_reset_cap() => {
             Fail::flag("--max-resets-per-period", e)
         }
-        Error::Budget { unit, .. } if unit.contains("simulated") => Fail::flag("--simulate", e),
+        Error::Budget {
+            what: Work::SimulatedSweep,
+            ..
+        } => Fail::flag("--simulate", e),
         Error::Budget { .. } => Fail::flag("--freq-hz", e),
         _ => e.into(),
     }
@@ -139,7 +140,11 @@ pub fn run(a: ClosedLoopArgs) -> Result<ClosedLoopOutput, Fail> {
                     .map(|p| p.steady.as_ref().map(|s| s.periodic))
                     .collect(),
                 harmonics,
-                stopped: sim.points.iter().map(|p| p.stopped.clone()).collect(),
+                stopped: sim
+                    .points
+                    .iter()
+                    .map(|p| p.stopped.as_ref().map(ToString::to_string))
+                    .collect(),
                 t_end_s: sim.points.iter().map(|p| p.t_end_s).collect(),
             })
         }

@@ -13,7 +13,7 @@ use resetlab_core::Complex64;
 use resetlab_core::design::HosidfOf;
 use resetlab_core::hosidf::{hosidf, HosidfResponse};
 use resetlab_core::units::checked_hz_list;
-use resetlab_core::Error;
+use resetlab_core::{Error, Param};
 
 use super::Doc;
 use crate::args::{parse_list, parse_orders, DesignArgs, List, Orders};
@@ -115,8 +115,8 @@ where
 /// Errors of the sweep that come from the harmonic list are the `--harmonics` flag's.
 fn attribute(e: Error) -> Fail {
     match &e {
-        Error::Parameter { name, .. } if name.contains("harmonic") => Fail::flag("--harmonics", e),
-        Error::Empty(what) if what.contains("harmonic") => Fail::flag("--harmonics", e),
+        Error::Parameter { name, .. } if name.is_harmonic() => Fail::flag("--harmonics", e),
+        Error::Empty(Param::HarmonicList) => Fail::flag("--harmonics", e),
         _ => e.into(),
     }
 }

@@ -6,11 +6,11 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use resetlab_core::sim::{
-    simulate_closed_loop, simulate_open_loop, Reference, ResetLaw, SimOptions, SteadyState,
-    StepMetrics, TwoResetReport,
+    simulate_closed_loop, simulate_open_loop, Reference, ResetLaw, Signals, SimOptions,
+    SteadyState, StepMetrics, StopReason, TwoResetReport,
 };
 use resetlab_core::units::hz_to_rad_s;
-use resetlab_core::Error;
+use resetlab_core::{Error, Param, Work};
 
 use super::Doc;
 use crate::args::{parse_reset_law, DesignArgs};
@@ -53,16 +53,10 @@ pub enum Input {
 
 #[derive(Serialize)]
 pub struct SimulateOutput {
-    pub t: Vec<f64>,
-    pub r: Vec<f64>,
-    pub e: Vec<f64>,
-    pub u: Vec<f64>,
-    pub y: Vec<f64>,
-    pub x_reset: Vec<f64>,
-    pub u_r: Vec<f64>,
-    pub resets_s: Vec<f64>,
+    #[serde(flatten)]
+    pub signals: Signals,
     pub reset_law: String,
-    pub stopped: Option<String>,
+    pub stopped: Option<StopReason>,
     pub steady_state: Option<SteadyState>,
     pub two_reset_valid: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -74,11 +68,17 @@ pub struct SimulateOutput {
 /// The flag of a simulation option the core refused, where one flag carried it.
 fn attribute(e: Error) -> Fail {
     let flag = match &e {
-        Error::Parameter { name, .. } if name.starts_with("t_end") => Some("--t-end"),
-        Error::Parameter { name, .. } if name.contains("sample count") => Some("--samples"),
-        Error::Budget { what, .. } if *what == "the run" || *what == "the output" => {
-            Some("--t-end")
-        }
+        Error::Parameter {
+            name: Param::TEnd, ..
+        } => Some("--t-end"),
+        Error::Parameter {
+            name: Param::Samples,
+            ..
+        } => Some("--samples"),
+        Error::Budget {
+            what: Work::Run | Work::Output,
+            ..
+        } => Some("--t-end"),
         _ => None,
     };
     match flag {
@@ -125,14 +125,7 @@ pub fn run(a: SimulateArgs) -> Result<SimulateOutput, Fail> {
     }
     let step = (a.input == Input::Step).then(|| res.step_metrics());
     Ok(SimulateOutput {
-        t: res.t,
-        r: res.r,
-        e: res.e,
-        u: res.u,
-        y: res.y,
-        x_reset: res.x_reset,
-        u_r: res.u_r,
-        resets_s: res.resets_s,
+        signals: res.signals,
         reset_law: res.law,
         stopped: res.stopped,
         steady_state: res.steady_state,

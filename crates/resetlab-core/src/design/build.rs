@@ -31,7 +31,7 @@ fn alpha_in_range(alpha: f64) -> Result<f64> {
         Ok(alpha)
     } else {
         Err(Error::Parameter {
-            name: "α (ω_r = α ω_rα)",
+            name: "α (ω_r = α ω_rα)".into(),
             requirement: "must lie in [0.001, 1000]",
             value: alpha,
         })
@@ -44,7 +44,7 @@ fn kp_in_range(kp: f64) -> Result<f64> {
         Ok(kp)
     } else {
         Err(Error::Parameter {
-            name: "k_p",
+            name: "k_p".into(),
             requirement: "must be a finite number with |k_p| ≤ 1e12",
             value: kp,
         })

@@ -18,7 +18,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::element::ResetElement;
-use crate::error::{frequencies, Error, Result};
+use crate::error::{frequencies, Error, Param, Result};
 use crate::lti::{dot_real_row, resolvent_apply, resolvent_apply_c, StateSpace};
 
 /// One harmonic over a frequency grid.
@@ -219,11 +219,11 @@ pub const MAX_ORDER: usize = 999;
 
 fn check_orders(ns: &[usize]) -> Result<()> {
     if ns.is_empty() {
-        return Err(Error::Empty("harmonic list"));
+        return Err(Error::Empty(Param::HarmonicList));
     }
     if let Some(&bad) = ns.iter().find(|&&n| n == 0 || n > MAX_ORDER) {
         return Err(Error::Parameter {
-            name: "harmonic order",
+            name: Param::HarmonicOrder,
             requirement: "must lie in 1 … 999",
             value: bad as f64,
         });

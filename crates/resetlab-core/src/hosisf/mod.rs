@@ -40,7 +40,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::design::BuiltDesign;
-use crate::error::{frequencies, Error, Result};
+use crate::error::{frequencies, Error, Param, Result};
 use crate::hosidf::Harmonic;
 use periodic::{max_and_crossings, PhaseGrid};
 
@@ -117,7 +117,7 @@ fn check_max_harmonic(n: usize) -> Result<()> {
         Ok(())
     } else {
         Err(Error::Parameter {
-            name: "highest harmonic N (--max-harmonic)",
+            name: Param::MaxHarmonic,
             requirement: "must lie in 1 … 999",
             value: n as f64,
         })
@@ -282,7 +282,7 @@ pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<Hos
     let points = freqs.len() * sweep.orders.len();
     if points > MAX_SWEEP_POINTS {
         return Err(Error::Budget {
-            what: "the closed-loop sweep",
+            what: "the closed-loop sweep".into(),
             value: points as f64,
             unit: "frequency-harmonic pairs",
             limit: MAX_SWEEP_POINTS as f64,

@@ -8,7 +8,7 @@ use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use super::periodic::{eval3, max_abs, zero_crossings, PhaseGrid};
-use crate::error::{Error, Result};
+use crate::error::{Error, Param, Result};
 
 /// A periodic signal by its harmonics (orders ascending, coefficients as in the HOSIDF convention).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,7 +33,7 @@ impl PeriodicSignal {
             )));
         }
         if orders.is_empty() {
-            return Err(Error::Empty("harmonic list"));
+            return Err(Error::Empty(Param::HarmonicList));
         }
         if orders[0] == 0 || orders.windows(2).any(|p| p[1] <= p[0]) {
             return Err(Error::Infeasible(format!(

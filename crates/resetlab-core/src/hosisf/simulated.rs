@@ -24,9 +24,10 @@
 use num_complex::Complex64;
 
 use crate::design::BuiltDesign;
-use crate::error::{frequencies, Error, Result};
+use crate::error::{frequencies, Error, Param, Result, Work};
 use crate::sim::{
-    simulate_closed_loop, Reference, ResetLaw, SimOptions, SimResult, SteadyState, MAX_HARMONICS,
+    simulate_closed_loop, Reference, ResetLaw, SimOptions, SimResult, SteadyState, StopReason,
+    MAX_HARMONICS,
     MAX_RESETS,
 };
 
@@ -68,14 +69,14 @@ impl SimulatedOptions {
         self.law.validated()?;
         if self.harmonics > MAX_HARMONICS {
             return Err(Error::Parameter {
-                name: "number of simulated harmonics of e",
+                name: Param::SimulatedHarmonics,
                 requirement: "must be at most 99",
                 value: self.harmonics as f64,
             });
         }
         if self.max_resets_per_period == 0 {
             return Err(Error::Parameter {
-                name: "reset cap per period",
+                name: Param::ResetCapPerPeriod,
                 requirement: "must be at least 1",
                 value: 0.0,
             });
@@ -95,7 +96,7 @@ pub struct SimulatedPoint {
     pub steady: Option<SteadyState>,
     /// Why there is no steady state: the run stopped (chattering, Zeno, unstable loop), or the
     /// simulation refused this frequency (the two-reset law found no orbit …).
-    pub stopped: Option<String>,
+    pub stopped: Option<StopReason>,
 }
 
 /// The simulated steady states over a frequency grid.
@@ -188,18 +189,18 @@ impl<'a> SimulatedSweep<'a> {
         let (steady, stopped) = match run {
             Ok(r) => match (r.steady_state, r.stopped) {
                 (Some(s), None) => (Some(s), None),
-                (_, Some(why)) if r.resets_s.len() >= opts.max_resets => (
+                (_, Some(why)) if r.signals.resets_s.len() >= opts.max_resets => (
                     None,
-                    Some(format!(
-                        "{why} (more than {} resets per period on average over {} periods)",
-                        self.opts.max_resets_per_period,
-                        2 * self.window_periods(w)
-                    )),
+                    Some(StopReason::ResetRate {
+                        reason: Box::new(why),
+                        per_period: self.opts.max_resets_per_period,
+                        periods: 2 * self.window_periods(w),
+                    }),
                 ),
                 (_, Some(why)) => (None, Some(why)),
-                (None, None) => (None, Some("the run gave no steady state".into())),
+                (None, None) => (None, Some(StopReason::NoSteadyState)),
             },
-            Err(e) => (None, Some(format!("not simulated: {e}"))),
+            Err(e) => (None, Some(StopReason::NotSimulated(e))),
         };
         SimulatedPoint {
             w,
@@ -220,7 +221,7 @@ impl<'a> SimulatedSweep<'a> {
                 w,
                 t_end_s: 0.0,
                 steady: None,
-                stopped: Some(format!("not simulated: {e}")),
+                stopped: Some(StopReason::NotSimulated(e)),
             },
         }
     }
@@ -231,7 +232,7 @@ impl<'a> SimulatedSweep<'a> {
         frequencies("frequency list", freqs)?;
         if freqs.len() > MAX_SIMULATED_FREQUENCIES {
             return Err(Error::Budget {
-                what: "the simulated sweep",
+                what: Work::SimulatedSweep,
                 value: freqs.len() as f64,
                 unit: "simulated frequencies",
                 limit: MAX_SIMULATED_FREQUENCIES as f64,

@@ -7,7 +7,7 @@ use num_complex::Complex64;
 
 use super::engine::{FlowRun, Hybrid};
 use super::two_reset::TwoResetRun;
-use super::{ResetLaw, SimOptions, SimResult};
+use super::{ResetLaw, SimOptions, SimResult, StopReason};
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::error::Result;
@@ -189,28 +189,24 @@ impl SimJob {
         self.done = true;
         let res = &mut self.result;
         let (stopped, steady, report) = match &self.engine {
-            Engine::Flow(run) => (run.stopped.clone(), run.steady(&res.resets_s), None),
+            Engine::Flow(run) => (run.stopped.clone(), run.steady(&res.signals.resets_s), None),
             Engine::TwoReset(run) => (None, run.steady.clone(), run.report.clone()),
         };
         res.stopped = stopped;
-        if let Some(p) = res.unstable_pole {
-            let where_ = format!(
-                "the base-linear loop (no resets) has a pole at s = {:.4e} {} {:.4e}j rad/s",
-                p.re,
-                if p.im < 0.0 { '-' } else { '+' },
-                p.im.abs()
-            );
+        if let Some(pole) = res.unstable_pole {
             res.stopped = Some(match (res.stopped.take(), self.law) {
-                (Some(msg), _) if msg.starts_with("unstable") => format!("{msg}; {where_}"),
-                (Some(msg), _) => format!("{msg}; note: {where_}"),
-                (None, ResetLaw::TwoReset) => format!(
-                    "unstable: {where_}, so the two-reset orbit found by shooting need not attract anything"
-                ),
+                (Some(StopReason::Unstable { t_s, .. }), _) => StopReason::Unstable {
+                    t_s,
+                    pole: Some(pole),
+                },
+                (Some(reason), _) => StopReason::WithUnstablePole {
+                    reason: Box::new(reason),
+                    pole,
+                },
+                (None, ResetLaw::TwoReset) => StopReason::UnstableOrbit { pole },
                 // The resets kept the state bounded over the run although the base-linear loop is
                 // unstable: report it, do not call the run a steady state.
-                (None, _) => format!(
-                    "unstable base-linear loop: {where_}; the state stayed bounded over this run, but no steady state is claimed"
-                ),
+                (None, _) => StopReason::UnstableBaseLinear { pole },
             });
         }
         res.steady_state = if res.stopped.is_some() { None } else { steady };

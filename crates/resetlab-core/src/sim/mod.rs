@@ -15,21 +15,25 @@ mod job;
 mod metrics;
 pub mod orbit;
 mod reference;
+mod stop;
 mod two_reset;
 
-pub use engine::{simulate_hybrid, Hybrid, HybridRun, GROWTH_LIMIT, MAX_STEPS, STEP_BUDGET_ORDER};
+pub use engine::{
+    simulate_hybrid, Hybrid, HybridRun, GROWTH_LIMIT, MAX_STEPS, STEP_BUDGET_ORDER, ZENO_RESETS,
+};
 pub use integrals::MAX_HARMONICS;
 pub use job::{Budget, Progress, SimJob};
 pub use metrics::{step_metrics, SteadyState, StepMetrics};
 pub use orbit::{open_loop_orbit, orbit_harmonics, orbit_samples, OrbitSamples, PeriodicOrbit};
 pub use reference::Reference;
+pub use stop::StopReason;
 
 use num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
-use crate::error::{frequency, positive, Error, Result};
+use crate::error::{frequency, positive, Error, Param, Result, Work};
 
 /// Most output samples a run may produce (uniform samples are for plots; metrics do not use them).
 pub const MAX_SAMPLES: usize = 1_000_000;
@@ -142,10 +146,10 @@ impl SimOptions {
     /// [`MAX_RESETS`] resets; the reset law's parameter in range; a sampling period shorter than
     /// the run. (The step budget [`MAX_STEPS`] is checked when the step is known.)
     pub fn validate(&self) -> Result<()> {
-        positive("t_end (s)", self.t_end)?;
+        positive(Param::TEnd, self.t_end)?;
         if self.t_end > MAX_T_END_S {
             return Err(Error::Parameter {
-                name: "t_end (s)",
+                name: Param::TEnd,
                 requirement: "must be at most 1e11 s (a step response settles within a few slowest time constants)",
                 value: self.t_end,
             });
@@ -158,7 +162,7 @@ impl SimOptions {
         reference::amplitude("step amplitude", self.reference.constant)?;
         if !(2..=MAX_SAMPLES).contains(&self.samples) {
             return Err(Error::Parameter {
-                name: "output sample count",
+                name: Param::Samples,
                 requirement: "must lie in 2 … 1000000",
                 value: self.samples as f64,
             });
@@ -167,7 +171,7 @@ impl SimOptions {
             let periods = self.t_end / t;
             if periods > MAX_PERIODS {
                 return Err(Error::Budget {
-                    what: "the run",
+                    what: Work::Run,
                     value: periods,
                     unit: "reference periods",
                     limit: MAX_PERIODS,
@@ -178,7 +182,7 @@ impl SimOptions {
         let n_out = self.t_end / engine::output_dt(self);
         if n_out > 2.0 * MAX_SAMPLES as f64 {
             return Err(Error::Budget {
-                what: "the output",
+                what: Work::Output,
                 value: n_out,
                 unit: "samples",
                 limit: 2.0 * MAX_SAMPLES as f64,
@@ -187,14 +191,14 @@ impl SimOptions {
         }
         if self.max_resets == 0 || self.max_resets > MAX_RESETS {
             return Err(Error::Parameter {
-                name: "reset cap",
+                name: Param::ResetCap,
                 requirement: "must lie in 1 … 10000000",
                 value: self.max_resets as f64,
             });
         }
         if self.harmonics > MAX_HARMONICS {
             return Err(Error::Parameter {
-                name: "number of harmonics of e",
+                name: Param::Harmonics,
                 requirement: "must be at most 99",
                 value: self.harmonics as f64,
             });
@@ -205,7 +209,7 @@ impl SimOptions {
         if let ResetLaw::Sampled { f_s_hz } = self.law.validated()? {
             if 1.0 / f_s_hz > self.t_end {
                 return Err(Error::Parameter {
-                    name: "sampling rate f_s (Hz)",
+                    name: "sampling rate f_s (Hz)".into(),
                     requirement: "must give at least one sample in the run (f_s ≥ 1/t_end)",
                     value: f_s_hz,
                 });
@@ -229,11 +233,12 @@ pub struct TwoResetReport {
     pub rule: String,
 }
 
-/// Result of a simulation: uniform samples of r, e, u (plant input in closed loop, element output
-/// in open loop), y, the resetting state, the reset element's output, every reset instant, and the
-/// steady-state metrics.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SimResult {
+/// The signals of a run: uniform samples of r, e, u (plant input in closed loop, element output
+/// in open loop), y, the resetting state and the reset element's output, and every reset instant.
+/// One struct for the engine's run, the result and the CLI's output, which flatten it (the field
+/// names are those the JSON prints).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Signals {
     pub t: Vec<f64>,
     pub r: Vec<f64>,
     pub e: Vec<f64>,
@@ -246,6 +251,14 @@ pub struct SimResult {
     #[serde(default)]
     pub u_r: Vec<f64>,
     pub resets_s: Vec<f64>,
+}
+
+/// Result of a simulation: its [`Signals`], u_R at each reset, the steady-state metrics and why
+/// the run stopped, if it did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimResult {
+    #[serde(flatten)]
+    pub signals: Signals,
     /// u_R just before and just after each reset of `resets_s` (its jump exactly at the instant,
     /// which the uniform samples straddle); empty without a reset element.
     #[serde(default)]
@@ -254,7 +267,7 @@ pub struct SimResult {
     /// period.
     pub steady_state: Option<SteadyState>,
     /// Why the run stopped early (chattering or Zeno guard, unstable loop), if it did.
-    pub stopped: Option<String>,
+    pub stopped: Option<StopReason>,
     /// For `two-reset`: the roots, the choice and its validity.
     pub two_reset: Option<TwoResetReport>,
     /// For `two-reset`: whether e has no extra zero crossing between the two resets (the same as
@@ -270,14 +283,7 @@ impl SimResult {
     /// No samples yet (a job's partial result before its first step).
     pub(crate) fn empty(opts: &SimOptions) -> Self {
         Self {
-            t: Vec::new(),
-            r: Vec::new(),
-            e: Vec::new(),
-            u: Vec::new(),
-            y: Vec::new(),
-            x_reset: Vec::new(),
-            u_r: Vec::new(),
-            resets_s: Vec::new(),
+            signals: Signals::default(),
             u_r_at_resets: Vec::new(),
             steady_state: None,
             stopped: None,
@@ -290,7 +296,8 @@ impl SimResult {
 
     /// Overshoot, rise and settling time, peak control input (for a step reference).
     pub fn step_metrics(&self) -> StepMetrics {
-        step_metrics(&self.t, &self.r, &self.y, &self.u)
+        let s = &self.signals;
+        step_metrics(&s.t, &s.r, &s.y, &s.u)
     }
 }
 

@@ -140,7 +140,7 @@ pub fn orbit_samples(
     count: usize,
 ) -> Result<OrbitSamples> {
     if count < 2 {
-        return Err(Error::Empty("sample count"));
+        return Err(Error::Empty("sample count".into()));
     }
     let n = elem.order();
     let w = orbit.w;

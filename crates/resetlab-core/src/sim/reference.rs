@@ -14,7 +14,7 @@ pub(crate) fn amplitude(name: &'static str, a: f64) -> Result<f64> {
     finite(name, a)?;
     if a.abs() > MAX_AMPLITUDE {
         return Err(Error::Parameter {
-            name,
+            name: name.into(),
             requirement: "must lie in [−1e12, 1e12]",
             value: a,
         });
@@ -57,7 +57,7 @@ impl Reference {
         }
         amplitude("offset", constant)?;
         if sines.is_empty() && constant == 0.0 {
-            return Err(Error::Empty("reference (no sine and no step)"));
+            return Err(Error::Empty("reference (no sine and no step)".into()));
         }
         Ok(Self { sines, constant })
     }

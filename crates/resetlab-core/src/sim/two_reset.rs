@@ -399,7 +399,7 @@ impl TwoResetRun {
             if t > self.t_end {
                 break;
             }
-            res.resets_s.push(t);
+            res.signals.resets_s.push(t);
             if let Some([a, b]) = sides {
                 let s = if (k as i64).rem_euclid(2) == 0 {
                     1.0

@@ -190,7 +190,7 @@ fn chattering_stops_at_the_cap_and_gives_no_numbers() {
         .unwrap()
         .at(w);
     assert!(p.steady.is_none() && p.harmonic(1).is_none());
-    let why = p.stopped.as_deref().unwrap();
+    let why = p.stopped.as_ref().unwrap().to_string();
     assert!(
         why.contains("chattering") && why.contains("50 resets per period"),
         "{why}"

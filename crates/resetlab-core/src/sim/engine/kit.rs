@@ -141,16 +141,16 @@ impl Kit {
     /// Append the outputs at time t in state z.
     pub fn push(&mut self, res: &mut SimResult, t: f64, z: &[f64]) {
         self.outputs.apply(z, &mut self.outv);
-        res.t.push(t);
-        res.r.push(self.outv[0]);
-        res.e.push(self.outv[1]);
-        res.u.push(self.outv[2]);
-        res.y.push(self.outv[3]);
+        res.signals.t.push(t);
+        res.signals.r.push(self.outv[0]);
+        res.signals.e.push(self.outv[1]);
+        res.signals.u.push(self.outv[2]);
+        res.signals.y.push(self.outv[3]);
         if self.has_x_reset {
-            res.x_reset.push(self.outv[4]);
+            res.signals.x_reset.push(self.outv[4]);
         }
         if self.has_u_r {
-            res.u_r.push(self.outv[4 + usize::from(self.has_x_reset)]);
+            res.signals.u_r.push(self.outv[4 + usize::from(self.has_x_reset)]);
         }
     }
 

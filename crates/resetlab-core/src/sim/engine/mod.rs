@@ -24,7 +24,7 @@ pub(crate) use kit::{integrate, Kit};
 
 use super::flow::Stack;
 use super::integrals::Integrals;
-use super::{ResetLaw, SimOptions, SimResult, SteadyState, TwoResetReport};
+use super::{ResetLaw, Signals, SimOptions, SimResult, SteadyState, StopReason, TwoResetReport};
 use crate::error::Result;
 
 /// Most flow steps one run may take (each is one matrix-vector product and a crossing test),
@@ -37,19 +37,14 @@ pub const LOCATE_COST: f64 = 48.0;
 pub const STEP_BUDGET_ORDER: f64 = 20.0;
 /// A state that grows beyond this multiple of its initial size means an unstable loop.
 pub const GROWTH_LIMIT: f64 = 1e9;
+/// Consecutive resets less than 1 ns apart that stop a run as Zeno behaviour.
+pub const ZENO_RESETS: usize = 1000;
 
 /// Raw run: uniform samples and reset instants.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct HybridRun {
-    pub t: Vec<f64>,
-    pub r: Vec<f64>,
-    pub e: Vec<f64>,
-    pub u: Vec<f64>,
-    pub y: Vec<f64>,
-    pub x_reset: Vec<f64>,
-    pub u_r: Vec<f64>,
-    pub resets: Vec<f64>,
-    pub stopped: Option<String>,
+    pub signals: Signals,
+    pub stopped: Option<StopReason>,
     pub two_reset: Option<TwoResetReport>,
     /// Exact steady-state metrics (periodic reference, at least one whole period, not stopped).
     pub steady: Option<SteadyState>,
@@ -110,7 +105,7 @@ pub(crate) struct FlowRun {
     work: f64,
     work_limit: f64,
     growth_limit: f64,
-    pub stopped: Option<String>,
+    pub stopped: Option<StopReason>,
     pub done: bool,
     pub stats: Stats,
     /// Tests: locate every crossing by the bisection.
@@ -125,15 +120,8 @@ pub fn simulate_hybrid(h: &Hybrid, opts: &SimOptions, step: f64) -> Result<Hybri
     let mut res = SimResult::empty(opts);
     while run.step(&mut res) {}
     Ok(HybridRun {
-        steady: run.steady(&res.resets_s),
-        t: res.t,
-        r: res.r,
-        e: res.e,
-        u: res.u,
-        y: res.y,
-        x_reset: res.x_reset,
-        u_r: res.u_r,
-        resets: res.resets_s,
+        steady: run.steady(&res.signals.resets_s),
+        signals: res.signals,
         stopped: run.stopped,
         two_reset: None,
         dt_out: run.dt_out,

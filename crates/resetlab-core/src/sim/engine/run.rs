@@ -5,13 +5,13 @@
 
 use super::graze::{graze, suspicious, GRAZE_DEPTH};
 use super::{
-    integrate, output_dt, sgn, FlowRun, Hybrid, Kit, Stats, GROWTH_LIMIT, LOCATE_COST, MAX_STEPS,
-    STEP_BUDGET_ORDER,
+    integrate, output_dt, sgn, FlowRun, Hybrid, Kit, Stats, GROWTH_LIMIT, MAX_STEPS,
+    STEP_BUDGET_ORDER, ZENO_RESETS,
 };
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Work};
 use crate::sim::flow::Stack;
 use crate::sim::integrals::{Ends, Integrals, Window};
-use crate::sim::{ResetLaw, SimOptions, SimResult, SteadyState};
+use crate::sim::{ResetLaw, SimOptions, SimResult, SteadyState, StopReason};
 
 impl FlowRun {
     /// Set up a run from t = 0 with crossing checks every `step` seconds (the sampling period
@@ -32,7 +32,7 @@ impl FlowRun {
         let limit = MAX_STEPS * (STEP_BUDGET_ORDER / order.max(STEP_BUDGET_ORDER)).powi(2);
         if n_steps > limit {
             return Err(Error::Budget {
-                what: "the run",
+                what: Work::Run,
                 value: n_steps,
                 unit: "steps",
                 limit,
@@ -150,12 +150,11 @@ impl FlowRun {
         self.stats.steps += 1;
         self.work += 1.0;
         if self.work > self.work_limit {
-            self.stopped = Some(format!(
-                "work budget: {} step-equivalents by t = {} s (a located crossing costs {LOCATE_COST}; limit {}); run stopped",
-                crate::error::Num(self.work),
-                crate::error::Num(t0),
-                crate::error::Num(self.work_limit)
-            ));
+            self.stopped = Some(StopReason::WorkBudget {
+                work: self.work,
+                t_s: t0,
+                limit: self.work_limit,
+            });
             self.done = true;
             return false;
         }
@@ -170,10 +169,10 @@ impl FlowRun {
         let limit = self.growth_limit;
         if !self.kit.out[..n].iter().all(|v| v.abs() <= limit) {
             self.emit(res, t0, t0 + step);
-            self.stopped = Some(format!(
-                "unstable: the loop state grew beyond {GROWTH_LIMIT:.0e} times its initial size by t = {} s",
-                crate::error::Num(t0 + step)
-            ));
+            self.stopped = Some(StopReason::Unstable {
+                t_s: t0 + step,
+                pole: None,
+            });
             self.done = true;
             return false;
         }
@@ -276,7 +275,7 @@ impl FlowRun {
                 if allowed {
                     let before = self.kit.u_r(&self.zc);
                     self.apply_reset();
-                    res.resets_s.push(tc);
+                    res.signals.resets_s.push(tc);
                     if let (Some(a), Some(b)) = (before, self.kit.u_r(&self.zc)) {
                         res.u_r_at_resets.push([a, b]);
                     }
@@ -286,19 +285,17 @@ impl FlowRun {
                         0
                     };
                     self.last_reset = tc;
-                    if self.close_resets >= 1000 {
-                        self.stopped = Some(format!(
-                            "Zeno behaviour: 1000 consecutive resets less than 1 ns apart at t = {tc:.9} s; run stopped"
-                        ));
+                    if self.close_resets >= ZENO_RESETS {
+                        self.stopped = Some(StopReason::Zeno { t_s: tc });
                         self.done = true;
                         return false;
                     }
-                    if res.resets_s.len() >= self.max_resets {
-                        self.stopped = Some(format!(
-                            "chattering: {} resets by t = {tc:.6} s (limit {}); run stopped",
-                            res.resets_s.len(),
-                            self.max_resets
-                        ));
+                    if res.signals.resets_s.len() >= self.max_resets {
+                        self.stopped = Some(StopReason::Chattering {
+                            resets: res.signals.resets_s.len(),
+                            t_s: tc,
+                            limit: self.max_resets,
+                        });
                         self.done = true;
                         return false;
                     }
@@ -308,10 +305,10 @@ impl FlowRun {
                 self.s_prev = new_sign;
                 self.crossings += 1;
                 if self.crossings >= 20 * self.max_resets {
-                    self.stopped = Some(format!(
-                        "{} zero crossings by t = {tc:.6} s; run stopped",
-                        self.crossings
-                    ));
+                    self.stopped = Some(StopReason::Crossings {
+                        crossings: self.crossings,
+                        t_s: tc,
+                    });
                     self.done = true;
                     return false;
                 }

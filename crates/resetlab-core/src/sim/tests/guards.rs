@@ -19,7 +19,7 @@ fn chattering_design_terminates_and_reports() {
     );
     opts.max_resets = 500;
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    let why = r.stopped.as_deref().unwrap_or("");
+    let why = r.stopped.as_ref().map(ToString::to_string).unwrap_or_default();
     assert!(why.starts_with("chattering: 500 resets"), "{why}");
     assert_eq!(r.resets_s.len(), 500);
     assert!(r.steady_state.is_none());
@@ -33,7 +33,7 @@ fn an_unstable_loop_is_reported_not_plotted_blank() {
     let b = d.build().unwrap();
     let opts = SimOptions::new(Reference::step(1.0).unwrap(), 0.05, ResetLaw::Exact);
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    let why = r.stopped.as_deref().unwrap_or("");
+    let why = r.stopped.as_ref().map(ToString::to_string).unwrap_or_default();
     assert!(why.starts_with("unstable"), "{why}");
     assert!(why.contains("pole at s = "), "{why}");
     assert!(r.unstable_pole.unwrap().re > 0.0);
@@ -114,7 +114,7 @@ fn located_crossings_count_against_the_step_budget() {
     opts.max_step = Some(step);
     opts.samples = 50;
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    let why = r.stopped.as_deref().unwrap_or("");
+    let why = r.stopped.as_ref().map(ToString::to_string).unwrap_or_default();
     assert!(why.starts_with("work budget"), "{why}");
     assert_eq!(r.resets_s.len(), 1, "the dwell allows the first reset only");
     assert!(r.steady_state.is_none());

@@ -59,7 +59,7 @@ fn reset_instants_and_metrics_match_the_bisection_engine() {
         let before: Vec<f64> = serde_json::from_value(case["resets_s"].clone()).unwrap();
         assert_eq!(r.resets_s.len(), before.len(), "{label}");
         assert_eq!(
-            r.stopped,
+            r.stopped.as_ref().map(ToString::to_string),
             serde_json::from_value::<Option<String>>(case["stopped"].clone()).unwrap()
         );
         let moved = (law != ResetLaw::TwoReset).then(|| run_case(name, f, t_end, law, harm, true));
