@@ -62,7 +62,7 @@ fn main() {
     let r = resetlab::analysis::simulate(built, &settings).expect("simulate");
     println!(
         "time responses on release, set1-fosre (exact law, 6 periods at 2 Hz, {} resets, + step + orbit): {:.1} ms",
-        r.closed.resets_s.len(),
+        r.closed.signals.resets_s.len(),
         t0.elapsed().as_secs_f64() * 1e3
     );
     long_run_in_background();
@@ -281,7 +281,7 @@ fn long_run_in_background() {
     }
     let wall = t0.elapsed().as_secs_f64();
     let resets = match h.state().analysis.time() {
-        Some(Ok(t)) => t.closed.resets_s.len(),
+        Some(Ok(t)) => t.closed.signals.resets_s.len(),
         _ => 0,
     };
     times.sort_by(|a, b| a.total_cmp(b));

@@ -28,7 +28,8 @@ pub fn freq_csv(f_hz: &[f64], head: &str, series: &[(String, &[f64])]) -> String
 }
 
 /// A closed-loop run as CSV: t, r, e, u, y.
-pub fn time_csv(c: &SimResult) -> String {
+pub fn time_csv(run: &SimResult) -> String {
+    let c = &run.signals;
     let mut out = String::new();
     // The element's output and resetting state, where the loop has a reset element: u_R jumps at
     // the resets, which fall between samples (the instants and both sides of each jump are the
@@ -37,7 +38,7 @@ pub fn time_csv(c: &SimResult) -> String {
     let _ = write!(
         out,
         "t (s),r (reference),e (tracking error; closed loop; exact hybrid simulation; law {}),u (plant input),y (plant output)",
-        c.law
+        run.law
     );
     if element {
         let _ = write!(

@@ -33,14 +33,17 @@ fn time_view() -> (Harness<'static, ResetLabApp>, Vec<f64>) {
     app.state.shared.tab = Tab::Time;
     let s = &app.state.shared.sim;
     assert_eq!((s.freq_hz, s.amplitude, s.periods), (2.0, 1.0, 6.0));
-    let resets = core_run().resets_s;
+    let resets = core_run().signals.resets_s;
     assert!(resets.len() >= 10, "{} resets", resets.len());
     let mut h = Harness::builder()
         .with_size(egui::vec2(1400.0, 1000.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
     h.run();
     let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
-    assert_eq!(shown.resets_s, resets, "the view animates another run");
+    assert_eq!(
+        shown.signals.resets_s, resets,
+        "the view animates another run"
+    );
     (h, resets)
 }
 
@@ -63,22 +66,31 @@ fn the_time_csv_holds_the_elements_output_and_resetting_state_of_the_run() {
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
         .collect();
-    assert_eq!(rows.len(), run.t.len());
+    assert_eq!(rows.len(), run.signals.t.len());
     for (i, row) in rows.iter().enumerate() {
         // Written in full precision: the core's numbers, bit for bit.
-        assert_eq!(row[0], run.t[i]);
-        assert_eq!(row[5], run.u_r[i], "u_R at t = {}", run.t[i]);
-        assert_eq!(row[6], run.x_reset[i], "x_r at t = {}", run.t[i]);
+        assert_eq!(row[0], run.signals.t[i]);
+        assert_eq!(
+            row[5], run.signals.u_r[i],
+            "u_R at t = {}",
+            run.signals.t[i]
+        );
+        assert_eq!(
+            row[6], run.signals.x_reset[i],
+            "x_r at t = {}",
+            run.signals.t[i]
+        );
     }
     // At its ω_lb the SOSRE's resetting state is zero at the resets (the paper's design point):
     // the sample nearest each reset is within one sample's travel of zero.
-    let dt = run.t[1] - run.t[0];
+    let dt = run.signals.t[1] - run.signals.t[0];
     let slope = run
+        .signals
         .x_reset
         .windows(2)
         .fold(0.0f64, |m, p| m.max((p[1] - p[0]).abs() / dt));
     for &tr in &resets {
-        let k = ((tr - run.t[0]) / dt).round() as usize;
+        let k = ((tr - run.signals.t[0]) / dt).round() as usize;
         if k < rows.len() {
             assert!(
                 rows[k][6].abs() <= slope * dt,
@@ -253,14 +265,17 @@ fn u_r_jumps_at_a_simulated_reset_by_what_the_reset_matrix_predicts() {
     opts.samples = 3000;
     opts.max_resets = 50_000;
     let core = simulate_closed_loop(&built, &opts).unwrap();
-    let resets = core.resets_s.clone();
+    let resets = core.signals.resets_s.clone();
     assert!(resets.len() >= 10, "{} resets", resets.len());
     let mut h = Harness::builder()
         .with_size(egui::vec2(1400.0, 1000.0))
         .build_ui_state(|ui, app: &mut ResetLabApp| app.show(ui), app);
     h.run();
     let shown = &h.state().analysis.time().unwrap().as_ref().unwrap().closed;
-    assert_eq!(shown.resets_s, resets, "the view animates another run");
+    assert_eq!(
+        shown.signals.resets_s, resets,
+        "the view animates another run"
+    );
     for k in [3, resets.len() / 2, resets.len()] {
         let r = resets[k - 1];
         set(&mut h, CURSOR, r - 1e-7);
@@ -280,8 +295,8 @@ fn u_r_jumps_at_a_simulated_reset_by_what_the_reset_matrix_predicts() {
         let after = number_after(&text, "→ ");
         // The state just before, from the core's own samples: u_R = x is continuous up to the
         // reset, so the last sample before it is within one sample interval's change.
-        let j = core.t.partition_point(|&t| t < r);
-        let x_prev = core.x_reset[j - 1];
+        let j = core.signals.t.partition_point(|&t| t < r);
+        let x_prev = core.signals.x_reset[j - 1];
         assert!(
             (before - x_prev).abs() <= 0.5 * x_prev.abs(),
             "reset {k}: u_R(t⁻) {before:e}, x at the sample before {x_prev:e}"

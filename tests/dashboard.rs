@@ -48,13 +48,13 @@ fn assert_e_is_the_core_run(app: &ResetLabApp) {
     opts.samples = 2000;
     opts.max_resets = 50_000;
     let r = simulate_closed_loop(&built, &opts).expect("simulates");
-    assert_eq!(d.t.len(), r.t.len());
-    assert_eq!(d.resets_s.len(), r.resets_s.len());
-    for (a, b) in d.resets_s.iter().zip(&r.resets_s) {
+    assert_eq!(d.t.len(), r.signals.t.len());
+    assert_eq!(d.resets_s.len(), r.signals.resets_s.len());
+    for (a, b) in d.resets_s.iter().zip(&r.signals.resets_s) {
         assert!((a - b).abs() < 1e-12, "reset {a} vs {b}");
     }
-    let scale = r.e.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    for (a, b) in d.e.iter().zip(&r.e) {
+    let scale = r.signals.e.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in d.e.iter().zip(&r.signals.e) {
         assert!((a - b).abs() <= 1e-9 * scale, "e {a} vs {b}");
     }
 }

@@ -186,7 +186,12 @@ fn a_newer_simulation_cancels_the_older() {
         Some(Ok(t)) => t,
         _ => panic!("no run"),
     };
-    let peak = t.closed.r.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+    let peak = t
+        .closed
+        .signals
+        .r
+        .iter()
+        .fold(0.0f64, |m, r| m.max(r.abs()));
     assert!(
         (peak / amplitude - 1.0).abs() < 1e-3,
         "{peak} vs {amplitude}"
@@ -226,6 +231,10 @@ fn a_long_simulation_runs_in_slices_and_equals_one_run() {
         Some(Ok(t)) => &t.closed,
         _ => panic!("no run"),
     };
-    assert!(whole.resets_s.len() > 100, "{}", whole.resets_s.len());
+    assert!(
+        whole.signals.resets_s.len() > 100,
+        "{}",
+        whole.signals.resets_s.len()
+    );
     assert_eq!(*sliced, whole);
 }

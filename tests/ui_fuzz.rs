@@ -73,7 +73,10 @@ fn check(h: &mut Harness<'static, ResetLabApp>, step: usize, what: &str) {
         let c = &t.closed;
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         assert!(
-            finite(&c.e) && finite(&c.u) && finite(&c.y) && finite(&t.step.y),
+            finite(&c.signals.e)
+                && finite(&c.signals.u)
+                && finite(&c.signals.y)
+                && finite(&t.step.signals.y),
             "step {step} ({what}): a NaN time curve"
         );
         if c.stopped.is_some() {

@@ -103,7 +103,11 @@ fn a_stopped_run_shows_why_and_no_numbers() {
     let opts = resetlab::analysis::closed_options(&app.state.shared.sim, false).unwrap();
     let b = app.state.shared.design.build().unwrap();
     let core = resetlab_core::sim::simulate_closed_loop(&b, &opts).unwrap();
-    let why = core.stopped.clone().expect("the core stops this run");
+    let why = core
+        .stopped
+        .as_ref()
+        .expect("the core stops this run")
+        .to_string();
     assert!(core.steady_state.is_none());
     app.state.shared.tab = Tab::Results;
     let h = harness(app);
@@ -318,7 +322,7 @@ fn step_window_follows_the_design_and_the_law() {
         let poles = b.base_linear_closed_loop().unwrap().poles().unwrap();
         let slowest = poles.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
         let want = (5.0 * 4.0 / -slowest).clamp(2e-3, 2.0);
-        let end = t.step.t.last().copied().unwrap();
+        let end = t.step.signals.t.last().copied().unwrap();
         // The last sample is at the end, or one sample of 2000 short of it.
         assert!(
             end <= want * (1.0 + 1e-12) && end >= want * (1.0 - 1e-3),

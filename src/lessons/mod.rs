@@ -111,8 +111,8 @@ impl CheckCache {
         // The run is told apart by its reset count and its last sample (cheap, exact enough).
         let tkey = time.map(|t| {
             (
-                t.resets_s.len(),
-                t.e.last().copied().unwrap_or(0.0).to_bits(),
+                t.signals.resets_s.len(),
+                t.signals.e.last().copied().unwrap_or(0.0).to_bits(),
             )
         });
         let key = (index, shared.clone(), tkey);

@@ -116,9 +116,9 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
             shared.sim.amplitude,
             shared.sim.freq_hz,
             shared.design.element.as_ref().map(|e| e.kind_name()).unwrap_or(""),
-            r.reset.resets_s.len(),
+            r.reset.signals.resets_s.len(),
         ));
-        let c = &r.reset;
+        let c = &r.reset.signals;
         let period = 1.0 / shared.sim.freq_hz;
         let t_end = c.t.last().copied().unwrap_or(period);
         let frame = animation::controls(ui, "element-cursor", t_end, period, &c.resets_s);
@@ -137,9 +137,13 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                 p.line(time_line("e (input)", &c.t, &c.e).width(lw));
                 p.line(time_line("u (output, with reset)", &c.t, &c.u).width(lw));
                 p.line(
-                    time_line("u base-linear (A_ρ = I)", &r.linear.t, &r.linear.u)
-                        .width(lw)
-                        .style(egui_plot::LineStyle::dashed_loose()),
+                    time_line(
+                        "u base-linear (A_ρ = I)",
+                        &r.linear.signals.t,
+                        &r.linear.signals.u,
+                    )
+                    .width(lw)
+                    .style(egui_plot::LineStyle::dashed_loose()),
                 );
                 let marks: Vec<[f64; 2]> = c.resets_s.iter().map(|&t| [t, 0.0]).collect();
                 p.points(
@@ -161,8 +165,8 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                     p.line(
                         time_line(
                             "resetting state, base-linear",
-                            &r.linear.t,
-                            &r.linear.x_reset,
+                            &r.linear.signals.t,
+                            &r.linear.signals.x_reset,
                         )
                         .width(lw)
                         .style(egui_plot::LineStyle::dashed_loose()),
@@ -173,7 +177,7 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
                 });
             let size = egui::vec2(half, h);
             let ex = (&c.e[..], &c.x_reset[..]);
-            let twin = Some((&r.linear.e[..], &r.linear.x_reset[..]));
+            let twin = Some((&r.linear.signals.e[..], &r.linear.signals.x_reset[..]));
             let now = [e_now, x_now];
             animation::portrait(ui, "element-portrait", size, ex, twin, now, flash, lw);
         });
@@ -183,11 +187,11 @@ Try: the Clegg integrator (its DF phase is −38.1° at every frequency), then l
         let Ok(r) = element_runs(view.shared) else {
             return String::new();
         };
-        let c = &r.reset;
+        let c = &r.reset.signals;
         let mut out = String::from("t (s),e,u,u base-linear,resetting state\n");
         for i in 0..c.t.len() {
             let x = c.x_reset.get(i).copied().unwrap_or(f64::NAN);
-            let ul = r.linear.u.get(i).copied().unwrap_or(f64::NAN);
+            let ul = r.linear.signals.u.get(i).copied().unwrap_or(f64::NAN);
             out.push_str(&format!("{},{},{},{},{}\n", c.t[i], c.e[i], c.u[i], ul, x));
         }
         out

@@ -53,10 +53,10 @@ impl Panel for TimePanel {
             sim.amplitude,
             sim.freq_hz,
             c.law,
-            c.resets_s.len(),
+            c.signals.resets_s.len(),
         ));
         if let Some(why) = &c.stopped {
-            let unstable = why.starts_with("unstable") || c.unstable_pole.is_some();
+            let unstable = why.is_unstable() || c.unstable_pole.is_some();
             let pole = c
                 .unstable_pole
                 .map(|p| format!(" (base-linear pole {:.3e} {:+.3e}j rad/s)", p.re, p.im))
@@ -71,7 +71,7 @@ impl Panel for TimePanel {
                 format!("{what}: {why}{pole}. No steady-state metrics; the plot shows the run up to the stop."),
             );
         }
-        let frame = if c.t.is_empty() {
+        let frame = if c.signals.t.is_empty() {
             ui.label("Nothing was simulated (see the message above).");
             None
         } else {
@@ -108,9 +108,9 @@ impl Panel for TimePanel {
                     .label_formatter(time_label(""))
                     .y_axis_label("u")
                     .show(ui, |p| {
-                        p.line(time_line("u (plant input)", &c.t, &c.u).width(lw));
-                        animation::marks(p, frame, &c.resets_s, lw, |tr| {
-                            animation::value_after(&c.t, &c.u, tr)
+                        p.line(time_line("u (plant input)", &c.signals.t, &c.signals.u).width(lw));
+                        animation::marks(p, frame, &c.signals.resets_s, lw, |tr| {
+                            animation::value_after(&c.signals.t, &c.signals.u, tr)
                         });
                     });
             }
@@ -121,7 +121,10 @@ impl Panel for TimePanel {
                 .label_formatter(time_label(""))
                 .y_axis_label("y")
                 .show(ui, |p| {
-                    p.line(time_line("y (step response)", &t.step.t, &t.step.y).width(lw));
+                    p.line(
+                        time_line("y (step response)", &t.step.signals.t, &t.step.signals.y)
+                            .width(lw),
+                    );
                     p.hline(HLine::new("r = 1", 1.0).width(lw));
                 });
             Plot::new("x2")

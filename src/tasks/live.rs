@@ -7,6 +7,7 @@ use resetlab_core::design::BuiltDesign;
 use resetlab_core::presets::preset;
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
+    StopReason,
 };
 use resetlab_core::units::{db, hz_to_rad_s, rad_s_to_hz};
 
@@ -60,7 +61,7 @@ pub struct LiveData {
     /// The run's length (s): the plot's time axis, however far it got.
     pub t_end: f64,
     pub done: bool,
-    pub stopped: Option<String>,
+    pub stopped: Option<StopReason>,
 }
 
 /// The closed loop's e(t) under the chosen law, in pieces; the element's orbit first.
@@ -83,7 +84,7 @@ impl LiveWork {
         }
     }
 
-    fn snapshot(&self, done: bool, stopped: Option<String>) -> Arc<LiveData> {
+    fn snapshot(&self, done: bool, stopped: Option<StopReason>) -> Arc<LiveData> {
         let mut d = LiveData {
             orbit: self.orbit.clone().flatten(),
             t_end: self.t_end,
@@ -93,9 +94,9 @@ impl LiveWork {
         };
         if let Some(job) = &self.job {
             let r = job.partial();
-            d.t.clone_from(&r.t);
-            d.e.clone_from(&r.e);
-            d.resets_s.clone_from(&r.resets_s);
+            d.t.clone_from(&r.signals.t);
+            d.e.clone_from(&r.signals.e);
+            d.resets_s.clone_from(&r.signals.resets_s);
             if d.stopped.is_none() {
                 d.stopped.clone_from(&r.stopped);
             }
@@ -139,7 +140,7 @@ impl Work for LiveWork {
         if self.job.is_none() {
             match self.start() {
                 Ok(job) => self.job = Some(job),
-                Err(e) => return Step::Done(self.snapshot(true, Some(e.to_string()))),
+                Err(e) => return Step::Done(self.snapshot(true, Some(StopReason::Failed(e)))),
             }
         }
         let advanced = match self.job.as_mut() {
@@ -151,7 +152,7 @@ impl Work for LiveWork {
         match advanced {
             Ok(false) => Step::Running(self.snapshot(false, None)),
             Ok(true) => Step::Done(self.snapshot(true, None)),
-            Err(e) => Step::Done(self.snapshot(true, Some(e.to_string()))),
+            Err(e) => Step::Done(self.snapshot(true, Some(StopReason::Failed(e)))),
         }
     }
 }

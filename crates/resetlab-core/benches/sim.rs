@@ -32,7 +32,10 @@ fn main() {
     let t0 = Instant::now();
     let mut reset_times = Vec::new();
     for _ in 0..reps {
-        reset_times = simulate_closed_loop(&design, &opts).expect("sim").resets_s;
+        reset_times = simulate_closed_loop(&design, &opts)
+            .expect("sim")
+            .signals
+            .resets_s;
     }
     let resets = reset_times.len();
     let per = t0.elapsed().as_secs_f64() / reps as f64;
@@ -75,7 +78,11 @@ fn main() {
         slices += 1;
     }
     let sliced = t1.elapsed().as_secs_f64();
-    assert_eq!(job.partial().resets_s, reset_times, "slices change nothing");
+    assert_eq!(
+        job.partial().signals.resets_s,
+        reset_times,
+        "slices change nothing"
+    );
     println!(
         "the same as a job in 4 ms slices: {:.1} ms wall in {slices} slices",
         sliced * 1e3

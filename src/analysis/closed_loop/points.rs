@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use resetlab_core::design::BuiltDesign;
 use resetlab_core::hosisf::{SimulatedOptions, SimulatedSweep};
-use resetlab_core::sim::{Budget, ResetLaw, SimJob, SimOptions};
+use resetlab_core::sim::{Budget, ResetLaw, SimJob, SimOptions, StopReason};
 use resetlab_core::units::{db, hz_to_rad_s, log_space};
 
 use crate::jobs::{Step, Work};
@@ -23,7 +23,7 @@ pub struct SimPoint {
     pub max_db: Option<f64>,
     pub rms_db: Option<f64>,
     pub resets_per_period: Option<f64>,
-    pub stopped: Option<String>,
+    pub stopped: Option<StopReason>,
 }
 
 /// The exact steady state at [`SIMULATED_HZ`], one frequency after another, each as the core's
@@ -64,7 +64,7 @@ impl SimPointsWork {
                         max_db: None,
                         rms_db: None,
                         resets_per_period: None,
-                        stopped: Some(format!("not simulated: {e}")),
+                        stopped: Some(StopReason::NotSimulated(e)),
                     });
                     return Ok(());
                 }

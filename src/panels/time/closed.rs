@@ -16,7 +16,8 @@ const CURSOR_ID: &str = "time-cursor";
 
 /// The controls, e(t) with its resets, and (with an element) its output u_R beside it, its
 /// resetting state beside the phase portrait; the cursor's frame for the plots below.
-pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
+pub fn show(ui: &mut egui::Ui, run: &SimResult, period_s: f64, h: f32) -> Frame {
+    let c = &run.signals;
     let lw = crate::style::line_width(ui.ctx());
     let t_end = c.t.last().copied().unwrap_or(period_s);
     let frame = animation::controls(ui, CURSOR_ID, t_end, period_s, &c.resets_s);
@@ -32,7 +33,7 @@ pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
     let e_width = if has_u_r { half } else { ui.available_width() };
     // One line either way, so the plots below do not move when a reset flashes.
     let flashing_sides =
-        (frame.flashing.clone().last()).and_then(|k| Some((k, *c.u_r_at_resets.get(k)?)));
+        (frame.flashing.clone().last()).and_then(|k| Some((k, *run.u_r_at_resets.get(k)?)));
     if let Some((k, [a, b])) = flashing_sides {
         ui.colored_label(
             RESET_COLOR,
@@ -72,7 +73,7 @@ pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
                 .label_formatter(time_label(""))
                 .y_axis_label("u_R")
                 .show(ui, |p| {
-                    let pts = animation::with_jumps(&c.t, &c.u_r, &c.resets_s, &c.u_r_at_resets);
+                    let pts = animation::with_jumps(&c.t, &c.u_r, &c.resets_s, &run.u_r_at_resets);
                     p.line(
                         Line::new(
                             "u_R (the element's output, jumps at the resets)",
@@ -82,7 +83,7 @@ pub fn show(ui: &mut egui::Ui, c: &SimResult, period_s: f64, h: f32) -> Frame {
                     );
                     animation::marks(p, &frame, &c.resets_s, lw, |tr| {
                         let k = c.resets_s.partition_point(|&r| r < tr);
-                        match c.u_r_at_resets.get(k) {
+                        match run.u_r_at_resets.get(k) {
                             Some(&[_, after]) => after,
                             None => value_after(&c.t, &c.u_r, tr),
                         }

@@ -27,8 +27,7 @@ use crate::design::BuiltDesign;
 use crate::error::{frequencies, Error, Param, Result, Work};
 use crate::sim::{
     simulate_closed_loop, Reference, ResetLaw, SimOptions, SimResult, SteadyState, StopReason,
-    MAX_HARMONICS,
-    MAX_RESETS,
+    MAX_HARMONICS, MAX_RESETS,
 };
 
 /// The base-linear transient must have decayed by this factor where the window starts.

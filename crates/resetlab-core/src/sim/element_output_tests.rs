@@ -58,22 +58,22 @@ fn closed_loop_u_r_is_c_x_plus_d_e_of_the_recorded_state_and_error() {
         let (el, r) = fore_loop(element, law, 3000);
         assert_eq!(el.order(), 1);
         assert!(r.stopped.is_none(), "{law:?}: {:?}", r.stopped);
-        assert!(!r.resets_s.is_empty(), "{law:?}: no resets");
-        assert_eq!(r.u_r.len(), r.t.len());
-        assert_eq!(r.x_reset.len(), r.t.len());
-        assert_eq!(r.u_r_at_resets.len(), r.resets_s.len());
-        let scale = r.u_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(!r.signals.resets_s.is_empty(), "{law:?}: no resets");
+        assert_eq!(r.signals.u_r.len(), r.signals.t.len());
+        assert_eq!(r.signals.x_reset.len(), r.signals.t.len());
+        assert_eq!(r.u_r_at_resets.len(), r.signals.resets_s.len());
+        let scale = r.signals.u_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(scale > 0.0, "{law:?}: u_R ≡ 0");
         // e = r − y is a difference of O(|r|) terms: rounded to ~ε|r|, and D e with it.
-        let r_max = r.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let r_max = r.signals.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let tol = 1e-12 * (scale + el.sys.d.abs() * r_max);
-        for i in 0..r.t.len() {
-            let want = from_state(&el, r.x_reset[i], r.e[i]);
+        for i in 0..r.signals.t.len() {
+            let want = from_state(&el, r.signals.x_reset[i], r.signals.e[i]);
             assert!(
-                (r.u_r[i] - want).abs() <= tol,
+                (r.signals.u_r[i] - want).abs() <= tol,
                 "{law:?}, t = {}: u_R {} vs C x + D e {want}",
-                r.t[i],
-                r.u_r[i]
+                r.signals.t[i],
+                r.signals.u_r[i]
             );
         }
     }
@@ -101,29 +101,42 @@ fn u_r_jumps_by_c_times_a_rho_minus_one_times_the_state_before_each_reset() {
     for element in [None, Some(fore_with_feedthrough())] {
         let (el, r) = fore_loop(element, ResetLaw::Dwell { tau_s: 0.01 }, 200_000);
         let gamma = el.a_rho[(0, 0)];
-        let u_max = r.u_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let u_max = r.signals.u_r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut checked = 0;
-        for (k, &tr) in r.resets_s.iter().enumerate() {
-            let prev = if k > 0 { r.resets_s[k - 1] } else { 0.0 };
-            let next = r.resets_s.get(k + 1).copied().unwrap_or(f64::INFINITY);
+        for (k, &tr) in r.signals.resets_s.iter().enumerate() {
+            let prev = if k > 0 {
+                r.signals.resets_s[k - 1]
+            } else {
+                0.0
+            };
+            let next = r
+                .signals
+                .resets_s
+                .get(k + 1)
+                .copied()
+                .unwrap_or(f64::INFINITY);
             // The first sample after the reset (a sample at t ≥ t_r is emitted after it).
-            let j = r.t.partition_point(|&t| t < tr);
-            if j < 4 || j + 4 > r.t.len() || r.t[j - 4] <= prev || r.t[j + 3] >= next {
+            let j = r.signals.t.partition_point(|&t| t < tr);
+            if j < 4
+                || j + 4 > r.signals.t.len()
+                || r.signals.t[j - 4] <= prev
+                || r.signals.t[j + 3] >= next
+            {
                 continue;
             }
-            let before = |f: &[f64]| cubic_at(&r.t[j - 4..j], &f[j - 4..j], tr);
-            let after = |f: &[f64]| cubic_at(&r.t[j..j + 4], &f[j..j + 4], tr);
-            let x_minus = before(&r.x_reset);
-            let jump = after(&r.u_r) - before(&r.u_r);
+            let before = |f: &[f64]| cubic_at(&r.signals.t[j - 4..j], &f[j - 4..j], tr);
+            let after = |f: &[f64]| cubic_at(&r.signals.t[j..j + 4], &f[j..j + 4], tr);
+            let x_minus = before(&r.signals.x_reset);
+            let jump = after(&r.signals.u_r) - before(&r.signals.u_r);
             let want = el.sys.c[0] * (gamma - 1.0) * x_minus;
             // The values the run records on both sides of the instant.
             let [a, b] = r.u_r_at_resets[k];
             assert!(
-                (a - before(&r.u_r)).abs() <= 1e-4 * want.abs()
-                    && (b - after(&r.u_r)).abs() <= 1e-4 * want.abs(),
+                (a - before(&r.signals.u_r)).abs() <= 1e-4 * want.abs()
+                    && (b - after(&r.signals.u_r)).abs() <= 1e-4 * want.abs(),
                 "reset {k}: recorded u_R {a:e} → {b:e}, samples give {:e} → {:e}",
-                before(&r.u_r),
-                after(&r.u_r)
+                before(&r.signals.u_r),
+                after(&r.signals.u_r)
             );
             assert!(
                 (b - a - want).abs() <= 1e-4 * want.abs(),
@@ -158,10 +171,13 @@ fn open_loop_clegg_output_is_the_reset_integral_of_the_sine() {
     );
     opts.samples = 5000;
     let r = simulate_open_loop(&el, &opts).unwrap();
-    assert_eq!(r.u_r, r.u, "open loop: u is the element's output");
-    assert_eq!(r.resets_s.len(), 5);
+    assert_eq!(
+        r.signals.u_r, r.signals.u,
+        "open loop: u is the element's output"
+    );
+    assert_eq!(r.signals.resets_s.len(), 5);
     assert_eq!(r.u_r_at_resets.len(), 5);
-    for (k, tr) in r.resets_s.iter().enumerate() {
+    for (k, tr) in r.signals.resets_s.iter().enumerate() {
         let want = (k + 1) as f64 * PI / w;
         assert!((tr - want).abs() < 1e-12, "reset {k} at {tr}, want {want}");
     }
@@ -175,9 +191,9 @@ fn open_loop_clegg_output_is_the_reset_integral_of_the_sine() {
         }
     };
     let mut n = 0;
-    for (&t, &u) in r.t.iter().zip(&r.u_r) {
+    for (&t, &u) in r.signals.t.iter().zip(&r.signals.u_r) {
         // Next to a reset, which side a sample lies on is rounding.
-        if r.resets_s.iter().any(|&tr| (t - tr).abs() < 1e-9) {
+        if r.signals.resets_s.iter().any(|&tr| (t - tr).abs() < 1e-9) {
             continue;
         }
         assert!((u - truth(t)).abs() < 1e-12, "t = {t}: {u} vs {}", truth(t));
@@ -208,6 +224,6 @@ fn a_loop_without_reset_element_has_no_u_r() {
         ResetLaw::Exact,
     );
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    assert!(!r.t.is_empty() && r.u_r.is_empty() && r.x_reset.is_empty());
+    assert!(!r.signals.t.is_empty() && r.signals.u_r.is_empty() && r.signals.x_reset.is_empty());
     assert!(r.u_r_at_resets.is_empty());
 }

@@ -51,8 +51,10 @@ pub enum StopReason {
     },
     /// The run ended without a steady state (and without stopping).
     NoSteadyState,
-    /// The simulation refused the run.
+    /// The simulation refused the run (a sweep's point, said so).
     NotSimulated(Error),
+    /// The run could not start or went on (the two-reset law found no orbit …): the error alone.
+    Failed(Error),
     /// A reason known only by its text (read back from a saved result).
     Other(String),
 }
@@ -143,6 +145,7 @@ impl fmt::Display for StopReason {
             ),
             Self::NoSteadyState => f.write_str("the run gave no steady state"),
             Self::NotSimulated(e) => write!(f, "not simulated: {e}"),
+            Self::Failed(e) => write!(f, "{e}"),
             Self::Other(text) => f.write_str(text),
         }
     }

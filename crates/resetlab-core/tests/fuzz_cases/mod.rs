@@ -299,14 +299,16 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
         Ok(r) => {
             finite(
                 "simulation samples",
-                r.t.iter()
-                    .chain(&r.e)
-                    .chain(&r.u)
-                    .chain(&r.y)
-                    .chain(&r.r)
+                r.signals
+                    .t
+                    .iter()
+                    .chain(&r.signals.e)
+                    .chain(&r.signals.u)
+                    .chain(&r.signals.y)
+                    .chain(&r.signals.r)
                     .copied(),
             )?;
-            finite("reset instants", r.resets_s.iter().copied())?;
+            finite("reset instants", r.signals.resets_s.iter().copied())?;
             if let Some(ss) = &r.steady_state {
                 if r.stopped.is_some() {
                     return Err(Failure("steady state reported from a stopped run".into()));

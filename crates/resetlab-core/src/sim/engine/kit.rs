@@ -150,7 +150,9 @@ impl Kit {
             res.signals.x_reset.push(self.outv[4]);
         }
         if self.has_u_r {
-            res.signals.u_r.push(self.outv[4 + usize::from(self.has_x_reset)]);
+            res.signals
+                .u_r
+                .push(self.outv[4 + usize::from(self.has_x_reset)]);
         }
     }
 

@@ -19,9 +19,25 @@ fn chattering_design_terminates_and_reports() {
     );
     opts.max_resets = 500;
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    let why = r.stopped.as_ref().map(ToString::to_string).unwrap_or_default();
+    let why = r
+        .stopped
+        .as_ref()
+        .map(ToString::to_string)
+        .unwrap_or_default();
     assert!(why.starts_with("chattering: 500 resets"), "{why}");
-    assert_eq!(r.resets_s.len(), 500);
+    assert!(
+        matches!(
+            r.stopped,
+            Some(StopReason::Chattering {
+                resets: 500,
+                limit: 500,
+                ..
+            })
+        ),
+        "{:?}",
+        r.stopped
+    );
+    assert_eq!(r.signals.resets_s.len(), 500);
     assert!(r.steady_state.is_none());
 }
 
@@ -33,15 +49,34 @@ fn an_unstable_loop_is_reported_not_plotted_blank() {
     let b = d.build().unwrap();
     let opts = SimOptions::new(Reference::step(1.0).unwrap(), 0.05, ResetLaw::Exact);
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    let why = r.stopped.as_ref().map(ToString::to_string).unwrap_or_default();
+    let why = r
+        .stopped
+        .as_ref()
+        .map(ToString::to_string)
+        .unwrap_or_default();
     assert!(why.starts_with("unstable"), "{why}");
     assert!(why.contains("pole at s = "), "{why}");
+    let stop = r.stopped.as_ref().unwrap();
+    assert!(stop.is_unstable(), "{stop:?}");
+    assert!(
+        matches!(
+            stop,
+            StopReason::Unstable { pole: Some(_), .. } | StopReason::UnstableBaseLinear { .. }
+        ),
+        "{stop:?}"
+    );
     assert!(r.unstable_pole.unwrap().re > 0.0);
     assert!(
-        r.t.len() > 1,
+        r.signals.t.len() > 1,
         "the growth up to the stop is kept for the plot"
     );
-    assert!(r.e.iter().chain(&r.u).chain(&r.y).all(|x| x.is_finite()));
+    assert!(r
+        .signals
+        .e
+        .iter()
+        .chain(&r.signals.u)
+        .chain(&r.signals.y)
+        .all(|x| x.is_finite()));
     assert!(r.steady_state.is_none());
 }
 
@@ -114,9 +149,27 @@ fn located_crossings_count_against_the_step_budget() {
     opts.max_step = Some(step);
     opts.samples = 50;
     let r = simulate_closed_loop(&b, &opts).unwrap();
-    let why = r.stopped.as_ref().map(ToString::to_string).unwrap_or_default();
+    let why = r
+        .stopped
+        .as_ref()
+        .map(ToString::to_string)
+        .unwrap_or_default();
     assert!(why.starts_with("work budget"), "{why}");
-    assert_eq!(r.resets_s.len(), 1, "the dwell allows the first reset only");
+    assert!(
+        matches!(r.stopped, Some(StopReason::WorkBudget { .. })),
+        "{:?}",
+        r.stopped
+    );
+    assert_eq!(
+        r.signals.resets_s.len(),
+        1,
+        "the dwell allows the first reset only"
+    );
     assert!(r.steady_state.is_none());
-    assert!(r.t.iter().chain(&r.e).all(|v| v.is_finite()));
+    assert!(r
+        .signals
+        .t
+        .iter()
+        .chain(&r.signals.e)
+        .all(|v| v.is_finite()));
 }

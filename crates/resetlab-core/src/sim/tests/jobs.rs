@@ -19,7 +19,7 @@ fn a_job_in_slices_equals_the_one_shot_run_and_grows_monotonically() {
     all[0].harmonics = 3;
     for opts in &all {
         let once = simulate_closed_loop(&b, opts).unwrap();
-        assert!(!once.resets_s.is_empty() || opts.reference.period().is_none());
+        assert!(!once.signals.resets_s.is_empty() || opts.reference.period().is_none());
         for slice in [1u64, 7, 1000] {
             let mut job = SimJob::closed_loop(&b, opts).unwrap();
             let (mut len, mut resets, mut calls) = (0usize, 0usize, 0usize);
@@ -29,14 +29,17 @@ fn a_job_in_slices_equals_the_one_shot_run_and_grows_monotonically() {
                 assert!(p.steps <= slice && p.fraction >= last.fraction && p.t_s >= last.t_s);
                 let part = job.partial();
                 // Only growth: earlier samples and resets never change.
-                assert!(part.t.len() >= len && part.resets_s.len() >= resets);
-                assert_eq!(part.e[..len], once.e[..len]);
-                assert_eq!(part.resets_s[..resets], once.resets_s[..resets]);
+                assert!(part.signals.t.len() >= len && part.signals.resets_s.len() >= resets);
+                assert_eq!(part.signals.e[..len], once.signals.e[..len]);
+                assert_eq!(
+                    part.signals.resets_s[..resets],
+                    once.signals.resets_s[..resets]
+                );
                 assert_eq!(
                     part.steady_state.is_some(),
                     p.done && once.steady_state.is_some()
                 );
-                (len, resets, last) = (part.t.len(), part.resets_s.len(), p);
+                (len, resets, last) = (part.signals.t.len(), part.signals.resets_s.len(), p);
                 calls += 1;
             }
             assert!(last.done && last.fraction == 1.0);
@@ -92,7 +95,10 @@ fn a_job_moves_to_a_thread_and_cancels_by_drop() {
     let done = std::thread::spawn(move || job.finish().unwrap())
         .join()
         .unwrap();
-    assert_eq!(done.t[..partial.t.len()], partial.t[..]);
+    assert_eq!(
+        done.signals.t[..partial.signals.t.len()],
+        partial.signals.t[..]
+    );
     assert_eq!(done, simulate_closed_loop(&b, &opts).unwrap());
     // A job dropped half way leaves nothing behind; a new one starts from scratch.
     let mut job = SimJob::closed_loop(&b, &opts).unwrap();

@@ -57,7 +57,7 @@ fn reset_instants_and_metrics_match_the_bisection_engine() {
         let r = run_case(name, f, t_end, law, harm, false);
         let label = format!("{name} {f} Hz {} {t_end} s", law.label());
         let before: Vec<f64> = serde_json::from_value(case["resets_s"].clone()).unwrap();
-        assert_eq!(r.resets_s.len(), before.len(), "{label}");
+        assert_eq!(r.signals.resets_s.len(), before.len(), "{label}");
         assert_eq!(
             r.stopped.as_ref().map(ToString::to_string),
             serde_json::from_value::<Option<String>>(case["stopped"].clone()).unwrap()
@@ -65,8 +65,8 @@ fn reset_instants_and_metrics_match_the_bisection_engine() {
         let moved = (law != ResetLaw::TwoReset).then(|| run_case(name, f, t_end, law, harm, true));
         let sens = moved
             .as_ref()
-            .map_or(0.0, |m| max_diff(&r.resets_s, &m.resets_s));
-        let d = max_diff(&r.resets_s, &before);
+            .map_or(0.0, |m| max_diff(&r.signals.resets_s, &m.signals.resets_s));
+        let d = max_diff(&r.signals.resets_s, &before);
         if matches!(law, ResetLaw::Sampled { .. }) {
             assert_eq!(d, 0.0, "{label}");
         }
@@ -135,7 +135,7 @@ fn crossings_take_the_fast_path() {
     let mut job = SimJob::closed_loop(&b, &opts).unwrap();
     job.advance(Budget::Unlimited).unwrap();
     let (stats, fallbacks) = job.flow_stats().unwrap();
-    assert_eq!(stats.located as usize, job.partial().resets_s.len());
+    assert_eq!(stats.located as usize, job.partial().signals.resets_s.len());
     assert_eq!(stats.bisected, 0, "{stats:?}");
     assert_eq!(fallbacks, 0);
     // The step count is the engine's: t_end/Δ plus one restart per crossing.
@@ -205,8 +205,12 @@ fn the_bisection_fallback_finds_the_same_instants() {
             "{stats:?}"
         );
         let slow = job.finish().unwrap();
-        assert_eq!(slow.resets_s.len(), fast.resets_s.len(), "{name}");
-        let d = max_diff(&slow.resets_s, &fast.resets_s);
+        assert_eq!(
+            slow.signals.resets_s.len(),
+            fast.signals.resets_s.len(),
+            "{name}"
+        );
+        let d = max_diff(&slow.signals.resets_s, &fast.signals.resets_s);
         assert!(d < 1e-10, "{name}: {d:e}");
         let (a, c) = (slow.steady_state.unwrap(), fast.steady_state.unwrap());
         assert!((a.rms / c.rms - 1.0).abs() < 1e-9, "{name}");
@@ -233,8 +237,8 @@ fn a_step_too_long_for_the_series_falls_back_to_the_exact_paths() {
     let (stats, fallbacks) = job.flow_stats().unwrap();
     assert!(fallbacks > 0, "{stats:?} {fallbacks}");
     let coarse = job.finish().unwrap();
-    assert_eq!(coarse.resets_s.len(), fine.resets_s.len());
-    assert!(max_diff(&coarse.resets_s, &fine.resets_s) < 1e-9);
+    assert_eq!(coarse.signals.resets_s.len(), fine.signals.resets_s.len());
+    assert!(max_diff(&coarse.signals.resets_s, &fine.signals.resets_s) < 1e-9);
     let (c, f) = (coarse.steady_state.unwrap(), fine.steady_state.unwrap());
     for (a, b) in [
         (c.rms, f.rms),

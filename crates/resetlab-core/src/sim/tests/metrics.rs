@@ -18,7 +18,7 @@ fn linear_pid_rms_is_sensitivity_over_root_two() {
             "{f} Hz: {} vs {expect}",
             ss.rms
         );
-        assert!(ss.periodic && r.resets_s.is_empty());
+        assert!(ss.periodic && r.signals.resets_s.is_empty());
     }
 }
 
@@ -75,9 +75,9 @@ fn steady_state_metrics_do_not_depend_on_the_samples() {
     assert_eq!(c.rms, fi.rms);
     assert_eq!(c.max_abs, fi.max_abs);
     // The dense samples of the last period (the sample grid divides the period).
-    let dt = fine.t[1] - fine.t[0];
+    let dt = fine.signals.t[1] - fine.signals.t[0];
     let m = ((1.0 / f) / dt).round() as usize;
-    let tail = &fine.e[fine.e.len() - 1 - m..fine.e.len() - 1];
+    let tail = &fine.signals.e[fine.signals.e.len() - 1 - m..fine.signals.e.len() - 1];
     let dense_rms = (tail.iter().map(|e| e * e).sum::<f64>() / m as f64).sqrt();
     let dense_max = tail.iter().fold(0.0f64, |a, e| a.max(e.abs()));
     let dense_iae = tail.iter().map(|e| e.abs()).sum::<f64>() * dt;
@@ -97,9 +97,9 @@ fn steady_state_metrics_do_not_depend_on_the_samples() {
         c.iae_per_period
     );
     // The coarse plot under-resolves the ringing: its own sample RMS is off by several %.
-    let cdt = coarse.t[1] - coarse.t[0];
+    let cdt = coarse.signals.t[1] - coarse.signals.t[0];
     let cm = ((1.0 / f) / cdt).round() as usize;
-    let ctail = &coarse.e[coarse.e.len() - 1 - cm..coarse.e.len() - 1];
+    let ctail = &coarse.signals.e[coarse.signals.e.len() - 1 - cm..coarse.signals.e.len() - 1];
     let sample_rms = (ctail.iter().map(|e| e * e).sum::<f64>() / cm as f64).sqrt();
     assert!((sample_rms / dense_rms - 1.0).abs() > 1e-3);
     let report = coarse.two_reset.unwrap();

@@ -31,12 +31,12 @@ fn open_loop_reset_instants_are_the_zero_crossings_of_r() {
         }
     }
     assert_eq!(
-        r.resets_s.len(),
+        r.signals.resets_s.len(),
         truth.len(),
         "{:?} vs {truth:?}",
-        r.resets_s
+        r.signals.resets_s
     );
-    for (a, b) in r.resets_s.iter().zip(&truth) {
+    for (a, b) in r.signals.resets_s.iter().zip(&truth) {
         assert!((a - b).abs() < 1e-12, "{a} vs {b}");
     }
 }
@@ -110,7 +110,7 @@ fn closed_loop_reset_instants_match_an_independent_rk4() {
         let h = Hybrid::closed_loop(&cl, b.element.as_ref(), &reference).unwrap();
         let t_end = 0.3;
         let opts = SimOptions::new(reference, t_end, ResetLaw::Exact);
-        let ours = simulate_closed_loop(&b, &opts).unwrap().resets_s;
+        let ours = simulate_closed_loop(&b, &opts).unwrap().signals.resets_s;
         let truth = rk4_resets(&h, t_end, 1e-6);
         assert!(ours.len() > 5, "{name}");
         assert_eq!(ours.len(), truth.len(), "{name}");
@@ -139,12 +139,12 @@ fn sosre_set1_at_its_w_lb_resets_twice_per_period() {
 fn dwell_and_sampled_laws_do_what_they_say() {
     let tau = 2e-3;
     let r = closed("set1-fosre", 4.0, 1.0, ResetLaw::Dwell { tau_s: tau });
-    assert!(r.resets_s.len() > 4);
-    assert!(r.resets_s.windows(2).all(|w| w[1] - w[0] >= tau));
+    assert!(r.signals.resets_s.len() > 4);
+    assert!(r.signals.resets_s.windows(2).all(|w| w[1] - w[0] >= tau));
     let fs = 10_000.0;
     let r = closed("set1-fosre", 4.0, 1.0, ResetLaw::Sampled { f_s_hz: fs });
-    assert!(r.resets_s.len() > 4);
-    for t in &r.resets_s {
+    assert!(r.signals.resets_s.len() > 4);
+    for t in &r.signals.resets_s {
         let k = t * fs;
         assert!(
             (k - k.round()).abs() < 1e-6,
@@ -168,8 +168,18 @@ fn a_zero_reference_into_a_zero_gain_stays_at_rest() {
     opts.harmonics = 2;
     let r = simulate_closed_loop(&b, &opts).unwrap();
     assert!(r.stopped.is_none(), "{:?}", r.stopped);
-    assert!(r.resets_s.is_empty(), "{} resets", r.resets_s.len());
-    assert!(r.e.iter().chain(&r.u).chain(&r.y).all(|&v| v == 0.0));
+    assert!(
+        r.signals.resets_s.is_empty(),
+        "{} resets",
+        r.signals.resets_s.len()
+    );
+    assert!(r
+        .signals
+        .e
+        .iter()
+        .chain(&r.signals.u)
+        .chain(&r.signals.y)
+        .all(|&v| v == 0.0));
     let ss = r.steady_state.expect("a resting loop is periodic");
     assert_eq!((ss.rms, ss.max_abs, ss.iae_per_period), (0.0, 0.0, 0.0));
 }
