@@ -326,14 +326,16 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
                 let r = simulate_closed_loop(&b, &opts).map_err(e)?;
                 let t_from = (periods - 2.0) / fr;
                 let pick = |v: &Vec<f64>| -> Vec<(f64, f64)> {
-                    r.t.iter()
+                    r.signals
+                        .t
+                        .iter()
                         .zip(v)
                         .filter(|(t, _)| **t >= t_from)
                         .map(|(t, y)| (*t - t_from, *y))
                         .collect()
                 };
-                s.push((name.clone(), pick(&r.e)));
-                u.push((name.clone(), pick(&r.u)));
+                s.push((name.clone(), pick(&r.signals.e)));
+                u.push((name.clone(), pick(&r.signals.u)));
             }
             let tag = format!("{fr}").replace('.', "_");
             figs.push(Figure {
@@ -368,7 +370,15 @@ pub fn all_figures(law: ResetLaw) -> Result<Vec<Figure>, String> {
         let mut opts = SimOptions::new(Reference::step(1.0).map_err(e)?, 0.05, ResetLaw::Exact);
         opts.samples = 2000;
         let r = simulate_closed_loop(&b, &opts).map_err(e)?;
-        s.push((name, r.t.iter().zip(&r.y).map(|(t, y)| (*t, *y)).collect()));
+        s.push((
+            name,
+            r.signals
+                .t
+                .iter()
+                .zip(&r.signals.y)
+                .map(|(t, y)| (*t, *y))
+                .collect(),
+        ));
     }
     figs.push(Figure {
         file: "fig_step".into(),

@@ -104,8 +104,8 @@
 //! let fore = ResetElement::fore(hz_to_rad_s(5.0), 0.2)?;
 //! let opts = SimOptions::new(Reference::sine(1.0, hz_to_rad_s(1.3))?, 2.0, ResetLaw::Exact);
 //! let run = simulate_open_loop(&fore, &opts)?;
-//! assert_eq!(run.resets_s.len(), 5);
-//! for (k, t) in run.resets_s.iter().enumerate() {
+//! assert_eq!(run.signals.resets_s.len(), 5);
+//! for (k, t) in run.signals.resets_s.iter().enumerate() {
 //!     assert!((t - (k + 1) as f64 / 2.6).abs() < 1e-9);
 //! }
 //!
