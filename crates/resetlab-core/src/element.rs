@@ -399,7 +399,11 @@ mod tests {
             let pci = ResetElement::pci(w_ri, 0.0).unwrap();
             let g = harmonics_at(&pci, w, &[1, 3, 5]).unwrap();
             let g1 = 1.0 + w_ri / w * Complex64::new(4.0 / PI, -1.0);
-            assert!((g[0] - g1).norm() < 1e-12 * g1.norm(), "{w}: {} vs {g1}", g[0]);
+            assert!(
+                (g[0] - g1).norm() < 1e-12 * g1.norm(),
+                "{w}: {} vs {g1}",
+                g[0]
+            );
             for (k, n) in [(1, 3.0), (2, 5.0)] {
                 let gn = w_ri * 4.0 / (n * PI * w);
                 assert!((g[k] - gn).norm() < 1e-12 * gn, "{w}, n = {n}: {}", g[k]);

@@ -55,7 +55,8 @@ const W_RI: ParamSpec = ParamSpec {
     default: 10.0,
     scale: Scale::Log,
     integer: false,
-    tooltip: "ω_ri: corner of the PCI, where its resetting integral path equals its proportional path",
+    tooltip:
+        "ω_ri: corner of the PCI, where its resetting integral path equals its proportional path",
     rule: None,
 };
 

@@ -75,7 +75,7 @@ impl FactorSpec {
             FactorSpec::Gain { k } => {
                 if finite("k", k)?.abs() > KP_MAX {
                     return Err(Error::Parameter {
-                        name: "k",
+                        name: "k".into(),
                         requirement: "must be a finite number with |k| ≤ 1e12",
                         value: k,
                     });
@@ -160,7 +160,7 @@ fn damping(name: &'static str, zeta: f64, zero_ok: bool) -> Result<f64> {
         Ok(zeta)
     } else {
         Err(Error::Parameter {
-            name,
+            name: name.into(),
             requirement: if zero_ok {
                 "must lie in [0, 1000]"
             } else {

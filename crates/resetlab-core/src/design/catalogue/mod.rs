@@ -158,7 +158,7 @@ impl Slot<'_> {
             (Slot::Count(n, _), Given::Real(v)) => {
                 if !(v.is_finite() && v >= 0.0 && v.fract() == 0.0) {
                     return Err(Error::Parameter {
-                        name: p.label,
+                        name: p.label.into(),
                         requirement: "must be a whole number ≥ 0",
                         value: v,
                     });
