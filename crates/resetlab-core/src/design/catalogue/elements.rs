@@ -249,6 +249,23 @@ impl ElementSpec {
     }
 }
 
+/// The slots of ω_rα, β, γ of a SORE or a SOSRE (the same fields; only the reset differs).
+fn second_order_slots(s: &mut ElementSpec) -> Vec<Slot<'_>> {
+    match s {
+        ElementSpec::Sore {
+            w_ra_hz,
+            beta,
+            gamma,
+        }
+        | ElementSpec::Sosre {
+            w_ra_hz,
+            beta,
+            gamma,
+        } => vec![Slot::Real(w_ra_hz), Slot::Real(beta), Slot::Real(gamma)],
+        _ => Vec::new(),
+    }
+}
+
 /// Every element kind, in the side panel's order.
 pub const ELEMENTS: &[ElementEntry] = &[
     ElementEntry {
@@ -340,14 +357,7 @@ pub const ELEMENTS: &[ElementEntry] = &[
             beta: BETA.default,
             gamma: GAMMA.default,
         }),
-        slots: |s| match s {
-            ElementSpec::Sore {
-                w_ra_hz,
-                beta,
-                gamma,
-            } => vec![Slot::Real(w_ra_hz), Slot::Real(beta), Slot::Real(gamma)],
-            _ => Vec::new(),
-        },
+        slots: second_order_slots,
         build: |s| match s {
             ElementSpec::Sore {
                 w_ra_hz,
@@ -369,14 +379,7 @@ pub const ELEMENTS: &[ElementEntry] = &[
             beta: BETA.default,
             gamma: GAMMA.default,
         }),
-        slots: |s| match s {
-            ElementSpec::Sosre {
-                w_ra_hz,
-                beta,
-                gamma,
-            } => vec![Slot::Real(w_ra_hz), Slot::Real(beta), Slot::Real(gamma)],
-            _ => Vec::new(),
-        },
+        slots: second_order_slots,
         build: |s| match s {
             ElementSpec::Sosre {
                 w_ra_hz,

@@ -145,12 +145,28 @@ fn get_of_set_is_the_value_for_every_parameter() {
     }
     // On a design: every name the catalogue knows, where the design has it.
     let mut d = preset("set1-fosre").unwrap();
+    let mut set = 0;
     for name in param_names() {
+        // A parameter of another element kind only (the PCI's ω_ri) has no place in a FOSRE.
+        if d.param(name).is_err() {
+            assert!(
+                ELEMENTS
+                    .iter()
+                    .any(|e| e.kind != "fosre" && e.params.iter().any(|q| q.name == name)),
+                "{name}"
+            );
+            continue;
+        }
+        set += 1;
         let p = param(name).unwrap();
         let v = inside(p);
         d.set_param(name, v).unwrap();
         assert_eq!(d.param(name).unwrap(), Some(v), "{name}");
     }
+    assert!(
+        set >= DESIGN_PARAMS.len() + 7,
+        "only {set} parameters set on the FOSRE design"
+    );
     for f in FACTORS {
         for p in f.params {
             let mut spec = f.default_spec();
@@ -311,7 +327,7 @@ fn switching_kind_keeps_the_shared_parameters() {
         })
     );
     assert!(pid.set_element_kind("general").is_err());
-    assert!(pid.set_element_kind("pci").is_err());
+    assert!(pid.set_element_kind("no-such-kind").is_err());
 }
 
 #[test]
