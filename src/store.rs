@@ -80,10 +80,12 @@ struct Keyed<K, V> {
     value: V,
 }
 
-/// Whether two keys are the same inputs. `==`, or the same printed value: a design holding a NaN
-/// (which a file may carry) is not `==` to itself, yet must not be rebuilt every frame.
+/// Whether two keys are the same inputs. `==`, or, for a key that is not `==` to itself (a design
+/// holding a NaN, which a file may carry), the same printed value, so that it is not rebuilt every
+/// frame. An ordinary edit costs one `==` and one self-comparison, never the printing.
+#[allow(clippy::eq_op)] // `a != a` is the test for a NaN inside the key
 fn same<K: PartialEq + std::fmt::Debug>(a: &K, b: &K) -> bool {
-    a == b || format!("{a:?}") == format!("{b:?}")
+    a == b || (a != a && format!("{a:?}") == format!("{b:?}"))
 }
 
 impl<K: PartialEq + std::fmt::Debug, V> Keyed<K, V> {
@@ -350,5 +352,24 @@ impl Store {
             .as_ref()
             .ok()
             .map(|b| resetlab_core::units::rad_s_to_hz(b.w_c))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::same;
+
+    #[test]
+    fn keys_holding_a_nan_are_the_same_inputs_and_an_edit_is_not() {
+        let mut d = resetlab_core::presets::preset("set1-fosre").expect("preset");
+        assert!(same(&d, &d.clone()));
+        let mut edited = d.clone();
+        edited.controller.w_c_hz *= 1.01;
+        assert!(!same(&d, &edited));
+        // A NaN is not `==` to itself: the printed value decides, so a NaN design is built once.
+        d.controller.w_c_hz = f64::NAN;
+        assert!(d != d.clone());
+        assert!(same(&d, &d.clone()));
+        assert!(!same(&d, &edited));
     }
 }
