@@ -41,6 +41,8 @@
 use crate::design::{Design, ElementSpec};
 
 mod elements;
+#[cfg(test)]
+mod factor_tests;
 mod factors;
 mod loop_params;
 mod markdown;
