@@ -170,8 +170,9 @@ impl ResetLabApp {
 
     /// Every series of the current view as CSV (long format, units in the header).
     pub fn current_csv(&mut self) -> String {
-        let needs = crate::panels::panel(self.state.shared.tab).needs(&egui::Context::default());
-        self.store.serve_sweeps(&self.state, needs);
+        // The CSV is of the curves on screen: the sweeps (a job's results are exported as they are).
+        self.store
+            .serve_sweeps(&self.state, crate::store::Needs::SWEEPS);
         match View::current(&self.state, &self.store, &self.jobs, false) {
             Some(Ok(view)) => crate::panels::panel(self.state.shared.tab).csv(&view),
             _ => String::new(),
