@@ -49,7 +49,7 @@ fn main() {
     let per = t0.elapsed().as_secs_f64() / reps as f64;
     let el = design.element.as_ref().expect("element");
     let lure = LureForm::from_design(&design).expect("Lur'e form");
-    let tail = lure.post().state_space();
+    let tail = lure.post().state_space().unwrap();
     println!(
         "hosisf sweep set1-fosre ({} element + {} loop states): 1000 freqs x harmonics 1..{N_MAX} + pseudo-sensitivity: \
          {:.3} ms per sweep (best {:.3} ms), {:.2} us per frequency",

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector, RowDVector};
 
-use crate::design::BuiltDesign;
+use crate::design::{BuiltDesign, GeneralLoop};
 use crate::error::{Error, Result};
 use crate::lti::StateSpace;
 
@@ -24,6 +24,12 @@ pub struct ClosedLoop {
     /// The plant input (the control input of the paper's figures) = c_p x + d_p r.
     pub c_p: RowDVector<f64>,
     pub d_p: f64,
+    /// The reset trigger q = c_q x + d_q r: the element resets when it crosses zero (e itself
+    /// in the paper's loop; C_s C_pre e in a general loop).
+    pub c_q: RowDVector<f64>,
+    pub d_q: f64,
+    /// True when the trigger is e itself (the paper's loop).
+    pub trigger_is_error: bool,
     /// Number of reset-element states (they come first in x).
     pub n_element: usize,
 }
@@ -78,6 +84,9 @@ pub fn close_loop(
     Ok(ClosedLoop {
         a,
         b,
+        c_q: k_x.clone(),
+        d_q: k_r,
+        trigger_is_error: true,
         c_e: k_x,
         d_e: k_r,
         c_y,
@@ -87,6 +96,126 @@ pub fn close_loop(
         c_p,
         d_p,
         n_element: if element.is_some() { nr } else { 0 },
+    })
+}
+
+/// One signal of the loop as an affine function of the states and of e: `x·row + e·on_e`.
+#[derive(Clone)]
+struct Signal {
+    row: RowDVector<f64>,
+    on_e: f64,
+}
+
+impl Signal {
+    /// self + k·other.
+    fn plus_scaled(&self, k: f64, other: &Signal) -> Signal {
+        Signal {
+            row: &self.row + &other.row * k,
+            on_e: self.on_e + other.on_e * k,
+        }
+    }
+}
+
+/// Close the general loop of docs/conventions.md ("The general loop"): e = r − y, v = C_pre e,
+/// the element driven by v, the trigger q = C_s v, u = C_pos (u_R + C_par v), y = G u. States
+/// [x_R; x_pre; x_s; x_par; x_pos; x_G], the element's first. Every signal is affine in (x, e);
+/// the feedthroughs around the loop give e (1 + y_e) = r − y_x x, solved once.
+pub fn close_general_loop(element: Option<&StateSpace>, g: &GeneralLoop) -> Result<ClosedLoop> {
+    let el = element.cloned().unwrap_or_else(|| StateSpace::gain(1.0));
+    let par = match &g.par {
+        Some(p) => p.state_space()?,
+        None => StateSpace::gain(0.0),
+    };
+    let blocks = [
+        el,
+        g.pre.state_space()?,
+        g.trigger.state_space()?,
+        par,
+        g.pos.state_space()?,
+        g.plant.state_space()?,
+    ];
+    let (r_, pre, trig, cpar, pos, plant) = (0, 1, 2, 3, 4, 5);
+    let offsets: Vec<usize> = blocks
+        .iter()
+        .scan(0, |acc, b| {
+            let o = *acc;
+            *acc += b.order();
+            Some(o)
+        })
+        .collect();
+    let n: usize = blocks.iter().map(StateSpace::order).sum();
+    // Block i's output C_i x_i + D_i (its input).
+    let out = |i: usize, input: &Signal| -> Signal {
+        let mut own = RowDVector::zeros(n);
+        own.columns_mut(offsets[i], blocks[i].order())
+            .copy_from(&blocks[i].c);
+        Signal {
+            row: own,
+            on_e: 0.0,
+        }
+        .plus_scaled(blocks[i].d, input)
+    };
+    let e = Signal {
+        row: RowDVector::zeros(n),
+        on_e: 1.0,
+    };
+    let v = out(pre, &e);
+    let q = out(trig, &v);
+    let u_r = out(r_, &v);
+    let p = out(cpar, &v);
+    let sum = u_r.plus_scaled(1.0, &p);
+    let u = out(pos, &sum);
+    let y = out(plant, &u);
+    // e = r − y ⇒ e (1 + y_e) = r − y_x x.
+    let den = 1.0 + y.on_e;
+    if den.abs() < 1e-12 {
+        return Err(Error::Infeasible(
+            "the loop has an ill-posed algebraic loop (1 + the feedthrough around it = 0)".into(),
+        ));
+    }
+    let k_x = &y.row * (-1.0 / den);
+    let k_r = 1.0 / den;
+    let inputs = [&v, &e, &v, &v, &sum, &u];
+    let mut a = DMatrix::zeros(n, n);
+    let mut b_e = DVector::zeros(n);
+    for (i, blk) in blocks.iter().enumerate() {
+        let (o, m) = (offsets[i], blk.order());
+        if m == 0 {
+            continue;
+        }
+        a.view_mut((o, o), (m, m)).copy_from(&blk.a);
+        let inp = inputs[i];
+        let mut rows = a.view_mut((o, 0), (m, n));
+        rows += &blk.b * &inp.row;
+        b_e.rows_mut(o, m).axpy(inp.on_e, &blk.b, 1.0);
+    }
+    let a = a + &b_e * &k_x;
+    let b = &b_e * k_r;
+    let close = |sig: &Signal| (&sig.row + &k_x * sig.on_e, sig.on_e * k_r);
+    let (c_e, d_e) = close(&e);
+    let (c_y, d_y) = close(&y);
+    let (c_u, d_u) = close(&u_r);
+    let (c_p, d_p) = close(&u);
+    let (c_q, d_q) = close(&q);
+    Ok(ClosedLoop {
+        a,
+        b,
+        c_e,
+        d_e,
+        c_y,
+        d_y,
+        c_u,
+        d_u,
+        c_p,
+        d_p,
+        c_q,
+        d_q,
+        trigger_is_error: g.pre.is_unit() && g.trigger.is_unit(),
+        n_element: if element.is_some() {
+            blocks[r_].order()
+        } else {
+            0
+        },
     })
 }
 
@@ -120,6 +249,9 @@ impl BuiltDesign {
 
     /// The closed loop, element states first.
     pub fn closed_loop(&self) -> Result<ClosedLoop> {
+        if let Some(g) = self.general() {
+            return close_general_loop(self.element.as_ref().map(|e| &e.sys), g);
+        }
         let pre = self
             .lead_state_space()?
             .then(&self.controller_state_space()?);

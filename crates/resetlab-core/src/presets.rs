@@ -30,14 +30,7 @@ pub fn names() -> impl Iterator<Item = &'static str> {
 }
 
 fn cglp_controller() -> ControllerSpec {
-    ControllerSpec {
-        kp: None,
-        w_i_hz: 15.0,
-        w_d_hz: 100.0,
-        w_t_hz: 225.0,
-        w_f_hz: 1500.0,
-        w_c_hz: 150.0,
-    }
+    ControllerSpec::paper()
 }
 
 fn pid_controller() -> ControllerSpec {
@@ -121,12 +114,14 @@ pub fn preset(name: &str) -> Result<Design> {
         _ => return Err(Error::UnknownPreset(name.to_string())),
     };
     Ok(Design {
+        version: None,
         name: name.to_string(),
         description,
         element,
         cglp: alpha.map(|alpha| CglpSpec { alpha }),
         controller,
         plant: PlantSpec::stage(),
+        loop_: None,
     })
 }
 

@@ -10,12 +10,13 @@ use serde::{Deserialize, Serialize};
 
 use super::lead::{Lead, LeadKind};
 use super::rules::{alpha_rule, kp_rule};
-use super::{Design, ElementSpec};
+use super::{Design, ElementSpec, GeneralLoop};
 use crate::element::ResetElement;
 use crate::error::{frequency, positive, Error, Result};
 use crate::hosidf::{harmonics_at, hosidf, HosidfResponse};
 use crate::lti::{StateSpace, KP_MAX};
 use crate::units::hz_to_rad_s;
+use std::sync::Arc;
 
 /// A frequency of the schema (Hz) in rad/s, inside the core's frequency range.
 pub(in crate::design) fn rad_s(name: &'static str, f_hz: f64) -> Result<f64> {
@@ -63,8 +64,13 @@ impl Design {
         self.element.as_ref().ok_or_else(no_element)?.build()
     }
 
-    /// Realise the whole design in rad/s, applying the α and k_p rules where not overridden.
+    /// Realise the whole design in rad/s, applying the α and k_p rules where not overridden; a
+    /// version-2 design realises its general loop as written (no rule unless its
+    /// `crossover_rule_hz` asks for one).
     pub fn build(&self) -> Result<BuiltDesign> {
+        if let Some(spec) = &self.loop_ {
+            return self.build_general(spec);
+        }
         let c = &self.controller;
         let w_f = rad_s("ω_f", c.w_f_hz)?;
         let w_c = rad_s("ω_c", c.w_c_hz)?;
@@ -132,6 +138,44 @@ impl Design {
             lead_ss,
             tail_blocks,
             tail_unit_kp,
+            general: None,
+        })
+    }
+
+    fn build_general(&self, spec: &super::LoopSpec) -> Result<BuiltDesign> {
+        if self.cglp.is_some() {
+            return Err(Error::Infeasible(
+                "a general loop (version 2) carries its lead in C_pos: remove \"cglp\"".into(),
+            ));
+        }
+        let element = self.element.as_ref().map(ElementSpec::build).transpose()?;
+        let general = GeneralLoop::build(spec, element.as_ref())?;
+        let w_c = match spec.crossover_rule_hz {
+            Some(f) => rad_s("the crossover rule's frequency", f)?,
+            None => rad_s("ω_c", self.controller.w_c_hz)?,
+        };
+        // The paper's controller fields describe no block of a general loop: NaN, so that a
+        // v1-only path that reads them fails loudly instead of computing with stale numbers.
+        let nan = f64::NAN;
+        let plant = general
+            .plant
+            .state_space()
+            .unwrap_or_else(|_| StateSpace::gain(nan));
+        Ok(BuiltDesign {
+            element,
+            lead: None,
+            w_f: nan,
+            w_c,
+            w_i: nan,
+            w_d: nan,
+            w_t: nan,
+            kp: general.gain,
+            kp_from_rule: spec.crossover_rule_hz.is_some(),
+            plant,
+            lead_ss: StateSpace::gain(nan),
+            tail_blocks: Vec::new(),
+            tail_unit_kp: StateSpace::gain(nan),
+            general: Some(Arc::new(general)),
         })
     }
 }
@@ -155,6 +199,9 @@ pub struct BuiltDesign {
     tail_blocks: Vec<StateSpace>,
     /// The same blocks chained into one state space.
     tail_unit_kp: StateSpace,
+    /// The general loop of a version-2 design (then the fields above that describe the paper's
+    /// controller are NaN and every analysis goes through it).
+    general: Option<Arc<GeneralLoop>>,
 }
 
 /// The frequency response of blocks in series at ω (rad/s).
@@ -172,7 +219,19 @@ pub enum HosidfOf {
     OpenLoop,
 }
 
+impl PartialEq for GeneralLoop {
+    /// Loops are compared by identity (they hold prepared evaluators, not data).
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self, other)
+    }
+}
+
 impl BuiltDesign {
+    /// The general loop of a version-2 design.
+    pub fn general(&self) -> Option<&GeneralLoop> {
+        self.general.as_deref()
+    }
+
     /// The CgLp part after the element: D(s) with its low-pass, or the 2nd-order low-pass alone.
     pub fn lead_state_space(&self) -> Result<StateSpace> {
         Ok(self.lead_ss.clone())
@@ -202,8 +261,12 @@ impl BuiltDesign {
         })
     }
 
-    /// The linear part after the element at ω (rad/s), with the design's k_p.
+    /// The linear part after the element at ω (rad/s), with the design's k_p (for a general
+    /// loop C_pos G: what follows the element when C_pre = 1 and there is no C_par).
     pub fn tail_freq_response(&self, w: f64) -> Complex64 {
+        if let Some(g) = &self.general {
+            return g.post(Complex64::new(0.0, w));
+        }
         // The lead (or the low-pass alone) by its formula, then the small blocks: the lead's
         // state space has the CRONE order plus two, too many for an LU per harmonic per ω.
         let s = Complex64::new(0.0, w);
@@ -221,6 +284,9 @@ impl BuiltDesign {
 
     /// HOSIDF of the element, the CgLp, or the open loop, over `freqs` (rad/s).
     pub fn hosidf(&self, of: HosidfOf, freqs: &[f64], ns: &[usize]) -> Result<HosidfResponse> {
+        if let Some(g) = &self.general {
+            return self.general_hosidf(g, of, freqs, ns);
+        }
         let el = self.element.as_ref().ok_or_else(no_element)?;
         let base = hosidf(el, freqs, ns)?;
         match of {
@@ -238,6 +304,77 @@ impl BuiltDesign {
             }
             HosidfOf::OpenLoop => Ok(self.times_tail(base)),
         }
+    }
+}
+
+impl BuiltDesign {
+    /// The HOSIDF of a general loop's element (shaped by its C_s) or of its open loop
+    /// (L₁ = C_pre (H₁ + C_par) C_pos G, L_n = C_pre H_n C_pos(jnω) G(jnω)). A linear loop (no
+    /// element) answers with R = 1: its higher harmonics are zero. Harmonics above the data's
+    /// last frequency are an error naming the first one (never extrapolated).
+    fn general_hosidf(
+        &self,
+        g: &GeneralLoop,
+        of: HosidfOf,
+        freqs: &[f64],
+        ns: &[usize],
+    ) -> Result<HosidfResponse> {
+        crate::error::frequencies("frequency list", freqs)?;
+        crate::hosidf::check_orders(ns)?;
+        if of == HosidfOf::Cglp {
+            return Err(Error::Infeasible(
+                "a general loop has no CgLp lead of its own (its lead is a factor of C_pos): ask for the element or the open loop".into(),
+            ));
+        }
+        let el = self.element.as_ref();
+        if el.is_none() && of == HosidfOf::Element {
+            return Err(no_element());
+        }
+        let w_max = g.w_max();
+        // Without a trigger filter the element's sweep is the paper's (its modal form).
+        let unshaped = match el {
+            Some(e) if g.trigger.is_unit() => Some(hosidf(e, freqs, ns)?),
+            _ => None,
+        };
+        let mut values = vec![Vec::with_capacity(freqs.len()); ns.len()];
+        for (i, &w) in freqs.iter().enumerate() {
+            let h = match (el, &unshaped) {
+                (Some(_), Some(base)) => base.harmonics.iter().map(|h| h.values[i]).collect(),
+                (Some(e), None) => g.element_harmonics(e, w, ns)?,
+                (None, _) => ns
+                    .iter()
+                    .map(|&n| Complex64::new(if n == 1 { 1.0 } else { 0.0 }, 0.0))
+                    .collect(),
+            };
+            for (k, (&n, hn)) in ns.iter().zip(h).enumerate() {
+                let v = match of {
+                    HosidfOf::Element => hn,
+                    _ => {
+                        if n as f64 * w > w_max * (1.0 + 1e-12) {
+                            return Err(Error::Infeasible(format!(
+                                "harmonic {n} at {:.6e} Hz lies above the last frequency of the loop's data ({:.6e} Hz): nothing is extrapolated; ask for fewer harmonics or lower frequencies",
+                                crate::units::rad_s_to_hz(w),
+                                crate::units::rad_s_to_hz(w_max)
+                            )));
+                        }
+                        if n == 1 {
+                            g.l1_from(hn, w)
+                        } else {
+                            g.ln_from(hn, n, w)
+                        }
+                    }
+                };
+                values[k].push(v);
+            }
+        }
+        Ok(HosidfResponse {
+            freq: freqs.to_vec(),
+            harmonics: ns
+                .iter()
+                .zip(values)
+                .map(|(&n, values)| crate::hosidf::Harmonic { n, values })
+                .collect(),
+        })
     }
 }
 

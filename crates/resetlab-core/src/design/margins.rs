@@ -31,6 +31,9 @@ const CROSSOVER_SCAN_PER_DECADE: usize = 50;
 impl BuiltDesign {
     /// First-harmonic open loop L₁(jω) (DF), or its base-linear version (A_ρ = I).
     pub fn l1(&self, w: f64, base_linear: bool) -> Result<Complex64> {
+        if let Some(g) = self.general() {
+            return g.l1(self.element.as_ref(), w, base_linear);
+        }
         let r = match &self.element {
             None => Complex64::new(1.0, 0.0),
             Some(el) if base_linear => el.sys.freq_response(w),
@@ -48,6 +51,23 @@ impl BuiltDesign {
     /// 10⁻² … 10⁵ Hz where |L₁| falls through 1. The element is prepared once for the ~900
     /// evaluations of each scan (its modal form, its Hessenberg form).
     pub fn margins(&self) -> Result<Margins> {
+        if let Some(g) = self.general() {
+            let el = self.element.as_ref();
+            // Inside the data's band only (never extrapolated).
+            let band = (
+                hz_to_rad_s(CROSSOVER_BAND_HZ.0).max(g.w_min()),
+                hz_to_rad_s(CROSSOVER_BAND_HZ.1).min(g.w_max()),
+            );
+            let df = crossover_and_margin_in(band, |w| g.l1(el, w, false))?;
+            let bl = crossover_and_margin_in(band, |w| g.l1(el, w, true))?;
+            return Ok(Margins {
+                kp: self.kp,
+                alpha: None,
+                phase_margin_deg: df.1,
+                base_linear_phase_margin_deg: bl.1,
+                crossover_hz: rad_s_to_hz(df.0),
+            });
+        }
         let element = self.element.as_ref().map(ElementScan::new);
         let df = crossover_and_margin(|w| {
             let r = match &element {
@@ -107,10 +127,23 @@ impl<'a> ElementScan<'a> {
 
 /// (crossover ω, phase margin in degrees) of a first-harmonic loop.
 fn crossover_and_margin(l: impl Fn(f64) -> Result<Complex64>) -> Result<(f64, f64)> {
-    let (lo, hi) = (
+    let band = (
         hz_to_rad_s(CROSSOVER_BAND_HZ.0),
         hz_to_rad_s(CROSSOVER_BAND_HZ.1),
     );
+    crossover_and_margin_in(band, l)
+}
+
+/// [`crossover_and_margin`] searched in `band` (rad/s).
+fn crossover_and_margin_in(
+    (lo, hi): (f64, f64),
+    l: impl Fn(f64) -> Result<Complex64>,
+) -> Result<(f64, f64)> {
+    if !(lo < hi) {
+        return Err(Error::Infeasible(
+            "the loop's data leave no band in which to look for a crossover".into(),
+        ));
+    }
     let n = points_for_decades(lo, hi, CROSSOVER_SCAN_PER_DECADE);
     let grid = |k: usize| log_point(lo, hi, k, n);
     let mut found = None;
@@ -123,7 +156,16 @@ fn crossover_and_margin(l: impl Fn(f64) -> Result<Complex64>) -> Result<(f64, f6
         prev = cur;
     }
     let (a, b) = found.ok_or_else(|| {
-        Error::Infeasible("the open loop has no gain crossover between 0.01 Hz and 100 kHz".into())
+        let default = (hz_to_rad_s(CROSSOVER_BAND_HZ.0), hz_to_rad_s(CROSSOVER_BAND_HZ.1));
+        Error::Infeasible(if (lo, hi) == default {
+            "the open loop has no gain crossover between 0.01 Hz and 100 kHz".into()
+        } else {
+            format!(
+                "the open loop has no gain crossover between {:.4} Hz and {:.4} Hz (the loop's data)",
+                rad_s_to_hz(lo),
+                rad_s_to_hz(hi)
+            )
+        })
     })?;
     // In log ω to the last bit: |L₁| ≥ 1 below the crossover.
     let wc = solve::bisect_by(|w| Ok(l(w)?.norm() >= 1.0), a, b, Split::Log, 0.0, 100)?.mid();

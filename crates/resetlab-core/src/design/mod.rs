@@ -16,6 +16,8 @@
 //! - `lead`: the CgLp lead D(s) ([`Lead`], [`LeadKind`]);
 //! - `rules`: the α and k_p rules of docs/conventions.md (the paper leaves both open: k_p gives
 //!   |L₁(jω_c)| = 1, α gives the CgLp unit first-harmonic gain at ω_c; either can be given instead);
+//! - `general`: the general loop of a version-2 design ([`GeneralLoop`]: C_pre, the trigger
+//!   filter C_s, C_par, C_pos and the plant, each a chain of catalogue factors);
 //! - `margins`: first-harmonic loop, crossover and phase margins ([`Margins`]);
 //! - [`catalogue`]: every element kind, design parameter and block factor with its parameters
 //!   (also `resetlab_core::catalogue`); the element kinds' realisations
@@ -23,6 +25,9 @@
 
 mod build;
 pub mod catalogue;
+mod general;
+#[cfg(test)]
+mod general_tests;
 mod lead;
 mod margins;
 mod overrides;
@@ -30,7 +35,10 @@ mod rules;
 mod schema;
 
 pub use build::{BuiltDesign, HosidfOf};
+pub use general::{GeneralLoop, MAX_BLOCK_STATES, MAX_LOOP_STATES};
 pub use lead::{Lead, LeadKind};
 pub use margins::Margins;
 pub use overrides::{Override, OVERRIDE_PARAMS};
-pub use schema::{CglpSpec, ControllerSpec, Design, ElementSpec, PlantSpec};
+pub use schema::{
+    Block, CglpSpec, ControllerSpec, Design, ElementSpec, LoopSpec, PlantSpec, GENERAL_VERSION,
+};

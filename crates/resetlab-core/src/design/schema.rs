@@ -4,6 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::catalogue::FactorSpec;
+
 /// The reset element of a design.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -91,6 +93,20 @@ pub struct ControllerSpec {
     pub w_c_hz: f64,
 }
 
+impl ControllerSpec {
+    /// The CgLp controller of Table tab:params (k_p by the crossover rule at 150 Hz).
+    pub fn paper() -> Self {
+        Self {
+            kp: None,
+            w_i_hz: 15.0,
+            w_d_hz: 100.0,
+            w_t_hz: 225.0,
+            w_f_hz: 1500.0,
+            w_c_hz: 150.0,
+        }
+    }
+}
+
 /// Plant num(s)/den(s), descending powers of s.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlantSpec {
@@ -108,9 +124,52 @@ impl PlantSpec {
     }
 }
 
-/// A complete design: element, CgLp lead, controller and plant.
+/// One block of the general loop: the product of its factors (none: the unit gain).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Block {
+    #[serde(default)]
+    pub factors: Vec<FactorSpec>,
+}
+
+impl Block {
+    /// The block of one factor.
+    pub fn of(factor: FactorSpec) -> Self {
+        Self {
+            factors: vec![factor],
+        }
+    }
+}
+
+/// The general loop (docs/conventions.md, "The general loop"): e = r − y, v = C_pre e, the reset
+/// element driven by v and reset when q = C_s v crosses zero, u = C_pos (u_R + C_par v), y = G u.
+/// An absent C_pre, C_s or C_pos is 1, an absent C_par is 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoopSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_pre: Option<Block>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_s: Option<Block>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_par: Option<Block>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_pos: Option<Block>,
+    pub plant: Block,
+    /// `Some(f)`: C_pos is scaled so that |L₁(j2πf)| = 1 (the crossover rule of
+    /// docs/conventions.md); `None`: the loop is taken as written.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crossover_rule_hz: Option<f64>,
+}
+
+/// The schema version that carries a general loop.
+pub const GENERAL_VERSION: u32 = 2;
+
+/// A complete design: element, CgLp lead, controller and plant (version 1), or an element in a
+/// general loop (version 2, `loop`; then `cglp`, `controller` and `plant` are not used).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Design {
+    /// Absent in version-1 files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<u32>,
     #[serde(default)]
     pub name: String,
     #[serde(default)]
@@ -121,6 +180,11 @@ pub struct Design {
     /// `None`: no lead after the element.
     #[serde(default)]
     pub cglp: Option<CglpSpec>,
+    #[serde(default = "ControllerSpec::paper")]
     pub controller: ControllerSpec,
+    #[serde(default = "PlantSpec::stage")]
     pub plant: PlantSpec,
+    /// The general loop (version 2); `None` is the paper's loop of the fields above.
+    #[serde(default, rename = "loop", skip_serializing_if = "Option::is_none")]
+    pub loop_: Option<LoopSpec>,
 }

@@ -217,7 +217,7 @@ fn pole_error(w: f64) -> Error {
 /// Highest harmonic order accepted.
 pub const MAX_ORDER: usize = 999;
 
-fn check_orders(ns: &[usize]) -> Result<()> {
+pub(crate) fn check_orders(ns: &[usize]) -> Result<()> {
     if ns.is_empty() {
         return Err(Error::Empty(Param::HarmonicList));
     }
@@ -274,3 +274,15 @@ pub use modal::Modal;
 
 #[cfg(test)]
 mod tests;
+
+/// PROVISIONAL (replaced by the shaped HOSIDF branch at merge).
+pub fn harmonics_at_shaped(
+    _elem: &ResetElement,
+    _w: f64,
+    _phi: f64,
+    _ns: &[usize],
+) -> Result<Vec<Complex64>> {
+    Err(crate::error::Error::Infeasible(
+        "shaped HOSIDF pending".into(),
+    ))
+}

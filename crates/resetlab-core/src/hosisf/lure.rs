@@ -5,19 +5,21 @@
 //!
 //! with w = r (exogenous), z = e (performance), y_R the reset input, u_R the reset output.
 //!
-//! The loop is held as paths, not as four finished transfer functions, so a shaping filter in the
-//! reset path and a parallel linear path fit without changing anything downstream:
+//! The loop is held as paths, not as four finished transfer functions: the general loop of
+//! docs/conventions.md ("The general loop"),
 //!
-//! e → C_s → ┬→ R ───┬→ (+) → C_post → y,   e = r − y,
-//!           └→ C_par┘
+//! e → C_pre → v ┬→ R ────┬→ (+) → C_post → y,   e = r − y,   R resets when q = C_s v crosses 0,
+//!               └→ C_par ┘
 //!
-//! gives, with P_par = C_post C_par C_s (the purely linear loop through the parallel path),
-//! G_wz = 1/(1 + P_par), G_uz = −C_post/(1 + P_par), G_wy = C_s/(1 + P_par),
-//! G_uy = −C_s C_post/(1 + P_par). The paper's loop has C_s = 1, no C_par, and C_post = L_lin
-//! (lead, PID, plant): G_wz = G_wy = 1, G_uz = G_uy = −L_lin.
+//! (C_post = C_pos G) gives, with L_par = C_post C_par C_pre (the purely linear loop through the
+//! parallel path), G_wz = 1/(1 + L_par), G_uz = −C_post G_wz, G_wy = C_pre G_wz,
+//! G_uy = C_pre G_uz. The trigger filter C_s is in no signal path: it moves the resets, which the
+//! element's shaped HOSIDF carries (φ = −∠C_s(jω)), and it filters the predicted trigger whose
+//! zero crossings are counted. The paper's loop has C_pre = C_s = 1, no C_par, and
+//! C_post = L_lin (lead, PID, plant): G_wz = G_wy = 1, G_uz = G_uy = −L_lin.
 //!
 //! The blocks of the paths are [`Chain`]s (`chain`: series chains, each block evaluated by a
-//! formula or through a [`Resolvent`], `resolvent`: a state space prepared for sweeps).
+//! formula, through a [`Resolvent`] or from data, `resolvent`: a state space prepared for sweeps).
 
 mod chain;
 mod resolvent;
@@ -41,6 +43,22 @@ pub struct LureAt {
     pub uy: Complex64,
 }
 
+/// G_wz, G_uz, G_wy, G_uy from C_pre, C_post and C_par at one s. Without a parallel path
+/// G_wz = 1 exactly, so the paper's loop keeps G_uz = G_uy = −L_lin to the last bit.
+fn lure_at(pre: Complex64, post: Complex64, par: Option<Complex64>) -> LureAt {
+    let wz = match par {
+        None => Complex64::new(1.0, 0.0),
+        Some(p) => 1.0 / (1.0 + post * p * pre),
+    };
+    let uz = -post * wz;
+    LureAt {
+        wz,
+        uz,
+        wy: pre * wz,
+        uy: pre * uz,
+    }
+}
+
 /// How the reset element's describing functions are evaluated over a sweep.
 #[derive(Debug, Clone)]
 enum ElementPath {
@@ -57,22 +75,48 @@ enum ElementPath {
 pub struct LureForm {
     /// The reset element R; `None` for a linear loop (R = 1: H₁ = R_bl = 1, no harmonics).
     pub element: Option<ResetElement>,
-    shaping: Chain,
+    pre: Chain,
+    trigger: Chain,
     parallel: Option<Chain>,
     post: Chain,
     base_linear: Option<Resolvent>,
     path: ElementPath,
 }
 
+/// The linear paths of a loop in Lur'e form (module docs); an empty chain is the unit gain.
+#[derive(Debug, Clone)]
+pub struct LoopChains {
+    /// C_pre: e → v.
+    pub pre: Chain,
+    /// C_s: v → the trigger q.
+    pub trigger: Chain,
+    /// C_par: v → the sum (None: no parallel path).
+    pub parallel: Option<Chain>,
+    /// C_post = C_pos G: the sum → y.
+    pub post: Chain,
+}
+
+impl LoopChains {
+    /// The paper's paths: C_pre = C_s = 1, no C_par, and `post` after the element.
+    pub fn series(post: Chain) -> Self {
+        Self {
+            pre: Chain::unit(),
+            trigger: Chain::unit(),
+            parallel: None,
+            post,
+        }
+    }
+}
+
 impl LureForm {
-    /// The loop e → C_s → {R, C_par} → (+) → C_post → y, e = r − y (module docs). `shaping` is C_s
-    /// (unit if empty), `parallel` the optional C_par, `post` everything after the sum.
-    pub fn new(
-        element: Option<ResetElement>,
-        shaping: Chain,
-        parallel: Option<Chain>,
-        post: Chain,
-    ) -> Result<Self> {
+    /// The loop of the module docs around `element`.
+    pub fn new(element: Option<ResetElement>, chains: LoopChains) -> Result<Self> {
+        let LoopChains {
+            pre,
+            trigger,
+            parallel,
+            post,
+        } = chains;
         let base_linear = element
             .as_ref()
             .map(|e| Resolvent::new(&e.sys))
@@ -83,7 +127,8 @@ impl LureForm {
         };
         Ok(Self {
             element,
-            shaping,
+            pre,
+            trigger,
             parallel,
             post,
             base_linear,
@@ -97,6 +142,9 @@ impl LureForm {
     /// formulas (the lead's realisation has a feedthrough of (ω_f/ω_r)², which costs a Schur form
     /// digits at low frequencies), the plant through its realisation.
     pub fn from_design(design: &BuiltDesign) -> Result<Self> {
+        if let Some(g) = design.general() {
+            return Self::new(design.element.clone(), g.chains());
+        }
         let mut post = Chain::unit();
         let w_f = design.w_f;
         let lead = design.lead.clone();
@@ -129,12 +177,37 @@ impl LureForm {
             kp * (1.0 + w_i / s) * (s / w_d + 1.0) / (s / w_t + 1.0)
         });
         post.push(design.plant.clone())?;
-        Self::new(design.element.clone(), Chain::unit(), None, post)
+        Self::new(design.element.clone(), LoopChains::series(post))
     }
 
-    /// The shaping filter C_s in the reset path.
-    pub fn shaping(&self) -> &Chain {
-        &self.shaping
+    /// The lowest frequency (rad/s) at which every path is defined (0 without data).
+    pub fn w_min(&self) -> f64 {
+        let par = self.parallel.as_ref().map_or(0.0, Chain::w_min);
+        self.pre
+            .w_min()
+            .max(self.trigger.w_min())
+            .max(self.post.w_min())
+            .max(par)
+    }
+
+    /// C_pre, between e and the reset element's input v.
+    pub fn pre(&self) -> &Chain {
+        &self.pre
+    }
+
+    /// The shaping filter C_s in the trigger path.
+    pub fn trigger(&self) -> &Chain {
+        &self.trigger
+    }
+
+    /// The highest frequency (rad/s) at which every path is defined (∞ without data).
+    pub fn w_max(&self) -> f64 {
+        let par = self.parallel.as_ref().map_or(f64::INFINITY, Chain::w_max);
+        self.pre
+            .w_max()
+            .min(self.trigger.w_max())
+            .min(self.post.w_max())
+            .min(par)
     }
 
     /// The parallel linear path C_par, if any.
@@ -149,43 +222,32 @@ impl LureForm {
 
     /// The four transfer functions at s.
     pub fn eval(&self, s: Complex64) -> LureAt {
-        let cs = self.shaping.eval(s);
+        let pre = self.pre.eval(s);
         let post = self.post.eval(s);
-        let sens = match &self.parallel {
-            None => Complex64::new(1.0, 0.0),
-            Some(par) => 1.0 / (1.0 + post * par.eval(s) * cs),
-        };
-        LureAt {
-            wz: sens,
-            uz: -post * sens,
-            wy: cs * sens,
-            uy: -cs * post * sens,
-        }
+        let par = self.parallel.as_ref().map(|p| p.eval(s));
+        lure_at(pre, post, par)
     }
 
     /// The four transfer functions at every s\[k\] into out\[k\]; `work` is scratch space.
     pub fn eval_many(&self, s: &[Complex64], work: &mut Vec<Complex64>, out: &mut [LureAt]) {
         let k = s.len();
         work.resize(3 * k, Complex64::ZERO);
-        let (cs, rest) = work.split_at_mut(k);
+        let (pre, rest) = work.split_at_mut(k);
         let (post, par) = rest.split_at_mut(k);
-        self.shaping.eval_many(s, cs);
+        self.pre.eval_many(s, pre);
         self.post.eval_many(s, post);
         if let Some(p) = &self.parallel {
             p.eval_many(s, par);
         }
         for i in 0..k {
-            let sens = match &self.parallel {
-                None => Complex64::new(1.0, 0.0),
-                Some(_) => 1.0 / (1.0 + post[i] * par[i] * cs[i]),
-            };
-            out[i] = LureAt {
-                wz: sens,
-                uz: -post[i] * sens,
-                wy: cs[i] * sens,
-                uy: -cs[i] * post[i] * sens,
-            };
+            let p = self.parallel.as_ref().map(|_| par[i]);
+            out[i] = lure_at(pre[i], post[i], p);
         }
+    }
+
+    /// C_s at every s\[k\] into out\[k\].
+    pub fn trigger_many(&self, s: &[Complex64], out: &mut [Complex64]) {
+        self.trigger.eval_many(s, out);
     }
 
     /// R_bl at every s\[k\] into out\[k\] (1 for a linear loop).
@@ -223,8 +285,22 @@ impl LureForm {
             .map_or(Complex64::new(1.0, 0.0), |r| r.eval(s))
     }
 
-    /// The element's HOSIDF H_n(ω) for the listed orders into `out` (D included in H₁).
-    pub(crate) fn element_hosidf(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+    /// The element's HOSIDF H_n(ω) for the listed orders into `out` (D included in H₁), with
+    /// its resets moved by φ = −∠C_s(jω) (the shaped HOSIDF; φ = 0 is the paper's).
+    pub(crate) fn element_hosidf(
+        &self,
+        w: f64,
+        phi: f64,
+        ns: &[usize],
+        out: &mut [Complex64],
+    ) -> Result<()> {
+        if phi != 0.0 {
+            if let Some(e) = &self.element {
+                let h = crate::hosidf::harmonics_at_shaped(e, w, phi, ns)?;
+                out.copy_from_slice(&h);
+                return Ok(());
+            }
+        }
         match (&self.path, &self.element) {
             (ElementPath::Modal(m), _) => m.harmonics(w, ns, out),
             (ElementPath::Direct, Some(e)) => {

@@ -28,7 +28,7 @@ mod simulated;
 #[cfg(test)]
 mod tests;
 
-pub use lure::{Chain, LureAt, LureForm, Resolvent};
+pub use lure::{Chain, LoopChains, LureAt, LureForm, Resolvent};
 pub use signal::PeriodicSignal;
 pub use simulated::{
     SimulatedOptions, SimulatedPoint, SimulatedResponse, SimulatedSweep,
@@ -75,6 +75,11 @@ pub struct HosisfResponse {
     pub sigma2_percent: Vec<f64>,
     /// |1/(1 + L_bl)|: the loop with the element's base-linear system (A_ρ = I).
     pub base_linear_sensitivity_abs: Vec<f64>,
+    /// Per frequency, the lowest harmonic left out because nω lies above the last frequency of
+    /// the loop's data (measured FRFs are never extrapolated); `None`: every harmonic is in.
+    /// Empty when no harmonic was left out at any frequency.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub truncated_from: Vec<Option<usize>>,
 }
 
 impl HosisfResponse {
@@ -138,6 +143,8 @@ pub struct HosisfPoint {
     pub predicted_crossings_per_period: usize,
     pub sigma2_percent: f64,
     pub base_linear_sensitivity_abs: f64,
+    /// The lowest harmonic left out above the data's last frequency (`None`: all are in).
+    pub truncated_from: Option<usize>,
 }
 
 /// Per-sweep state: orders, the shared phase grid and scratch buffers.
@@ -151,7 +158,12 @@ struct Sweep<'a> {
     s: Vec<Complex64>,
     g: Vec<LureAt>,
     rbl: Vec<Complex64>,
+    /// C_s(jnω) and the predicted trigger q's harmonics C_s S_n^y (unused for C_s = 1).
+    cs: Vec<Complex64>,
+    sq: Vec<Complex64>,
     work: Vec<Complex64>,
+    /// The lowest harmonic left out at the last frequency (data end there).
+    truncated_from: Option<usize>,
 }
 
 fn not_finite(w: f64, why: &str) -> Error {
@@ -188,19 +200,46 @@ impl<'a> Sweep<'a> {
                 k
             ],
             rbl: vec![Complex64::ZERO; k],
+            cs: vec![Complex64::ZERO; k],
+            sq: vec![Complex64::ZERO; k],
             work: Vec::with_capacity(3 * k),
+            truncated_from: None,
         })
     }
 
     /// Fill `sz`, `sy` at ω and return (|S₁|, |S_bl|, |S_∞|, crossings).
     fn at(&mut self, w: f64) -> Result<(f64, f64, f64, usize)> {
         let lure = self.lure;
-        lure.element_hosidf(w, &self.orders, &mut self.h)?;
+        // Harmonics above the data's last frequency are left out (never extrapolated).
+        let w_max = lure.w_max();
+        let kept = self
+            .orders
+            .iter()
+            .take_while(|&&n| n as f64 * w <= w_max * (1.0 + 1e-12))
+            .count();
+        if kept == 0 || w < lure.w_min() * (1.0 - 1e-12) {
+            return Err(Error::Infeasible(format!(
+                "{:.6e} Hz lies outside the loop's data ({:.6e} … {:.6e} Hz): nothing is extrapolated",
+                crate::units::rad_s_to_hz(w),
+                crate::units::rad_s_to_hz(lure.w_min()),
+                crate::units::rad_s_to_hz(w_max)
+            )));
+        }
+        self.truncated_from = self.orders.get(kept).copied();
+        let shaped = !lure.trigger().is_unit();
+        if shaped {
+            lure.trigger_many(&[Complex64::new(0.0, w)], &mut self.cs[..1]);
+        }
+        let phi = if shaped { -self.cs[0].arg() } else { 0.0 };
+        lure.element_hosidf(w, phi, &self.orders, &mut self.h)?;
         for (s, &n) in self.s.iter_mut().zip(&self.orders) {
             *s = Complex64::new(0.0, n as f64 * w);
         }
         lure.eval_many(&self.s, &mut self.work, &mut self.g);
         lure.base_linear_element_many(&self.s, &mut self.rbl);
+        if shaped {
+            lure.trigger_many(&self.s, &mut self.cs);
+        }
         let g1 = self.g[0];
         if ![g1.wz, g1.uz, g1.wy, g1.uy].iter().all(|&z| finite_c(z)) {
             return Err(not_finite(
@@ -248,7 +287,7 @@ impl<'a> Sweep<'a> {
                 p += 1;
             }
             let hn = self.h[k];
-            if hn == Complex64::ZERO {
+            if hn == Complex64::ZERO || k >= kept {
                 self.sz[k] = Complex64::ZERO;
                 self.sy[k] = Complex64::ZERO;
                 continue;
@@ -264,7 +303,16 @@ impl<'a> Sweep<'a> {
                 ));
             }
         }
-        let (s_inf, crossings) = max_and_crossings(&mut self.grid, &self.sz, &self.sy);
+        // Resets follow the trigger q = C_s y_R: its crossings are counted.
+        let trigger = if shaped {
+            for k in 0..self.orders.len() {
+                self.sq[k] = self.cs[k] * self.sy[k];
+            }
+            &self.sq
+        } else {
+            &self.sy
+        };
+        let (s_inf, crossings) = max_and_crossings(&mut self.grid, &self.sz, trigger);
         Ok((s1z.norm(), s_bl.norm(), s_inf, crossings))
     }
 }
@@ -306,6 +354,7 @@ pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<Hos
         predicted_crossings_per_period: Vec::with_capacity(m),
         sigma2_percent: Vec::with_capacity(m),
         base_linear_sensitivity_abs: Vec::with_capacity(m),
+        truncated_from: Vec::with_capacity(m),
     };
     for &w in freqs {
         let (s1, sbl, sinf, crossings) = sweep.at(w)?;
@@ -325,6 +374,10 @@ pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<Hos
         out.predicted_rms.push(rms);
         out.predicted_crossings_per_period.push(crossings);
         out.sigma2_percent.push(sigma2);
+        out.truncated_from.push(sweep.truncated_from);
+    }
+    if out.truncated_from.iter().all(Option::is_none) {
+        out.truncated_from.clear();
     }
     Ok(out)
 }
@@ -345,6 +398,7 @@ pub fn hosisf_at(lure: &LureForm, w: f64, max_harmonic: usize) -> Result<HosisfP
         predicted_crossings_per_period: crossings,
         sigma2_percent: sigma2,
         base_linear_sensitivity_abs: sbl,
+        truncated_from: sweep.truncated_from,
     })
 }
 

@@ -203,8 +203,8 @@ fn hosisfs_follow_the_formulas_on_an_independent_path() {
 
 #[test]
 fn shaping_filter_and_parallel_path_enter_as_in_the_block_diagram() {
-    // e → C_s → {R, C_par} → (+) → C_post → y. With A_ρ = I the loop is linear:
-    // e = r/(1 + C_post C_s (R_bl + C_par)).
+    // e → C_pre → {R, C_par} → (+) → C_post → y. With A_ρ = I the loop is linear:
+    // e = r/(1 + C_post C_pre (R_bl + C_par)).
     let sore = ResetElement::sore(2.0 * PI * 10.0, 0.7, 1.0).unwrap();
     let cs = StateSpace::lead_lag(30.0, 300.0).unwrap();
     let par = StateSpace::low_pass1(50.0).unwrap();
@@ -214,9 +214,12 @@ fn shaping_filter_and_parallel_path_enter_as_in_the_block_diagram() {
     ]);
     let lure = LureForm::new(
         Some(sore.clone()),
-        Chain::new(vec![cs.clone()]).unwrap(),
-        Some(Chain::new(vec![par.clone()]).unwrap()),
-        Chain::new(vec![post.clone()]).unwrap(),
+        LoopChains {
+            pre: Chain::new(vec![cs.clone()]).unwrap(),
+            trigger: Chain::unit(),
+            parallel: Some(Chain::new(vec![par.clone()]).unwrap()),
+            post: Chain::new(vec![post.clone()]).unwrap(),
+        },
     )
     .unwrap();
     let w = log_grid_hz(0.5, 500.0, 13);
@@ -231,12 +234,15 @@ fn shaping_filter_and_parallel_path_enter_as_in_the_block_diagram() {
         assert!((r.reset_input[0].values[k] - cs.eval(s) * e).norm() <= 1e-9 * e.norm());
         assert!(rel(r.base_linear_sensitivity_abs[k], e.norm()) < 1e-9);
     }
-    // With resets the harmonics of the reset input are those of e through C_s at nω.
+    // With resets the harmonics of the reset input are those of e through C_pre at nω.
     let clegg = LureForm::new(
         Some(ResetElement::clegg()),
-        Chain::new(vec![cs.clone()]).unwrap(),
-        Some(Chain::new(vec![par]).unwrap()),
-        Chain::new(vec![post]).unwrap(),
+        LoopChains {
+            pre: Chain::new(vec![cs.clone()]).unwrap(),
+            trigger: Chain::unit(),
+            parallel: Some(Chain::new(vec![par]).unwrap()),
+            post: Chain::new(vec![post]).unwrap(),
+        },
     )
     .unwrap();
     let r = hosisf(&clegg, &w, 9).unwrap();
@@ -351,7 +357,7 @@ fn bad_input_is_an_error_with_a_message_never_nan() {
         nalgebra::DMatrix::from_element(1, 1, 0.5),
     )
     .unwrap();
-    let lure = LureForm::new(Some(unstable), Chain::unit(), None, Chain::unit()).unwrap();
+    let lure = LureForm::new(Some(unstable), LoopChains::series(Chain::unit())).unwrap();
     let e = hosisf(&lure, &[0.1], 5).unwrap_err();
     assert!(!e.to_string().is_empty());
     // A sweep serialises without NaN and reads back.
@@ -373,9 +379,7 @@ fn an_undamped_loop_resonance_at_a_harmonic_gives_the_finite_limit() {
     let clegg = ResetElement::clegg();
     let lure = LureForm::new(
         Some(clegg.clone()),
-        Chain::unit(),
-        None,
-        Chain::new(vec![osc]).unwrap(),
+        LoopChains::series(Chain::new(vec![osc]).unwrap()),
     )
     .unwrap();
     let w = 1.0 + 1e-9;
@@ -401,7 +405,7 @@ fn design_blocks_evaluate_as_their_realisations() {
         let b = built(name);
         let lure = LureForm::from_design(&b).unwrap();
         let tail = b.tail_state_space().unwrap();
-        let chain = lure.post().state_space();
+        let chain = lure.post().state_space().unwrap();
         for k in 0..40 {
             let s = Complex64::new(0.0, hz_to_rad_s(0.01 * 10f64.powf(k as f64 / 6.0)));
             let expect = tail.eval(s);

@@ -94,16 +94,23 @@ fn factor_realisations_are_their_responses() {
         let spec = f.default_spec();
         assert_eq!(spec.entry().kind, f.kind);
         let ss = spec.state_space().unwrap();
-        for w in [0.7, 30.0, 628.3, 9e3, 2e5] {
+        // The delay is exact in frequency and its Padé approximation in time: they agree where
+        // ωτ is small ([6/6]: to 1e-9 up to ωτ = 1).
+        let (ws, tol): (&[f64], f64) = if f.kind == "delay" {
+            (&[0.7, 30.0, 628.3, 2000.0], 1e-9)
+        } else {
+            (&[0.7, 30.0, 628.3, 9e3, 2e5], 1e-12)
+        };
+        for &w in ws {
             let (a, b) = (ss.freq_response(w), spec.response(w));
             assert!(
-                (a - b).norm() <= 1e-12 * b.norm(),
+                (a - b).norm() <= tol * b.norm(),
                 "{} ω = {w}: {a} vs {b}",
                 f.kind
             );
             if ss.order() > 0 {
                 assert!(
-                    (transfer(&ss, w) - b).norm() <= 1e-12 * b.norm(),
+                    (transfer(&ss, w) - b).norm() <= tol * b.norm(),
                     "{}",
                     f.kind
                 );
@@ -119,7 +126,10 @@ fn factor_entries_match_their_variants_in_json() {
         let json = serde_json::to_value(&spec).unwrap();
         assert_eq!(json["kind"], f.kind);
         for p in f.params {
-            assert_eq!(json[p.name], p.default, "{} {}", f.kind, p.name);
+            // An optional count left to its default is absent (the Padé order).
+            if !(p.integer && json[p.name].is_null()) {
+                assert_eq!(json[p.name], p.default, "{} {}", f.kind, p.name);
+            }
         }
         let back: FactorSpec = serde_json::from_value(json).unwrap();
         assert_eq!(back, spec);

@@ -50,7 +50,10 @@ mod markdown;
 mod tests;
 
 pub use elements::{ElementEntry, ELEMENTS};
-pub use factors::{FactorEntry, FactorSpec, FACTORS};
+pub use factors::{
+    FactorEntry, FactorSpec, FractionalSpec, Root, DEFAULT_PADE_ORDER, FACTORS, MAX_FACTOR_ORDER,
+    MAX_PADE_ORDER,
+};
 pub use loop_params::{flag, DESIGN_PARAMS};
 pub use markdown::markdown;
 

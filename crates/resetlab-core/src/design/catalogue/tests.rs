@@ -345,9 +345,10 @@ fn shared_names_have_one_spec_and_defaults_lie_in_their_ranges() {
             assert!(lo > 0.0, "{}: a log range is positive", p.name);
         }
         assert!(!p.label.is_empty() && !p.tooltip.is_empty(), "{}", p.name);
-        assert!(p.unit.is_empty() || p.unit == "Hz");
-        // A name in Hz says so (the schema's convention).
+        assert!(p.unit.is_empty() || p.unit == "Hz" || p.unit == "s");
+        // A name in Hz or in seconds says so (the schema's convention).
         assert_eq!(p.unit == "Hz", p.name.ends_with("_hz"), "{}", p.name);
+        assert_eq!(p.unit == "s", p.name.ends_with("_s"), "{}", p.name);
     }
     // Every element kind of the schema has its entry (presets cover all but the general one).
     for name in names() {

@@ -55,6 +55,11 @@ impl std::fmt::Debug for Evaluator {
 pub struct Chain {
     blocks: Vec<StateSpace>,
     evaluators: Vec<Evaluator>,
+    /// Blocks known only as data (a measured FRF): they have no realisation.
+    data: Vec<String>,
+    /// The band (rad/s) in which every block is defined (data end somewhere).
+    w_min: f64,
+    w_max: f64,
 }
 
 impl Chain {
@@ -72,6 +77,9 @@ impl Chain {
         Self {
             blocks: Vec::new(),
             evaluators: Vec::new(),
+            data: Vec::new(),
+            w_min: 0.0,
+            w_max: f64::INFINITY,
         }
     }
 
@@ -94,14 +102,62 @@ impl Chain {
         self.blocks.push(sys);
     }
 
-    /// The blocks, first first.
+    /// Append a block known only by its frequency response in `band` (rad/s), e.g. a
+    /// measured FRF named `what`; the chain then has no realisation.
+    pub fn push_data(
+        &mut self,
+        what: String,
+        band: (f64, f64),
+        response: impl Fn(Complex64) -> Complex64 + Send + Sync + 'static,
+    ) {
+        self.evaluators.push(Evaluator::Formula(Arc::new(response)));
+        self.data.push(what);
+        self.w_min = self.w_min.max(band.0);
+        self.w_max = self.w_max.min(band.1);
+    }
+
+    /// Append every block of `other` (the series connection self → other).
+    pub fn append(&mut self, other: &Chain) {
+        self.blocks.extend(other.blocks.iter().cloned());
+        self.evaluators.extend(other.evaluators.iter().cloned());
+        self.data.extend(other.data.iter().cloned());
+        self.w_min = self.w_min.max(other.w_min);
+        self.w_max = self.w_max.min(other.w_max);
+    }
+
+    /// The realised blocks, first first (data blocks have none).
     pub fn blocks(&self) -> &[StateSpace] {
         &self.blocks
     }
 
-    /// The whole chain as one state space.
-    pub fn state_space(&self) -> StateSpace {
-        StateSpace::chain(&self.blocks)
+    /// True when every block has a realisation.
+    pub fn is_realised(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// The highest frequency (rad/s) where the chain is defined (∞ without data).
+    pub fn w_max(&self) -> f64 {
+        self.w_max
+    }
+
+    /// The lowest frequency (rad/s) where the chain is defined (0 without data).
+    pub fn w_min(&self) -> f64 {
+        self.w_min
+    }
+
+    /// True for the unit gain (no block at all).
+    pub fn is_unit(&self) -> bool {
+        self.evaluators.is_empty()
+    }
+
+    /// The whole chain as one state space; a data block has none.
+    pub fn state_space(&self) -> Result<StateSpace> {
+        if let Some(what) = self.data.first() {
+            return Err(crate::error::Error::Infeasible(format!(
+                "{what} is measured data with no model: fit one (resetlab fit) for the time simulation and the state-space checks"
+            )));
+        }
+        Ok(StateSpace::chain(&self.blocks))
     }
 
     /// The product of the blocks' transfer functions at s.
