@@ -265,9 +265,9 @@ mod tests {
     fn modal_sweep_equals_the_resolvent_and_finds_the_same_roots() {
         // The modal form must give X₂/E of the state space itself: against a dense LU per
         // frequency (the resolvent), for every preset's element, over the whole root range.
-        use crate::presets::{names, preset};
+        use crate::presets::preset;
         let mut compared = 0;
-        for name in names() {
+        for name in crate::presets::paper_names() {
             let Some(el) = preset(name).unwrap().build().unwrap().element else {
                 continue;
             };

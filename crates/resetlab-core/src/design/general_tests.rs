@@ -4,7 +4,7 @@ use num_complex::Complex64;
 
 use super::{Block, Design, HosidfOf};
 use crate::catalogue::FactorSpec;
-use crate::presets::{names, preset};
+use crate::presets::{paper_names, preset};
 use crate::units::hz_to_rad_s;
 
 fn rel(a: Complex64, b: Complex64) -> f64 {
@@ -19,7 +19,7 @@ fn every_preset_as_a_general_loop_gives_the_paper_loop_to_rounding() {
     let mut worst: f64 = 0.0;
     let freqs: Vec<f64> = [0.5, 2.0, 9.0, 150.0, 700.0].map(hz_to_rad_s).to_vec();
     let ns = [1, 3, 5, 7];
-    for name in names() {
+    for name in paper_names() {
         let v1 = preset(name).unwrap();
         let v2 = v1.to_general().unwrap();
         // It survives JSON (a link, a file) unchanged.

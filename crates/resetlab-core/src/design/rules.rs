@@ -61,7 +61,7 @@ mod tests {
 
     use crate::design::{BuiltDesign, LeadKind, PlantSpec};
     use crate::hosidf::harmonics_at;
-    use crate::presets::{names, preset};
+    use crate::presets::preset;
 
     /// The tail after the element for k_p = 1, multiplied out block by block from the formulas of
     /// the paper's loop (the evaluation the rules used before the tail was realised once), with
@@ -115,7 +115,7 @@ mod tests {
     #[test]
     fn rules_from_the_realised_tail_equal_the_block_formulas() {
         let mut checked_alpha = 0;
-        for name in names() {
+        for name in crate::presets::paper_names() {
             let d = preset(name).unwrap();
             let b = d.build().unwrap();
             let r1 = match &b.element {

@@ -96,11 +96,11 @@ fn fore_first_harmonic_matches_known_gfore_df() {
 
 #[test]
 fn modal_sweep_matches_direct_formulas() {
-    use crate::presets::{names, preset};
+    use crate::presets::preset;
     let w = grid();
     let ns = [1, 3, 5, 7, 9];
     let mut used_modal = 0;
-    for name in names() {
+    for name in crate::presets::paper_names() {
         let Some(el) = preset(name).unwrap().build().unwrap().element else {
             continue;
         };
@@ -210,10 +210,10 @@ fn every_preset_is_finite_over_the_whole_frequency_range() {
 fn rank_one_reset_matches_the_full_solve() {
     // One resetting state: Δ_r⁻¹ by Sherman–Morrison must equal the LU of the full Δ_r (the same
     // modal coordinates, the rank-one structure ignored), and single-state elements must use it.
-    use crate::presets::{names, preset};
+    use crate::presets::preset;
     let ns = [1, 3, 5, 7];
     let mut rank_one = 0;
-    for name in names() {
+    for name in crate::presets::paper_names() {
         let Some(el) = preset(name).unwrap().build().unwrap().element else {
             continue;
         };

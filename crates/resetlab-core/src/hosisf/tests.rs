@@ -401,7 +401,7 @@ fn design_blocks_evaluate_as_their_realisations() {
     // `from_design` evaluates the lead and the PID by formula: they must be the transfer
     // functions of the realisations the time simulation uses. The plant and the element keep
     // the fast Schur path (accurate to 1e-12 at their check frequencies).
-    for name in crate::presets::names() {
+    for name in crate::presets::paper_names() {
         let b = built(name);
         let lure = LureForm::from_design(&b).unwrap();
         let tail = b.tail_state_space().unwrap();

@@ -1,6 +1,10 @@
 //! Named designs (docs/cli.md): the elements of Sec. 2–3, the examples of fig:FOSRE_HOSIDF_bpp, and the
 //! two controller sets of Table tab:params *as printed* (frequencies in Hz).
 
+mod loops;
+
+pub use loops::LOOP_PRESETS;
+
 use crate::design::{CglpSpec, ControllerSpec, Design, ElementSpec, PlantSpec};
 use crate::error::{Error, Result};
 use crate::psi::w_ra_for_w_lb;
@@ -24,9 +28,19 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("fosre", "FOSRE CgLp with λ −0.4, ω_l 2.5 Hz and ω_rα solved for ω_lb = 2 Hz (the text's claim for set 1)"),
 ];
 
-/// Every preset name.
+/// Every preset name: the paper's loops, then the general loops.
 pub fn names() -> impl Iterator<Item = &'static str> {
+    PRESETS.iter().chain(LOOP_PRESETS).map(|(n, _)| *n)
+}
+
+/// The paper's presets only (version 1: the loop of Fig. closed-loop).
+pub fn paper_names() -> impl Iterator<Item = &'static str> {
     PRESETS.iter().map(|(n, _)| *n)
+}
+
+/// Name and description of every preset (the paper's loops, then the general loops).
+pub fn all() -> impl Iterator<Item = &'static (&'static str, &'static str)> {
+    PRESETS.iter().chain(LOOP_PRESETS)
 }
 
 fn cglp_controller() -> ControllerSpec {
@@ -66,6 +80,9 @@ fn sosre(w_ra_hz: f64) -> ElementSpec {
 
 /// The design of a named preset.
 pub fn preset(name: &str) -> Result<Design> {
+    if let Some(d) = loops::loop_preset(name) {
+        return d;
+    }
     let description = PRESETS
         .iter()
         .find(|(n, _)| *n == name)
