@@ -88,6 +88,9 @@ impl std::fmt::Debug for Memo {
     }
 }
 
+/// Most states of a general reset element (its checks cost O(n³) per frequency).
+pub const MAX_ELEMENT_STATES: usize = 40;
+
 impl ResetElement {
     /// A general element (A, B, C, D, A_ρ), validated for dimensions and finite values.
     pub fn general(
@@ -97,8 +100,13 @@ impl ResetElement {
         d: f64,
         a_rho: DMatrix<f64>,
     ) -> Result<Self> {
+        let n = a.nrows();
+        if n > MAX_ELEMENT_STATES {
+            return Err(Error::Infeasible(format!(
+                "a general reset element of {n} states is beyond the limit of {MAX_ELEMENT_STATES} (docs/conventions.md, \"Limits\")"
+            )));
+        }
         let sys = StateSpace::new(a, b, c, d)?;
-        let n = sys.order();
         if n == 0 {
             return Err(Error::Dimension(
                 "a reset element needs at least one state".into(),

@@ -22,6 +22,9 @@ pub struct StateSpace {
     pub d: f64,
 }
 
+/// Highest order of a transfer function given as num/den (a plant, a factor).
+pub const MAX_TF_ORDER: usize = 40;
+
 impl StateSpace {
     /// Builds and validates a state space: A square, B and C of matching length, all finite.
     pub fn new(a: DMatrix<f64>, b: DVector<f64>, c: RowDVector<f64>, d: f64) -> Result<Self> {
@@ -232,6 +235,13 @@ impl StateSpace {
         }
         let num = strip(num);
         let den = strip(den);
+        // A hostile file may carry any length: refuse before forming an n×n matrix.
+        let order = den.len().max(num.len()).saturating_sub(1);
+        if order > MAX_TF_ORDER {
+            return Err(Error::Infeasible(format!(
+                "a transfer function of order {order} is beyond the limit of {MAX_TF_ORDER} (docs/conventions.md, \"Limits\")"
+            )));
+        }
         if den.is_empty() {
             return Err(Error::Infeasible(
                 "the denominator polynomial is zero".into(),

@@ -209,6 +209,22 @@ fn series_response(blocks: &[StateSpace], w: f64) -> Complex64 {
     blocks.iter().map(|b| b.freq_response(w)).product()
 }
 
+/// The "HOSIDF" of R = 1 (a linear loop): 1 at n = 1, 0 above.
+fn unit_hosidf(freqs: &[f64], ns: &[usize]) -> Result<HosidfResponse> {
+    crate::error::frequencies("frequency list", freqs)?;
+    crate::hosidf::check_orders(ns)?;
+    Ok(HosidfResponse {
+        freq: freqs.to_vec(),
+        harmonics: ns
+            .iter()
+            .map(|&n| crate::hosidf::Harmonic {
+                n,
+                values: vec![Complex64::new(if n == 1 { 1.0 } else { 0.0 }, 0.0); freqs.len()],
+            })
+            .collect(),
+    })
+}
+
 /// Which part of the loop a HOSIDF is wanted of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -287,8 +303,12 @@ impl BuiltDesign {
         if let Some(g) = &self.general {
             return self.general_hosidf(g, of, freqs, ns);
         }
-        let el = self.element.as_ref().ok_or_else(no_element)?;
-        let base = hosidf(el, freqs, ns)?;
+        let base = match &self.element {
+            Some(el) => hosidf(el, freqs, ns)?,
+            // A linear loop answers with R = 1: H₁ = 1 and no higher harmonics.
+            None if of != HosidfOf::Cglp => unit_hosidf(freqs, ns)?,
+            None => return Err(no_element()),
+        };
         match of {
             HosidfOf::Element => Ok(base),
             HosidfOf::Cglp => {
@@ -328,7 +348,7 @@ impl BuiltDesign {
         }
         let el = self.element.as_ref();
         if el.is_none() && of == HosidfOf::Element {
-            return Err(no_element());
+            return unit_hosidf(freqs, ns);
         }
         let w_max = g.w_max();
         // Without a trigger filter the element's sweep is the paper's (its modal form).
@@ -400,8 +420,15 @@ mod tests {
             let o3 = ol.harmonic(3).unwrap().values[k];
             assert!((o3 - e3 * tail.freq_response(3.0 * wk)).norm() < 1e-12 * o3.norm());
         }
+        // A linear loop answers with R = 1: its open loop is the linear one, no harmonics.
         let pid = preset("set1-pid").unwrap().build().unwrap();
-        assert!(pid.hosidf(HosidfOf::Element, &w, &[1]).is_err());
+        let ol = pid.hosidf(HosidfOf::OpenLoop, &w, &[1, 3]).unwrap();
+        for (k, &wk) in w.iter().enumerate() {
+            let l = pid.l1(wk, false).unwrap();
+            assert!((ol.harmonics[0].values[k] - l).norm() <= 1e-15 * l.norm());
+            assert_eq!(ol.harmonics[1].values[k], Complex64::ZERO);
+        }
+        assert!(pid.hosidf(HosidfOf::Cglp, &w, &[1]).is_err());
     }
 
     #[test]

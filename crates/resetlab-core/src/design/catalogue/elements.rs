@@ -459,6 +459,13 @@ pub const ELEMENTS: &[ElementEntry] = &[
         build: |s| match s {
             ElementSpec::General { a, b, c, d, a_rho } => {
                 let n = b.len();
+                // Refused before any n×n matrix is formed (a hostile file may carry any n).
+                if n > crate::element::MAX_ELEMENT_STATES {
+                    return Err(Error::Infeasible(format!(
+                        "a general reset element of {n} states is beyond the limit of {} (docs/conventions.md, \"Limits\")",
+                        crate::element::MAX_ELEMENT_STATES
+                    )));
+                }
                 let rows = |m: &Vec<Vec<f64>>, what: &str| -> Result<DMatrix<f64>> {
                     if m.len() != n || m.iter().any(|r| r.len() != n) {
                         return Err(Error::Dimension(format!(

@@ -125,6 +125,9 @@ fn slots<'a>(
 
 /// "λ (--lambda) does not apply: the design has a sosre element": `shown` is how the caller
 /// names the parameter (its flag, or its name).
+/// Why a controller parameter has no place in a version-2 design.
+const GENERAL: &str = "a general loop (version 2), whose controller is the factors of its blocks";
+
 fn no_param(p: &ParamSpec, shown: &str, why: &str) -> Error {
     Error::Infeasible(format!(
         "{} ({shown}) does not apply: the design has {why}",
@@ -151,6 +154,9 @@ impl Design {
     /// has no such parameter (a λ without a FOSRE, an α without a lead) or the name is unknown.
     pub fn param(&self, name: &str) -> Result<Option<f64>> {
         if let Some(i) = DESIGN_PARAMS.iter().position(|p| p.name == name) {
+            if self.loop_.is_some() {
+                return Err(no_param(&DESIGN_PARAMS[i], name, GENERAL));
+            }
             let (mut c, mut cglp) = (self.controller.clone(), self.cglp.clone());
             return match slots(&mut c, &mut cglp).swap_remove(i) {
                 Ok(slot) => Ok(slot.get()),
@@ -175,6 +181,7 @@ impl Design {
     pub fn clear_param(&mut self, name: &str) -> Result<()> {
         let p = param(name).ok_or_else(|| unknown_param(name))?;
         let cleared = match DESIGN_PARAMS.iter().position(|q| q.name == name) {
+            Some(_) if self.loop_.is_some() => return Err(no_param(p, name, GENERAL)),
             Some(i) => match slots(&mut self.controller, &mut self.cglp).swap_remove(i) {
                 Ok(slot) => slot.clear(),
                 Err(why) => return Err(no_param(p, name, why)),
@@ -208,6 +215,9 @@ impl Design {
     fn set_named(&mut self, name: &str, v: Given, shown: &str) -> Result<()> {
         if let Some(i) = DESIGN_PARAMS.iter().position(|p| p.name == name) {
             let p = &DESIGN_PARAMS[i];
+            if self.loop_.is_some() {
+                return Err(no_param(p, shown, GENERAL));
+            }
             return match slots(&mut self.controller, &mut self.cglp).swap_remove(i) {
                 Ok(slot) => slot.set(p, v),
                 Err(why) => Err(no_param(p, shown, why)),
