@@ -230,6 +230,17 @@ impl ClosedLoop {
         }
     }
 
+    /// C_p of the H_β condition: the row whose zero crossings reset the element, with the sign
+    /// of y (e = r − y): y's row in the paper's loop, −q's in a general loop with a C_pre or a
+    /// trigger filter (the Theorem needs only that resets happen on C_p x = 0).
+    pub fn reset_surface(&self) -> RowDVector<f64> {
+        if self.trigger_is_error {
+            self.c_y.clone()
+        } else {
+            -&self.c_q
+        }
+    }
+
     /// r → e (the sensitivity S for the base-linear loop).
     pub fn reference_to_error(&self) -> StateSpace {
         StateSpace {

@@ -128,6 +128,7 @@ fn h_beta_on(cl: &ClosedLoop, reset_state: usize, band: (f64, f64)) -> Result<HB
     let ws = sweep(band, 1);
     let resolvent = HessenbergResolvent::new(&cl.a);
     let b0h = resolvent.project(&b0);
+    let c_p = cl.reset_surface();
     for &w in &ws {
         let x = resolvent
             .apply(Complex64::new(0.0, w), &b0h)
@@ -136,12 +137,12 @@ fn h_beta_on(cl: &ClosedLoop, reset_state: usize, band: (f64, f64)) -> Result<HB
                     "the base-linear closed loop has a pole on the imaginary axis".into(),
                 )
             })?;
-        let gp = dot_real_row(&cl.c_y, &x);
+        let gp = dot_real_row(&c_p, &x);
         samples.push((gp.re, dot_real_row(&er, &x).re, w, gp.norm()));
     }
     // High-frequency condition: −(β C_y + e_rᵀ) A b₀ > 0, i.e. β·(−C_y A b₀) + (−e_rᵀ A b₀) > 0.
     let ab0 = &cl.a * &b0;
-    let (a_lim, b_lim) = (-(&cl.c_y * &ab0)[0], -(&er * &ab0)[0]);
+    let (a_lim, b_lim) = (-(&c_p * &ab0)[0], -(&er * &ab0)[0]);
     samples.push((a_lim, b_lim, f64::INFINITY, a_lim.abs() + b_lim.abs()));
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let (mut w_lo, mut w_hi) = (0.0, 0.0);

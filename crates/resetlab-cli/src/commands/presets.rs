@@ -3,7 +3,7 @@
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::presets::PRESETS;
+use resetlab_core::presets;
 
 use super::Doc;
 use crate::fail::Fail;
@@ -19,8 +19,7 @@ pub struct PresetEntry {
 }
 
 pub fn run(_: PresetsArgs) -> Result<Vec<PresetEntry>, Fail> {
-    Ok(PRESETS
-        .iter()
+    Ok(presets::all()
         .map(|&(name, description)| PresetEntry { name, description })
         .collect())
 }

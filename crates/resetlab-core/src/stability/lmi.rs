@@ -157,6 +157,7 @@ fn samples(cl: &ClosedLoop, reset: &[usize], ws: &[f64], par: &Param) -> Result<
         .map(|k| res.project(&b0.column(k).into()))
         .collect();
     let mut out = Vec::with_capacity(ws.len() + 1);
+    let c_p = cl.reset_surface();
     for &w in ws {
         let mut gp = DMatrix::<Complex64>::zeros(1, n_r);
         let mut gr = DMatrix::<Complex64>::zeros(n_r, n_r);
@@ -166,7 +167,7 @@ fn samples(cl: &ClosedLoop, reset: &[usize], ws: &[f64], par: &Param) -> Result<
                     "the base-linear closed loop has a pole on the imaginary axis".into(),
                 )
             })?;
-            gp[(0, k)] = crate::lti::dot_real_row(&cl.c_y, &x);
+            gp[(0, k)] = crate::lti::dot_real_row(&c_p, &x);
             for (i, &r) in reset.iter().enumerate() {
                 gr[(i, k)] = x[r];
             }
@@ -175,7 +176,7 @@ fn samples(cl: &ClosedLoop, reset: &[usize], ws: &[f64], par: &Param) -> Result<
     }
     // The limit: ω² He H_θ(jω) → −He(β C_y A B₀ + P_ρ E_r A B₀).
     let ab0 = &cl.a * &b0;
-    let gp: DMatrix<f64> = DMatrix::from_row_slice(1, n_r, (&cl.c_y * &ab0).as_slice());
+    let gp: DMatrix<f64> = DMatrix::from_row_slice(1, n_r, (&c_p * &ab0).as_slice());
     let gr = DMatrix::from_fn(n_r, n_r, |i, k| ab0[(reset[i], k)]);
     let c = |m: &DMatrix<f64>| m.map(|x| Complex64::new(x, 0.0));
     out.push(Sample::new(f64::INFINITY, &c(&gp), &c(&gr), par, false));

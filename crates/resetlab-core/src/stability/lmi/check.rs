@@ -38,7 +38,7 @@ pub fn check(
     let n = cl.a.nrows();
     let b0 = DMatrix::from_fn(n, n_r, |i, k| f64::from(i == reset[k]));
     // C₀ = β C_y + P_ρ E_r as one n_r × n matrix.
-    let mut c0 = &c0_beta * &cl.c_y;
+    let mut c0 = &c0_beta * &cl.reset_surface();
     for (i, &r) in reset.iter().enumerate() {
         for j in 0..n_r {
             c0[(j, r)] += p[(j, i)];
