@@ -11,6 +11,7 @@ use super::{ResetLaw, SimOptions, SimResult, StopReason};
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::error::Result;
+use crate::lti::StateSpace;
 
 /// Units of work between two reads of a time budget's clock (a unit is one flow step, ~0.1 µs to
 /// a few µs, or one residual, candidate orbit, metrics piece or sample of the two-reset law).
@@ -77,6 +78,18 @@ impl SimJob {
     pub fn open_loop(element: &ResetElement, opts: &SimOptions) -> Result<Self> {
         opts.validate()?;
         let hybrid = Hybrid::open_loop(element, &opts.reference)?;
+        Self::from_hybrid(&hybrid, opts, f64::INFINITY)
+    }
+
+    /// The element alone driven by v = r, resetting on the zero crossings of q = C_s v
+    /// ([`super::simulate_open_loop_shaped`]).
+    pub fn open_loop_shaped(
+        element: &ResetElement,
+        cs: &StateSpace,
+        opts: &SimOptions,
+    ) -> Result<Self> {
+        opts.validate()?;
+        let hybrid = Hybrid::open_loop_shaped(element, cs, &opts.reference)?;
         Self::from_hybrid(&hybrid, opts, f64::INFINITY)
     }
 

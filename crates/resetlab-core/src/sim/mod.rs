@@ -2,10 +2,11 @@
 //!
 //! Between resets the element (or the closed loop) together with the reference generator is a
 //! linear autonomous system ż = M z, propagated by matrix exponentials, never by a time-stepping
-//! integrator. Zero crossings of the reset element's input are bracketed on steps of Δ (with a
-//! grazing check so two crossings inside one step are not missed), located on e's Chebyshev
-//! series on the step and polished by Newton on the exact flow (bisection on the exact flow when
-//! that does not settle). The reset laws of docs/conventions.md decide what a crossing does. A run is a
+//! integrator. Zero crossings of the trigger (the reset element's input e, or q = C_s v with a
+//! shaping filter in the trigger path: docs/conventions.md "HOSIDF with a shaping filter") are
+//! bracketed on steps of Δ (with a grazing check so two crossings inside one step are not
+//! missed), located on the trigger's Chebyshev series on the step and polished by Newton on the
+//! exact flow (bisection on the exact flow when that does not settle). The reset laws of docs/conventions.md decide what a crossing does. A run is a
 //! [`SimJob`] that can be advanced in slices; [`simulate_closed_loop`] runs one to completion.
 
 mod engine;
@@ -35,6 +36,7 @@ use serde::{Deserialize, Serialize};
 use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::error::{frequency, positive, Error, Param, Result, Work};
+use crate::lti::StateSpace;
 
 /// Most output samples a run may produce (uniform samples are for plots; metrics do not use them).
 pub const MAX_SAMPLES: usize = 1_000_000;
@@ -47,10 +49,11 @@ pub const MAX_RESETS: usize = 10_000_000;
 /// for every loop whose time constants lie in the frequency domain.
 pub const MAX_T_END_S: f64 = 1e11;
 
-/// What a zero crossing of e does (docs/conventions.md): every crossing resets (`Exact`); crossings within τ
-/// of the last reset are ignored (`Dwell`); a digital controller resets when sign e\[k\] ≠ sign e\[k−1\]
-/// at rate f_s (`Sampled`, in Hz); or the periodic orbit with exactly two resets per period is
-/// computed by shooting (`TwoReset`, sine references only).
+/// What a zero crossing of the trigger (e, or C_s v with a shaping filter) does
+/// (docs/conventions.md): every crossing resets (`Exact`); crossings within τ of the last reset
+/// are ignored (`Dwell`); a digital controller resets when sign q\[k\] ≠ sign q\[k−1\] at rate f_s
+/// (`Sampled`, in Hz); or the periodic orbit with exactly two resets per period is computed by
+/// shooting (`TwoReset`, sine references only).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(tag = "law", rename_all = "kebab-case")]
 pub enum ResetLaw {
@@ -220,8 +223,9 @@ impl SimOptions {
     }
 }
 
-/// How the two-reset orbit was chosen (docs/conventions.md "Closed loop"): every root of e(t₁) = 0 found over
-/// a half period, the one used and by which rule, and whether its e crosses zero between resets.
+/// How the two-reset orbit was chosen (docs/conventions.md "Closed loop"): every root of q(t₁) = 0
+/// found over a half period (q the trigger, e without a shaping filter), the one used and by which
+/// rule, and whether its q crosses zero between resets.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TwoResetReport {
     /// Number of roots found.
@@ -229,7 +233,8 @@ pub struct TwoResetReport {
     /// Every root t₁ (s) in [0, T/2).
     pub roots_s: Vec<f64>,
     pub chosen_t1_s: f64,
-    /// e has no zero crossing strictly between the orbit's resets.
+    /// The trigger (e without a shaping filter) has no zero crossing strictly between the
+    /// orbit's resets.
     pub valid: bool,
     pub rule: String,
 }
@@ -312,6 +317,19 @@ pub fn simulate_closed_loop(design: &BuiltDesign, opts: &SimOptions) -> Result<S
 /// Open-loop simulation: the element alone driven by r (then e = r and u is its output).
 pub fn simulate_open_loop(element: &ResetElement, opts: &SimOptions) -> Result<SimResult> {
     SimJob::open_loop(element, opts)?.finish()
+}
+
+/// Open-loop simulation with a shaping filter C_s in the trigger path (docs/conventions.md, "HOSIDF
+/// with a shaping filter"): the element integrates v = r (recorded as e; u is its output) and
+/// resets when q = C_s v crosses zero. C_s's states start on their sinusoidal steady state and
+/// are never reset, so under a sine the resets fall at ωt = φ + kπ, φ = −∠C_s(jω), from the start.
+/// `SimResult`'s metrics are of e = r, as in [`simulate_open_loop`].
+pub fn simulate_open_loop_shaped(
+    element: &ResetElement,
+    cs: &StateSpace,
+    opts: &SimOptions,
+) -> Result<SimResult> {
+    SimJob::open_loop_shaped(element, cs, opts)?.finish()
 }
 
 #[cfg(test)]

@@ -2,7 +2,8 @@
 //! (docs/conventions.md). With a sine reference the steady state is half-wave antisymmetric, so with resets at
 //! t₁ and t₁ + T/2 the state just after the first reset satisfies
 //! x⁺ = −R(Φ_xx x⁺ + Φ_xξ ξ(t₁)), R = blockdiag(A_ρ, I) — linear in x⁺ for a given t₁ — and t₁ is
-//! the root of e(t₁) = 0. The orbit is flagged invalid when e crosses zero between its resets.
+//! the root of q(t₁) = 0, q the trigger (e, or C_s v with a shaping filter, whose states are among
+//! the unreset ones). The orbit is flagged invalid when q crosses zero between its resets.
 //!
 //! The computation is resumable: one residual, one candidate orbit, one metrics piece or one
 //! output sample per `step`.
@@ -15,9 +16,9 @@ use super::{SimOptions, SimResult, SteadyState, TwoResetReport};
 use crate::error::{Error, Result};
 use crate::solve::{Bracket, Split};
 
-/// Points of the scan of e(t₁) over a half period.
+/// Points of the scan of q(t₁) over a half period.
 const SCAN: usize = 400;
-/// Bisection steps per root of e(t₁).
+/// Bisection steps per root of q(t₁).
 const ROOT_BISECTIONS: usize = 80;
 /// Points of the check for extra zero crossings between the resets.
 const CHECK_POINTS: usize = 2000;
@@ -134,7 +135,7 @@ impl TwoResetRun {
     }
 
     fn residual(&self, t1: f64) -> Result<f64> {
-        Ok(self.h.e(&post_reset_state(&self.h, t1, &self.flow_half)?))
+        Ok(self.h.q(&post_reset_state(&self.h, t1, &self.flow_half)?))
     }
 
     fn scan_t(&self, i: usize) -> f64 {
@@ -209,7 +210,7 @@ impl TwoResetRun {
                 }
             }
             Stage::Choose { idx } => {
-                // Prefer an orbit where e does not cross zero between its resets.
+                // Prefer an orbit where q does not cross zero between its resets.
                 let t1 = self.roots[idx];
                 let z1: Vec<f64> = post_reset_state(&self.h, t1, &self.flow_half)?
                     .iter()
@@ -248,13 +249,9 @@ impl TwoResetRun {
                 let a = t1 + half as f64 * self.period / 2.0 + (piece % pieces) as f64 * len;
                 kit.step(&z, true);
                 let mut gl = [0.0; 8];
-                gl.copy_from_slice(&kit.out[n + 2..n + 10]);
-                let ends = Ends {
-                    e_a: kit.e(&z),
-                    e_b: kit.out[n],
-                    d_a: kit.de(&z),
-                    d_b: kit.out[n + 1],
-                };
+                gl.copy_from_slice(&kit.out[kit.off..kit.off + 8]);
+                let ((e_a, d_a), (e_b, d_b)) = (kit.e_at(&z), kit.e_end());
+                let ends = Ends { e_a, e_b, d_a, d_b };
                 let mut poly = None;
                 integrate(&mut kit, &mut acc, &mut poly, &z, a, len, ends, None, &gl);
                 acc.boundaries(&kit.flow, &mut kit.sc, &z, a, len);
@@ -286,6 +283,15 @@ impl TwoResetRun {
         Ok(!matches!(self.stage, Stage::Done))
     }
 
+    /// What the messages call the trigger: e where it is e.
+    fn trigger_name(&self) -> &'static str {
+        if self.h.trigger == self.h.q_e {
+            "e"
+        } else {
+            "q"
+        }
+    }
+
     /// After the scan point i (with residual `cur`): the next point, or the choice of orbit.
     fn after_scan(&mut self, i: usize, cur: f64) -> Result<Stage> {
         if i < SCAN {
@@ -295,9 +301,10 @@ impl TwoResetRun {
             });
         }
         if self.roots.is_empty() {
-            return Err(Error::Infeasible(
-                "no two-reset periodic orbit: e(t₁) has no root over a half period".into(),
-            ));
+            return Err(Error::Infeasible(format!(
+                "no two-reset periodic orbit: {}(t₁) has no root over a half period",
+                self.trigger_name()
+            )));
         }
         Ok(Stage::Choose { idx: 0 })
     }
@@ -312,11 +319,9 @@ impl TwoResetRun {
             chosen_t1_s: *t1,
             valid: *valid,
             rule: if *valid {
-                "the earliest root t₁ in [0, T/2) whose orbit has no zero crossing of e between its resets"
-                    .into()
+                format!("the earliest root t₁ in [0, T/2) whose orbit has no zero crossing of {} between its resets", self.trigger_name())
             } else {
-                "no root gives an orbit without extra zero crossings of e between resets: the earliest root, flagged invalid"
-                    .into()
+                format!("no root gives an orbit without extra zero crossings of {} between resets: the earliest root, flagged invalid", self.trigger_name())
             },
         });
         // The exact metrics of the orbit over one period from the reset at t₁: two half periods,
@@ -334,7 +339,8 @@ impl TwoResetRun {
             periods: 1,
         };
         let kit = Kit::new(&self.h, piece);
-        let acc = Integrals::new(&kit.flow, &kit.q, &kit.qm, window, self.harmonics);
+        let (q, qm) = kit.e_rows();
+        let acc = Integrals::new(&kit.flow, q, qm, window, self.harmonics);
         let kit = kit.with_integrals(&acc);
         let mut z = kit.flow.buffer();
         z[..z1.len()].copy_from_slice(z1);
@@ -404,7 +410,8 @@ impl TwoResetRun {
         }
     }
 
-    /// No sign change of e strictly inside (0, T/2) after the reset (checked on 2000 points).
+    /// No sign change of the trigger strictly inside (0, T/2) after the reset (checked on 2000
+    /// points).
     fn no_extra_crossing(&mut self, z1: &[f64]) -> bool {
         let half = self.period / 2.0;
         let kit = &mut self.kit_half;
@@ -416,11 +423,11 @@ impl TwoResetRun {
                 &mut kit.b1,
                 &mut kit.b2,
             );
-            let e = kit.e(&kit.b1);
-            if e == 0.0 {
+            let q = kit.q_at(&kit.b1);
+            if q == 0.0 {
                 continue;
             }
-            let pos = e > 0.0;
+            let pos = q > 0.0;
             if let Some(p) = prev {
                 if p != pos {
                     return false;

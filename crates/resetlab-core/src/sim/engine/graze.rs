@@ -1,18 +1,18 @@
-//! The grazing search: whether e may touch zero inside a step although its end values keep their
-//! sign (a cubic Hermite test on e and ė at both ends), and the dyadic subdivision that brackets
-//! the first such touch.
+//! The grazing search: whether the trigger q may touch zero inside a step although its end values
+//! keep their sign (a cubic Hermite test on q and q̇ at both ends), and the dyadic subdivision that
+//! brackets the first such touch.
 
 use super::{sgn, Kit};
 
 /// Grazing subdivision depth (steps of Δ/256 at the finest).
 pub(super) const GRAZE_DEPTH: usize = 8;
 
-/// Does the cubic Hermite interpolant of e (values and slopes·length at both ends) touch zero on
+/// Does the cubic Hermite interpolant of q (values and slopes·length at both ends) touch zero on
 /// the 16 test points? `da`, `db` are the slopes times the piece length.
 #[inline]
 pub(super) fn suspicious(ea: f64, eb: f64, da: f64, db: f64, s_prev: i8) -> bool {
     let s = f64::from(s_prev);
-    // e ≡ 0 on the piece (a zero reference into a zero gain): there is no crossing to locate, and
+    // q ≡ 0 on the piece (a zero reference into a zero gain): there is no crossing to locate, and
     // the subdivision would otherwise descend to its full depth on every step.
     if ea == 0.0 && eb == 0.0 && da == 0.0 && db == 0.0 {
         return false;
@@ -35,7 +35,7 @@ pub(super) fn suspicious(ea: f64, eb: f64, da: f64, db: f64, s_prev: i8) -> bool
 }
 
 /// The first sub-bracket [offset, offset + Δ/2^level] of the piece from za (level `level`) whose
-/// end leaves the sign `s`, by the grazing subdivision (e and ė at both ends given; the states of
+/// end leaves the sign `s`, by the grazing subdivision (q and q̇ at both ends given; the states of
 /// the midpoints are computed as needed).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn graze(
@@ -57,7 +57,7 @@ pub(super) fn graze(
     let (head, tail) = bufs.split_first_mut()?;
     kit.flow.dyadic(level + 1).apply(za, head);
     let zm: &[f64] = head;
-    let mid = (kit.e(zm), kit.de(zm));
+    let mid = (kit.q_at(zm), kit.dq_at(zm));
     if let Some(r) = graze(kit, za, (ea, da), mid, s, level + 1, tail) {
         return Some(r);
     }

@@ -1,24 +1,43 @@
 //! The precomputed rows of one step length (`Kit`): one product with them gives the state after
-//! the step, e and ė at its end and the metrics' rows; e's Chebyshev series on the step, checked
-//! against the exact Gauss–Legendre values; the uniform output rows; and `integrate`, which adds
-//! one event-free piece of a step to the metrics.
+//! the step, the trigger q and q̇ at its end (and e, ė when e is not the trigger) and the metrics'
+//! rows; the Chebyshev series of q and of e on the step, e's checked against the exact
+//! Gauss–Legendre values; the uniform output rows; and `integrate`, which adds one event-free
+//! piece of a step to the metrics of e.
+//!
+//! Without a shaping filter the trigger is e: then there is one row pair and one series, and the
+//! run is the one that watched e before the trigger existed, bit for bit.
 
 use super::Hybrid;
 use crate::sim::flow::{dot, Cheb, Flow, Stack, CHEB};
 use crate::sim::integrals::{peak_between, Ends, Integrals, Scratch, GL8};
 use crate::sim::SimResult;
 
+/// The rows of the signal e where it is not the trigger.
+#[derive(Debug, Clone)]
+struct Signal {
+    q: Vec<f64>,
+    qm: Vec<f64>,
+    cheb: Stack,
+}
+
 /// The precomputed rows of one step length and the scratch to use them without allocating.
 #[derive(Debug, Clone)]
 pub(crate) struct Kit {
     pub flow: Flow,
     pub n: usize,
+    /// The trigger's rows q and q M: what the crossing search watches.
     pub q: Vec<f64>,
     pub qm: Vec<f64>,
-    q_abs: Vec<f64>,
-    /// Chebyshev coefficients of e on a step from z.
+    /// |row| of e, for the rounding scale of e's series check.
+    e_abs: Vec<f64>,
+    /// Chebyshev coefficients of the trigger on a step from z.
     cheb: Stack,
-    /// [e^{MΔ}; q e^{MΔ}; qM e^{MΔ}] and the same with the full-step integral rows below.
+    /// e's rows, `None` when e is the trigger.
+    signal: Option<Signal>,
+    /// Where the metrics' full-step rows start in `out`: after the state, q and q̇ (and e, ė).
+    pub off: usize,
+    /// [e^{MΔ}; q e^{MΔ}; qM e^{MΔ} (; e, ė rows)] and the same with the full-step integral rows
+    /// below.
     outer: Stack,
     inner: Option<Stack>,
     /// Uniform output rows r, e, u, y (then x_reset and u_R where there are).
@@ -43,15 +62,25 @@ impl Kit {
     pub fn new(h: &Hybrid, step: f64) -> Self {
         let flow = Flow::new(&h.m, step);
         let n = flow.n;
-        let q: Vec<f64> = h.q_e.iter().copied().collect();
-        let qm: Vec<f64> = (&h.q_e * &h.m).iter().copied().collect();
+        let q: Vec<f64> = h.trigger.iter().copied().collect();
+        let qm: Vec<f64> = (&h.trigger * &h.m).iter().copied().collect();
         let cheb = crate::sim::flow::chebyshev_rows(&flow, &q);
+        let signal = (h.q_e != h.trigger).then(|| {
+            let q: Vec<f64> = h.q_e.iter().copied().collect();
+            Signal {
+                qm: (&h.q_e * &h.m).iter().copied().collect(),
+                cheb: crate::sim::flow::chebyshev_rows(&flow, &q),
+                q,
+            }
+        });
         let p_rows: Vec<Vec<f64>> = (0..n).map(|i| flow.p0.row(i)).collect();
-        let e_row = flow.p0.left(&q);
-        let d_row = flow.p0.left(&qm);
+        let mut ends = vec![flow.p0.left(&q), flow.p0.left(&qm)];
+        if let Some(sig) = &signal {
+            ends.push(flow.p0.left(&sig.q));
+            ends.push(flow.p0.left(&sig.qm));
+        }
         let mut rows: Vec<&[f64]> = p_rows.iter().map(|r| r.as_slice()).collect();
-        rows.push(&e_row);
-        rows.push(&d_row);
+        rows.extend(ends.iter().map(|r| r.as_slice()));
         let outer = Stack::from_rows(n, rows);
         let mut out_rows: Vec<Vec<f64>> = [&h.r_row, &h.q_e, &h.u_row, &h.y_row]
             .iter()
@@ -73,10 +102,12 @@ impl Kit {
         let sc = Scratch::new(&flow);
         Self {
             n,
-            q_abs: q.iter().map(|v| v.abs()).collect(),
+            e_abs: h.q_e.iter().map(|v| v.abs()).collect(),
+            off: n + ends.len(),
             q,
             qm,
             cheb,
+            signal,
             out: vec![0.0; outer.ld],
             outer,
             inner: None,
@@ -106,8 +137,9 @@ impl Kit {
         self
     }
 
-    /// One step from z into `out`: the state after Δ in out[..n], e and ė at Δ in out[n], out[n+1],
-    /// and with `integrals` the full-step rows' values from out[n+2].
+    /// One step from z into `out`: the state after Δ in out[..n], q and q̇ at Δ in out[n], out[n+1]
+    /// (e and ė next when e is not the trigger: [`Kit::e_end`]), and with `integrals` the
+    /// full-step rows' values from out[`off`].
     pub fn step(&mut self, z: &[f64], integrals: bool) {
         let s = match (&self.inner, integrals) {
             (Some(s), true) => s,
@@ -116,16 +148,53 @@ impl Kit {
         s.apply(z, &mut self.out);
     }
 
-    /// e's Chebyshev series on the step from z.
+    /// The trigger's Chebyshev series on the step from z.
     pub fn poly(&mut self, z: &[f64]) -> Cheb {
         self.cheb.apply(z, &mut self.coef);
         Cheb::new(&self.coef, self.flow.step)
     }
 
-    /// The series agrees with the exact e at the eight Gauss–Legendre points of the step (the
+    /// e's Chebyshev series on the step from z (the trigger's when e is the trigger).
+    pub fn e_poly(&mut self, z: &[f64]) -> Cheb {
+        match &self.signal {
+            Some(sig) => sig.cheb.apply(z, &mut self.coef),
+            None => self.cheb.apply(z, &mut self.coef),
+        }
+        Cheb::new(&self.coef, self.flow.step)
+    }
+
+    /// e is the trigger: one series and one pair of end values serve both.
+    pub fn e_is_trigger(&self) -> bool {
+        self.signal.is_none()
+    }
+
+    /// e's rows e and ė = e M (for the metrics).
+    pub fn e_rows(&self) -> (&[f64], &[f64]) {
+        match &self.signal {
+            Some(sig) => (&sig.q, &sig.qm),
+            None => (&self.q, &self.qm),
+        }
+    }
+
+    /// e and ė at the end of the last `step`.
+    pub fn e_end(&self) -> (f64, f64) {
+        let n = self.n;
+        match self.signal {
+            Some(_) => (self.out[n + 2], self.out[n + 3]),
+            None => (self.out[n], self.out[n + 1]),
+        }
+    }
+
+    /// e and ė in state z.
+    pub fn e_at(&self, z: &[f64]) -> (f64, f64) {
+        let (q, qm) = self.e_rows();
+        (dot(q, &z[..self.n]), dot(qm, &z[..self.n]))
+    }
+
+    /// e's series agrees with the exact e at the eight Gauss–Legendre points of the step (the
     /// values `gl` of the rows gᵢ), to 10⁻¹¹ of |e| there or 10⁻¹³ of the rounding scale Σ|qᵢzᵢ|.
     pub fn trusted(&self, p: &Cheb, gl: &[f64], z: &[f64]) -> bool {
-        let scale: f64 = self.q_abs.iter().zip(z).map(|(a, b)| (a * b).abs()).sum();
+        let scale: f64 = self.e_abs.iter().zip(z).map(|(a, b)| (a * b).abs()).sum();
         let mut exact = [0.0; 8];
         let mut vmax = 0.0f64;
         for i in 0..8 {
@@ -156,7 +225,8 @@ impl Kit {
         }
     }
 
-    pub fn e(&self, z: &[f64]) -> f64 {
+    /// The trigger q in state z.
+    pub fn q_at(&self, z: &[f64]) -> f64 {
         dot(&self.q, &z[..self.n])
     }
 
@@ -165,15 +235,17 @@ impl Kit {
         self.u_r_row.as_ref().map(|r| dot(r, &z[..self.n]))
     }
 
-    pub fn de(&self, z: &[f64]) -> f64 {
+    /// q̇ in state z.
+    pub fn dq_at(&self, z: &[f64]) -> f64 {
         dot(&self.qm, &z[..self.n])
     }
 }
 
 /// Add the piece [t, t + len] of the step from z (len ≤ Δ, no event inside) to the metrics: a
-/// whole step inside the window from the stacked rows in `kit.out`, otherwise from the series
+/// whole step inside the window from the stacked rows in `kit.out`, otherwise from e's series
 /// (checked against the exact Gauss–Legendre values `gl`) or, failing that, exactly. e keeps
-/// `sign`, or may change sign (`None`). `poly` caches the step's series.
+/// `sign` (it is the trigger, and the piece ends at its crossing), or may change sign (`None`).
+/// `ends` are e's. `poly` caches e's series on the step.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate(
     kit: &mut Kit,
@@ -186,7 +258,6 @@ pub(crate) fn integrate(
     sign: Option<f64>,
     gl: &[f64; 8],
 ) {
-    let n = kit.n;
     let whole = len >= kit.flow.step && acc.inside(t, len);
     let whole_sign = match sign {
         Some(s) => Some(s),
@@ -199,7 +270,7 @@ pub(crate) fn integrate(
     };
     if let (true, Some(s)) = (whole, whole_sign) {
         let peak = if ends.d_a * ends.d_b < 0.0 {
-            let p = *poly.get_or_insert_with(|| kit.poly(z));
+            let p = *poly.get_or_insert_with(|| kit.e_poly(z));
             Some(if kit.trusted(&p, gl, z) {
                 peak_between(&p, 0.0, len)
             } else {
@@ -208,10 +279,10 @@ pub(crate) fn integrate(
         } else {
             None
         };
-        acc.full(t, &kit.out[n + 2..], s, ends, peak);
+        acc.full(t, &kit.out[kit.off..], s, ends, peak);
         return;
     }
-    let p = *poly.get_or_insert_with(|| kit.poly(z));
+    let p = *poly.get_or_insert_with(|| kit.e_poly(z));
     if kit.trusted(&p, gl, z) {
         acc.part(t, &p, 0.0, len, sign);
     } else {

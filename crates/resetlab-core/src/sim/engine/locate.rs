@@ -1,6 +1,6 @@
-//! Crossing location inside a bracket of the step loop: the first sign change of e's Chebyshev
-//! series on the step, polished by Newton steps on the exact e and ė, or (where that does not
-//! settle) bisection on the exact flow with the dyadic exponentials.
+//! Crossing location inside a bracket of the step loop: the first sign change of the trigger's
+//! Chebyshev series on the step, polished by Newton steps on the exact q and q̇, or (where that
+//! does not settle) bisection on the exact flow with the dyadic exponentials.
 
 use super::{sgn, FlowRun, LOCATE_COST};
 use crate::sim::flow::Cheb;
@@ -11,7 +11,7 @@ use crate::solve;
 const ROOT_SCAN: usize = 8;
 
 impl FlowRun {
-    /// The crossing in [a, a + Δ/2^level] of the step from `self.z` (e leaves `s_prev` there):
+    /// The crossing in [a, a + Δ/2^level] of the step from `self.z` (q leaves `s_prev` there):
     /// its offset, with the state there in `self.zc`.
     pub(super) fn locate(&mut self, poly: &mut Option<Cheb>, a: f64, level: usize) -> f64 {
         self.stats.located += 1;
@@ -32,7 +32,7 @@ impl FlowRun {
         self.bisect(a, level)
     }
 
-    /// Advance to `guess` and correct by Newton steps on the exact e and ė; `None` when they do not
+    /// Advance to `guess` and correct by Newton steps on the exact q and q̇; `None` when they do not
     /// settle inside [a, b].
     fn polish(&mut self, guess: f64, a: f64, b: f64) -> Option<f64> {
         let n = self.kit.n;
@@ -41,8 +41,8 @@ impl FlowRun {
         for _ in 0..3 {
             let kit = &mut self.kit;
             let reached = kit.flow.advance(&self.z, target, &mut self.zc, &mut kit.b2);
-            let (e, d) = (kit.e(&self.zc), kit.de(&self.zc));
-            let delta = -e / d;
+            let (q, d) = (kit.q_at(&self.zc), kit.dq_at(&self.zc));
+            let delta = -q / d;
             let tau = reached + delta;
             if !delta.is_finite() || tau < a - slack || tau > b + slack {
                 return None;
@@ -79,7 +79,7 @@ impl FlowRun {
         let mut lo = a;
         for k in level + 1..=LEVELS {
             kit.flow.dyadic(k).apply(&z_lo, &mut kit.b3);
-            let em = kit.e(&kit.b3);
+            let em = kit.q_at(&kit.b3);
             if sgn(em) == self.s_prev || em == 0.0 {
                 lo += self.step / 2f64.powi(k as i32);
                 z_lo[..n].copy_from_slice(&kit.b3[..n]);

@@ -1,12 +1,14 @@
 //! The piecewise-exact integrator.
 //!
 //! One step of Δ is one product of the state with a stack of precomputed rows (`Kit`): the state
-//! after the step, e and ė at its end, and (inside the metrics window) the rows of the exact
-//! integrals. A sign change of e at the step end, or a grazing touch found by the cubic Hermite
-//! test and dyadic subdivision, brackets a crossing; it is located on e's Chebyshev series on the
-//! step, the state is advanced there once (radix-16 exponentials) and the instant is polished by a
-//! Newton step on the exact e and ė (with the matching first-order move of the state). Where that
-//! does not settle, the bracket is bisected on the exact flow to Δ·2⁻⁴⁵ as before.
+//! after the step, the trigger q and q̇ at its end, and (inside the metrics window) the rows of the
+//! exact integrals of e. The trigger is what must cross zero to reset (e itself, or C_s v with a
+//! shaping filter in the trigger path). A sign change of q at the step end, or a grazing touch
+//! found by the cubic Hermite test and dyadic subdivision, brackets a crossing; it is located on
+//! q's Chebyshev series on the step, the state is advanced there once (radix-16 exponentials) and
+//! the instant is polished by a Newton step on the exact q and q̇ (with the matching first-order
+//! move of the state). Where that does not settle, the bracket is bisected on the exact flow to
+//! Δ·2⁻⁴⁵ as before.
 //!
 //! Its parts: `hybrid` builds the system ż = M z of a loop and its reference, `kit` holds the
 //! precomputed rows of one step and adds a piece to the metrics, `graze` is the grazing test,
@@ -81,15 +83,20 @@ pub(crate) struct FlowRun {
     t_end: f64,
     step: f64,
     max_resets: usize,
-    /// Crossings are not events (sampled law, no reset element): a piece may hold one.
+    /// e may change sign inside a piece: its crossings are not events (sampled law, no reset
+    /// element), or e is not the trigger.
     unsigned: bool,
     linear: bool,
     z: Vec<f64>,
     zc: Vec<f64>,
     rho: Vec<f64>,
     graze_bufs: Vec<Vec<f64>>,
-    e_a: f64,
-    d_a: f64,
+    /// The trigger q and q̇ at the start of the step.
+    q_a: f64,
+    dq_a: f64,
+    /// e and ė there (the metrics' ends; the same as q, q̇ when e is the trigger).
+    e_a: (f64, f64),
+    /// The sign of q on the current piece.
     s_prev: i8,
     anchor: f64,
     k: u64,

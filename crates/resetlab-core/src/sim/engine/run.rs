@@ -44,7 +44,10 @@ impl FlowRun {
             .reference
             .period()
             .and_then(|t| Window::second_half(t_end, t))
-            .map(|w| Integrals::new(&kit.flow, &kit.q, &kit.qm, w, opts.harmonics));
+            .map(|w| {
+                let (q, qm) = kit.e_rows();
+                Integrals::new(&kit.flow, q, qm, w, opts.harmonics)
+            });
         if let Some(acc) = &acc {
             kit = kit.with_integrals(acc);
         }
@@ -55,11 +58,12 @@ impl FlowRun {
             * z.iter()
                 .fold(0.0f64, |m, v| m.max(v.abs()))
                 .max(f64::MIN_POSITIVE);
-        let e_a = kit.e(&z);
-        let d_a = kit.de(&z);
-        let mut s_prev = sgn(e_a);
+        let q_a = kit.q_at(&z);
+        let dq_a = kit.dq_at(&z);
+        let e_a = kit.e_at(&z);
+        let mut s_prev = sgn(q_a);
         if s_prev == 0 {
-            s_prev = match sgn(d_a) {
+            s_prev = match sgn(dq_a) {
                 0 => 1,
                 s => s,
             };
@@ -78,12 +82,13 @@ impl FlowRun {
             t_end,
             step,
             max_resets: opts.max_resets,
-            unsigned: matches!(opts.law, ResetLaw::Sampled { .. }) || linear,
+            unsigned: matches!(opts.law, ResetLaw::Sampled { .. }) || linear || !kit.e_is_trigger(),
             linear,
             z: zc.clone(),
             zc,
+            q_a,
+            dq_a,
             e_a,
-            d_a,
             s_prev,
             anchor: 0.0,
             k: 0,
@@ -160,10 +165,12 @@ impl FlowRun {
         }
         let in_window = self.acc.as_ref().is_some_and(|a| a.overlaps(t0, t0 + step));
         self.kit.step(&self.z, in_window);
-        let (e_b, d_b) = (self.kit.out[n], self.kit.out[n + 1]);
+        let (q_b, dq_b) = (self.kit.out[n], self.kit.out[n + 1]);
+        let e_b = self.kit.e_end();
         let mut gl = [0.0; 8];
         if in_window {
-            gl.copy_from_slice(&self.kit.out[n + 2..n + 10]);
+            let off = self.kit.off;
+            gl.copy_from_slice(&self.kit.out[off..off + 8]);
         }
         // `!(≤)` also catches NaN.
         let limit = self.growth_limit;
@@ -177,17 +184,17 @@ impl FlowRun {
             return false;
         }
         let ends = Ends {
-            e_a: self.e_a,
-            e_b,
-            d_a: self.d_a,
-            d_b,
+            e_a: self.e_a.0,
+            e_b: e_b.0,
+            d_a: self.e_a.1,
+            d_b: e_b.1,
         };
         let mut poly = None;
         let crossing = if self.linear {
             // A linear controller has nothing to reset: no crossing search at all.
             None
         } else if let ResetLaw::Sampled { .. } = self.law {
-            let s1 = sgn(e_b);
+            let s1 = sgn(q_b);
             (s1 != 0 && s1 != self.s_prev).then(|| {
                 self.zc[..n].copy_from_slice(&self.kit.out[..n]);
                 step
@@ -195,16 +202,16 @@ impl FlowRun {
         } else {
             // The common case inline: a sign change at the step end, or a step far from zero.
             let s = self.s_prev;
-            let hit = if sgn(e_b) != 0 && sgn(e_b) != s {
+            let hit = if sgn(q_b) != 0 && sgn(q_b) != s {
                 Some((0.0, 0))
-            } else if !suspicious(self.e_a, e_b, self.d_a * step, d_b * step, s) {
+            } else if !suspicious(self.q_a, q_b, self.dq_a * step, dq_b * step, s) {
                 None
             } else {
                 graze(
                     &self.kit,
                     &self.z,
-                    (self.e_a, self.d_a),
-                    (e_b, d_b),
+                    (self.q_a, self.dq_a),
+                    (q_b, dq_b),
                     self.s_prev,
                     0,
                     &mut self.graze_bufs,
@@ -215,7 +222,15 @@ impl FlowRun {
             }
             hit.map(|(a, level)| self.locate(&mut poly, a, level))
         };
+        // e's sign on the piece is the trigger's when e is the trigger; e's series is then the
+        // trigger's too, so the cache is shared.
         let sign = (!self.unsigned).then_some(f64::from(self.s_prev));
+        let mut e_poly = None;
+        let e_poly = if self.kit.e_is_trigger() {
+            &mut poly
+        } else {
+            &mut e_poly
+        };
         match crossing {
             None => {
                 if let Some(acc) = self.acc.as_mut() {
@@ -223,7 +238,7 @@ impl FlowRun {
                         integrate(
                             &mut self.kit,
                             acc,
-                            &mut poly,
+                            e_poly,
                             &self.z,
                             t0,
                             step,
@@ -235,13 +250,14 @@ impl FlowRun {
                     acc.boundaries(&self.kit.flow, &mut self.kit.sc, &self.z, t0, step);
                 }
                 self.emit(res, t0, t0 + step);
-                let s1 = sgn(e_b);
+                let s1 = sgn(q_b);
                 if s1 != 0 {
                     self.s_prev = s1;
                 }
                 std::mem::swap(&mut self.z, &mut self.kit.out);
+                self.q_a = q_b;
+                self.dq_a = dq_b;
                 self.e_a = e_b;
-                self.d_a = d_b;
                 self.k += 1;
             }
             Some(tau) => {
@@ -251,7 +267,7 @@ impl FlowRun {
                         integrate(
                             &mut self.kit,
                             acc,
-                            &mut poly,
+                            e_poly,
                             &self.z,
                             t0,
                             tau,
@@ -300,7 +316,7 @@ impl FlowRun {
                         return false;
                     }
                 }
-                // Keep the post-crossing sign (docs/conventions.md): e evaluated right at the crossing is
+                // Keep the post-crossing sign (docs/conventions.md): q evaluated right at the crossing is
                 // rounding noise, and trusting it would make one crossing reset many times.
                 self.s_prev = new_sign;
                 self.crossings += 1;
@@ -313,8 +329,9 @@ impl FlowRun {
                     return false;
                 }
                 std::mem::swap(&mut self.z, &mut self.zc);
-                self.e_a = self.kit.e(&self.z);
-                self.d_a = self.kit.de(&self.z);
+                self.q_a = self.kit.q_at(&self.z);
+                self.dq_a = self.kit.dq_at(&self.z);
+                self.e_a = self.kit.e_at(&self.z);
                 self.anchor = tc;
                 self.k = 0;
             }

@@ -38,7 +38,7 @@ fn open_loop_reset_instants_are_the_zero_crossings_of_r() {
 fn rk4_resets(h: &Hybrid, t_end: f64, dt: f64) -> Vec<f64> {
     let n = h.m.nrows();
     let m: Vec<f64> = (0..n * n).map(|k| h.m[(k / n, k % n)]).collect();
-    let q: Vec<f64> = h.q_e.iter().copied().collect();
+    let q: Vec<f64> = h.trigger.iter().copied().collect();
     let f = |z: &[f64], out: &mut [f64]| {
         for i in 0..n {
             out[i] = (0..n).map(|j| m[i * n + j] * z[j]).sum();
