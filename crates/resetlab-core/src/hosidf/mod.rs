@@ -10,6 +10,21 @@
 //! e^{(π/ω)A} is a true matrix exponential (Padé scaling and squaring).
 //!
 //! Convention: e = sin(ωt) gives the steady-state output Σ_n |G_n| sin(nωt + ∠G_n).
+//!
+//! **With a shaping filter** C_s in the trigger path (docs/conventions.md, "HOSIDF with a shaping
+//! filter") the element still integrates v = sin(ωt) but resets where q = C_s v crosses zero, at
+//! ωt = φ + kπ with φ = −∠C_s(jω) ([`shaping_phase`]). Half-wave antisymmetry and x⁺ = A_ρ x⁻
+//! give the free part z of the state after a reset, (I + A_ρE) z = (I − A_ρ) ζ(φ), E = e^{Aπ/ω},
+//! with ζ(φ) = (ω cos φ I + A sin φ) Λ⁻¹ B = −x_p(φ/ω) the negated unreset response there, and
+//! the Fourier integral of C e^{A(t − t₀)} z over the two half periods gives, for odd n,
+//!
+//! H_n^φ = C (A − jnωI)⁻¹ Θ_n^φ (+ C(jωI − A)⁻¹B + D for n = 1),
+//! Θ_n^φ = −(2jω/π) e^{−jnφ} (I + E)(I + A_ρE)⁻¹(I − A_ρ) ζ(φ),
+//!
+//! and 0 for even n. So H_n^φ = e^{−jnφ} C (jnωI − A)⁻¹ jθ^φ with the real vector
+//! θ^φ = (2ω/π)(I + E)(I + A_ρE)⁻¹(I − A_ρ) ζ(φ), which at φ = 0 is Θ_D B above. ζ needs no Λ⁻¹:
+//! (jωI − A)⁻¹ = −(A + jωI)Λ⁻¹, so ζ(φ) = −Im[e^{jφ}(jωI − A)⁻¹B], from the resolvent G₁ needs
+//! anyway (in modal coordinates Λ is diagonal and ζ is formed directly, see [`Modal`]).
 
 use std::f64::consts::PI;
 
@@ -98,45 +113,67 @@ impl HosidfResponse {
     }
 }
 
-/// Per-ω work shared by every harmonic: Θ_D B and (jωI − A)⁻¹ B.
+/// Per-ω work shared by every harmonic: Θ_D B (θ^φ with a reset phase) and (jωI − A)⁻¹ B.
 struct AtFrequency {
     theta_b: DVector<f64>,
     resolvent_b: DVector<Complex64>,
+    /// The reset phase φ (resets at ωt = φ + kπ); `None` is the paper's φ = 0, computed as before.
+    phi: Option<f64>,
 }
 
-fn at_frequency(elem: &ResetElement, w: f64) -> Result<AtFrequency> {
+/// The per-ω work, for resets at ωt = φ + kπ (`None`: the paper's φ = 0). With ŵ = ω ζ(φ) =
+/// −ω Im[e^{jφ}(jωI − A)⁻¹B] (ω²Λ⁻¹B at φ = 0), Θ B = −(2/π)(I + E)Δ_r⁻¹(A_ρ − I) ŵ is θ^φ of the
+/// module docs, by the same operations at every φ.
+fn at_frequency(elem: &ResetElement, w: f64, phi: Option<f64>) -> Result<AtFrequency> {
     let a = &elem.sys.a;
     let n = a.nrows();
     let jw = Complex64::new(0.0, w);
     // (jωI − A)⁻¹ B, needed by G₁ and by ω²Λ⁻¹B.
-    let resolvent_b = resolvent_apply(a, jw, &elem.sys.b).ok_or_else(|| {
-        Error::Infeasible(format!(
-            "the base-linear element has a pole on the imaginary axis at ω = {w} rad/s"
-        ))
-    })?;
-    // ω²Λ⁻¹B = ω·Im[(A − jωI)⁻¹B] = −ω·Im[(jωI − A)⁻¹B].
-    let lam_b = DVector::from_fn(n, |i, _| -w * resolvent_b[i].im);
+    let resolvent_b = resolvent_apply(a, jw, &elem.sys.b).ok_or_else(|| pole_error(w))?;
+    let lam_b = match phi {
+        // ω²Λ⁻¹B = ω·Im[(A − jωI)⁻¹B] = −ω·Im[(jωI − A)⁻¹B].
+        None => DVector::from_fn(n, |i, _| -w * resolvent_b[i].im),
+        // Im[(P + jQ)(cos φ + j sin φ)] = P sin φ + Q cos φ.
+        Some(phi) => {
+            let (sin, cos) = phi.sin_cos();
+            DVector::from_fn(n, |i, _| {
+                -w * (resolvent_b[i].re * sin + resolvent_b[i].im * cos)
+            })
+        }
+    };
     let e = (a * (PI / w)).exp();
     let id = DMatrix::<f64>::identity(n, n);
     let delta = &id + &e;
     let delta_r = &id + &elem.a_rho * &e;
     let rhs = (&elem.a_rho - &id) * lam_b;
-    let y = delta_r.lu().solve(&rhs).ok_or_else(|| {
-        Error::Infeasible(format!(
-            "Δ_r = I + A_ρ e^(πA/ω) is singular at ω = {w} rad/s: no periodic steady state (Lemma 1)"
-        ))
-    })?;
+    let y = delta_r
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| singular_delta_r(w))?;
     let theta_b = (delta * y) * (-2.0 / PI);
     Ok(AtFrequency {
         theta_b,
         resolvent_b,
+        phi,
     })
+}
+
+/// The reset phase φ = −∠C_s(jω) of a shaping filter in the trigger path, from its response
+/// C_s(jω) at the fundamental: under v = sin ωt the trigger |C_s| sin(ωt − φ) crosses zero at
+/// ωt = φ + kπ. An error where C_s(jω) is 0 or not finite (then q has no crossings to speak of).
+pub fn shaping_phase(cs_jw: Complex64) -> Result<f64> {
+    if !(cs_jw.re.is_finite() && cs_jw.im.is_finite()) || cs_jw.norm() == 0.0 {
+        return Err(Error::Infeasible(format!(
+            "the shaping filter's response C_s(jω) = {cs_jw} has no phase: the trigger has no zero crossings to reset on"
+        )));
+    }
+    Ok(-cs_jw.arg())
 }
 
 /// Θ_D(ω) B, the real vector every harmonic is built from.
 pub fn theta_d_b(elem: &ResetElement, w: f64) -> Result<DVector<f64>> {
     crate::error::frequency("ω", w)?;
-    Ok(at_frequency(elem, w)?.theta_b)
+    Ok(at_frequency(elem, w, None)?.theta_b)
 }
 
 /// The paper's literal Θ_D = −(2ω²/π) Δ (Γ_r − Λ⁻¹) with Λ = ω²I + A² inverted: kept to check the
@@ -163,18 +200,23 @@ pub fn theta_d_literal(elem: &ResetElement, w: f64) -> Result<DMatrix<f64>> {
 pub fn harmonics_at(elem: &ResetElement, w: f64, ns: &[usize]) -> Result<Vec<Complex64>> {
     crate::error::frequency("ω", w)?;
     check_orders(ns)?;
-    let at = at_frequency(elem, w)?;
+    let at = at_frequency(elem, w, None)?;
     ns.iter().map(|&n| harmonic_from(elem, w, n, &at)).collect()
 }
 
+/// G_n from the per-ω work; with a reset phase φ the reset's part turns by e^{−jnφ}.
 fn harmonic_from(elem: &ResetElement, w: f64, n: usize, at: &AtFrequency) -> Result<Complex64> {
     let sys = &elem.sys;
     let j = Complex64::new(0.0, 1.0);
+    let turn = |g: Complex64| match at.phi {
+        Some(phi) => g * Complex64::from_polar(1.0, -(n as f64) * phi),
+        None => g,
+    };
     if n == 1 {
         // C (jωI − A)⁻¹ (B + jΘB) + D, with (jωI − A)⁻¹B already known.
         let x_theta = resolvent_apply(&sys.a, Complex64::new(0.0, w), &at.theta_b)
             .ok_or_else(|| pole_error(w))?;
-        let g = dot_real_row(&sys.c, &at.resolvent_b) + j * dot_real_row(&sys.c, &x_theta);
+        let g = dot_real_row(&sys.c, &at.resolvent_b) + turn(j * dot_real_row(&sys.c, &x_theta));
         return finite_harmonic(g + sys.d, 1, w);
     }
     if n.is_multiple_of(2) {
@@ -183,7 +225,24 @@ fn harmonic_from(elem: &ResetElement, w: f64, n: usize, at: &AtFrequency) -> Res
     let v = DVector::from_fn(at.theta_b.len(), |i, _| j * at.theta_b[i]);
     let x = resolvent_apply_c(&sys.a, Complex64::new(0.0, n as f64 * w), &v)
         .ok_or_else(|| pole_error(n as f64 * w))?;
-    finite_harmonic(dot_real_row(&sys.c, &x), n, w)
+    finite_harmonic(turn(dot_real_row(&sys.c, &x)), n, w)
+}
+
+/// H_n^φ(ω) for the listed harmonics at one frequency ω (rad/s) when the element resets at
+/// ωt = φ + kπ under v = sin ωt: a shaping filter C_s in the trigger path with φ = −∠C_s(jω)
+/// ([`shaping_phase`]; module docs). φ = 0 is [`harmonics_at`] bit for bit (the same operations;
+/// `phase_zero_is_the_unshaped_hosidf`).
+pub fn harmonics_at_shaped(
+    elem: &ResetElement,
+    w: f64,
+    phi: f64,
+    ns: &[usize],
+) -> Result<Vec<Complex64>> {
+    crate::error::frequency("ω", w)?;
+    crate::error::finite("reset phase φ", phi)?;
+    check_orders(ns)?;
+    let at = at_frequency(elem, w, Some(phi))?;
+    ns.iter().map(|&n| harmonic_from(elem, w, n, &at)).collect()
 }
 
 /// A harmonic that came out NaN or infinite is an error naming where (an unstable base-linear
@@ -238,6 +297,29 @@ fn check_orders(ns: &[usize]) -> Result<()> {
 /// resolvent are diagonal and each frequency costs one small complex solve. Otherwise (a defective
 /// A such as a SOSRE with β = 1) every frequency uses the direct formulas.
 pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<HosidfResponse> {
+    sweep(elem, freqs, ns, None::<fn(f64) -> f64>)
+}
+
+/// The shaped HOSIDF H_n^φ over a grid of frequencies (rad/s), the reset phase at each given by
+/// `phi_of_w(ω)`: for a shaping filter C_s in the trigger path, `|w| shaping_phase(cs(w))` with
+/// any evaluator of C_s(jω), e.g. `|w| -cs.freq_response(w).arg()` for a state space. A phase is
+/// used as given (the formula is π-periodic in φ, so any branch serves); a non-finite one is an
+/// error. The same modal fast path as [`hosidf`].
+pub fn hosidf_shaped(
+    elem: &ResetElement,
+    freqs: &[f64],
+    phi_of_w: impl Fn(f64) -> f64,
+    ns: &[usize],
+) -> Result<HosidfResponse> {
+    sweep(elem, freqs, ns, Some(phi_of_w))
+}
+
+fn sweep(
+    elem: &ResetElement,
+    freqs: &[f64],
+    ns: &[usize],
+    phi_of_w: Option<impl Fn(f64) -> f64>,
+) -> Result<HosidfResponse> {
     frequencies("frequency list", freqs)?;
     check_orders(ns)?;
     let modal = Modal::of(elem);
@@ -250,10 +332,15 @@ pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<Hosidf
         .collect();
     let mut buf = vec![Complex64::new(0.0, 0.0); ns.len()];
     for &w in freqs {
-        match &modal {
-            Some(m) => m.harmonics(w, ns, &mut buf)?,
-            None => {
-                let at = at_frequency(elem, w)?;
+        let phi = match &phi_of_w {
+            Some(f) => Some(crate::error::finite("reset phase φ", f(w))?),
+            None => None,
+        };
+        match (&modal, phi) {
+            (Some(m), None) => m.harmonics(w, ns, &mut buf)?,
+            (Some(m), Some(phi)) => m.harmonics_shaped(w, phi, ns, &mut buf)?,
+            (None, _) => {
+                let at = at_frequency(elem, w, phi)?;
                 for (slot, &n) in buf.iter_mut().zip(ns) {
                     *slot = harmonic_from(elem, w, n, &at)?;
                 }
@@ -272,5 +359,7 @@ pub fn hosidf(elem: &ResetElement, freqs: &[f64], ns: &[usize]) -> Result<Hosidf
 mod modal;
 pub use modal::Modal;
 
+#[cfg(test)]
+mod shaped_tests;
 #[cfg(test)]
 mod tests;

@@ -1,5 +1,8 @@
 //! The element in modal coordinates, where the HOSIDF costs O(n) per frequency and harmonic:
-//! Λ = ω²I + A² is diagonal there, and one resetting state makes Ã_ρ − I rank one.
+//! Λ = ω²I + A² is diagonal there, and one resetting state makes Ã_ρ − I rank one. The shaped
+//! HOSIDF (resets at ωt = φ + kπ) differs only in its right-hand side, ω ζ̃(φ) with
+//! ζ̃ᵢ = (ω cos φ + μᵢ sin φ) B̃ᵢ/(ω² + μᵢ²) in place of ω²Λ⁻¹B̃ (its φ = 0 value), and in the turn
+//! e^{−jnφ} of each harmonic's reset part (docs/conventions.md, "HOSIDF with a shaping filter").
 
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -47,6 +50,32 @@ impl RankOne {
             cu: prod(c, u),
             cb: prod(c, b),
         }
+    }
+}
+
+/// The reset phase of a sweep point: φ with (cos φ, sin φ), or the paper's φ = 0 as before.
+#[derive(Clone, Copy)]
+struct Phase {
+    phi: f64,
+    cos: f64,
+    sin: f64,
+}
+
+impl Phase {
+    fn new(phi: f64) -> Self {
+        let (sin, cos) = phi.sin_cos();
+        Self { phi, cos, sin }
+    }
+
+    /// e^{−jnφ}.
+    fn turn(&self, n: usize) -> Complex64 {
+        Complex64::from_polar(1.0, -(n as f64) * self.phi)
+    }
+
+    /// ω(ω cos φ + μ sin φ), the numerator of ω ζ̃ᵢ/B̃ᵢ for mode μ (over ω² + μ²); exactly ω² at
+    /// φ = 0, so that the right-hand side is then the paper's to the bit.
+    fn numer(&self, w: f64, m: Complex64) -> Complex64 {
+        (m * self.sin + w * self.cos) * w
     }
 }
 
@@ -217,33 +246,67 @@ impl Modal {
 
     /// G_n(ω) for the listed orders into `out`.
     pub fn harmonics(&self, w: f64, ns: &[usize], out: &mut [Complex64]) -> Result<()> {
+        self.harmonics_at_phase(w, None, ns, out)
+    }
+
+    /// The shaped H_n^φ(ω) (resets at ωt = φ + kπ, [`super::harmonics_at_shaped`]) for the listed
+    /// orders into `out`, at the cost of [`Modal::harmonics`]. φ is taken as given (finite).
+    pub fn harmonics_shaped(
+        &self,
+        w: f64,
+        phi: f64,
+        ns: &[usize],
+        out: &mut [Complex64],
+    ) -> Result<()> {
+        self.harmonics_at_phase(w, Some(Phase::new(phi)), ns, out)
+    }
+
+    fn harmonics_at_phase(
+        &self,
+        w: f64,
+        phase: Option<Phase>,
+        ns: &[usize],
+        out: &mut [Complex64],
+    ) -> Result<()> {
         if let Some(r) = &self.rank_one {
-            return self.harmonics_rank_one(r, w, ns, out);
+            return self.harmonics_rank_one(r, w, phase, ns, out);
         }
         let n = self.mu.len();
         let jw = Complex64::new(0.0, w);
         let e: Vec<Complex64> = self.mu.iter().map(|m| (m * (PI / w)).exp()).collect();
-        let lam_b: Vec<Complex64> = self
-            .mu
-            .iter()
-            .zip(&self.b)
-            .map(|(m, b)| b * (w * w) / (m * m + w * w))
-            .collect();
+        let lam_b: Vec<Complex64> = match phase {
+            None => self
+                .mu
+                .iter()
+                .zip(&self.b)
+                .map(|(m, b)| b * (w * w) / (m * m + w * w))
+                .collect(),
+            Some(p) => self
+                .mu
+                .iter()
+                .zip(&self.b)
+                .map(|(&m, b)| b * p.numer(w, m) / (m * m + w * w))
+                .collect(),
+        };
         let theta = self.theta(w, &e, &lam_b)?;
         let j = Complex64::new(0.0, 1.0);
+        let turn = |order: usize| phase.map(|p| p.turn(order));
         for (slot, &order) in out.iter_mut().zip(ns) {
             *slot = if order == 1 {
+                // C̃(jω − μ)⁻¹(B̃ + e^{−jφ} jθ) + D.
+                let t = turn(1).unwrap_or(Complex64::new(1.0, 0.0));
                 (0..n)
-                    .map(|i| self.c[i] * (self.b[i] + j * theta[i]) / (jw - self.mu[i]))
+                    .map(|i| self.c[i] * (self.b[i] + t * j * theta[i]) / (jw - self.mu[i]))
                     .sum::<Complex64>()
                     + self.d
             } else if order.is_multiple_of(2) {
                 Complex64::new(0.0, 0.0)
             } else {
                 let s = Complex64::new(0.0, order as f64 * w);
-                (0..n)
+                let g = (0..n)
                     .map(|i| self.c[i] * j * theta[i] / (s - self.mu[i]))
-                    .sum::<Complex64>()
+                    .sum::<Complex64>();
+                turn(order).map_or(g, |t| g * t)
             };
             *slot = finite_harmonic(*slot, order, w)?;
         }
@@ -253,11 +316,13 @@ impl Modal {
     /// The rank-one case in one pass per frequency, nothing allocated. Δ_r = (I + E) + u (Ev)ᵀ and
     /// the right-hand side is u (v·ŵ), so by Sherman–Morrison Θ̃_D B̃ = u f with
     /// f = −(2/π) (v·ŵ) / (1 + Σ vⱼuⱼ eⱼ/(1 + eⱼ)) ((I + E) cancels), and then
-    /// G₁ = Σ C̃ᵢ(B̃ᵢ + j uᵢ f)/(jω − μᵢ) + D,  G_n = j f Σ C̃ᵢuᵢ/(jnω − μᵢ).
+    /// G₁ = Σ C̃ᵢ(B̃ᵢ + j uᵢ f)/(jω − μᵢ) + D,  G_n = j f Σ C̃ᵢuᵢ/(jnω − μᵢ). With a reset phase,
+    /// ŵ = ω ζ̃(φ) and j f turns by e^{−jnφ}.
     fn harmonics_rank_one(
         &self,
         r: &RankOne,
         w: f64,
+        phase: Option<Phase>,
         ns: &[usize],
         out: &mut [Complex64],
     ) -> Result<()> {
@@ -271,8 +336,11 @@ impl Modal {
                 return Err(singular_delta_r(w));
             }
             sigma += r.vu[j] * e * recip(dj);
-            // vⱼ ŵⱼ with ŵ = ω²Λ⁻¹B̃ diagonal: ω²/(μⱼ² + ω²).
-            alpha += r.vb[j] * (w * w) * recip(m * m + w * w);
+            // vⱼ ŵⱼ with ŵ = ω²Λ⁻¹B̃ diagonal: ω²/(μⱼ² + ω²) (ω ζ̃ with a phase).
+            alpha += match phase {
+                None => r.vb[j] * (w * w) * recip(m * m + w * w),
+                Some(p) => r.vb[j] * p.numer(w, m) * recip(m * m + w * w),
+            };
         }
         if sigma == zero {
             return Err(singular_delta_r(w));
@@ -292,6 +360,7 @@ impl Modal {
                         gb += r.cb[i] * q;
                     }
                 }
+                let jf = phase.map_or(jf, |p| jf * p.turn(order));
                 if order == 1 {
                     gb + jf * gu + self.d
                 } else {

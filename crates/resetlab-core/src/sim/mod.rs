@@ -26,7 +26,10 @@ pub use engine::{
 pub use integrals::MAX_HARMONICS;
 pub use job::{Budget, Progress, SimJob};
 pub use metrics::{step_metrics, SteadyState, StepMetrics};
-pub use orbit::{open_loop_orbit, orbit_harmonics, orbit_samples, OrbitSamples, PeriodicOrbit};
+pub use orbit::{
+    open_loop_orbit, open_loop_orbit_shaped, orbit_harmonics, orbit_samples, OrbitSamples,
+    PeriodicOrbit,
+};
 pub use reference::Reference;
 pub use stop::StopReason;
 
@@ -334,5 +337,7 @@ pub fn simulate_open_loop_shaped(
 
 #[cfg(test)]
 mod element_output_tests;
+#[cfg(test)]
+mod shaped_tests;
 #[cfg(test)]
 mod tests;

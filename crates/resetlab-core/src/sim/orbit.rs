@@ -3,6 +3,9 @@
 //! Under e = sin(ωt) the element's input crosses zero exactly at t = kπ/ω, so the periodic steady
 //! state follows from the period map with two resets per period, solved as one linear system:
 //! x₀⁺ = A_ρ(Φ A_ρ(Φ x₀⁺ + g) − g), Φ = e^{Aπ/ω}, g the forced response over a half period.
+//! With a shaping filter C_s in the trigger path the trigger C_s v crosses zero at ωt = φ + kπ,
+//! φ = −∠C_s(jω) (docs/conventions.md, "HOSIDF with a shaping filter"): the same map from
+//! t₀ = φ/ω, with the sine generator started at (sin φ, cos φ) ([`open_loop_orbit_shaped`]).
 //! Between resets the element and the sine generator form one autonomous linear system
 //! ż = M z, z = [x; sin ωt; cos ωt], propagated by the matrix exponential — no time stepping.
 //!
@@ -24,7 +27,10 @@ use crate::error::{positive, Error, Result};
 pub struct PeriodicOrbit {
     /// ω (rad/s)
     pub w: f64,
-    /// The state just after the reset at t = 0 (where e crosses zero upwards).
+    /// The reset phase in [0, π): resets at ωt = φ + kπ (0: at the zero crossings of e).
+    pub phi: f64,
+    /// The state just after the reset at t₀ = φ/ω (at t = 0, where e crosses zero upwards, for
+    /// φ = 0).
     pub x0_plus: DVector<f64>,
 }
 
@@ -54,13 +60,24 @@ fn augmented(elem: &ResetElement, w: f64) -> DMatrix<f64> {
 
 /// The open-loop periodic orbit at ω (rad/s).
 pub fn open_loop_orbit(elem: &ResetElement, w: f64) -> Result<PeriodicOrbit> {
+    open_loop_orbit_shaped(elem, w, 0.0)
+}
+
+/// The open-loop periodic orbit at ω (rad/s) with resets at ωt = φ + kπ: the element driven by
+/// v = sin ωt with a shaping filter C_s in the trigger path, φ = −∠C_s(jω)
+/// ([`crate::hosidf::shaping_phase`]). φ is taken modulo π (the same resets).
+pub fn open_loop_orbit_shaped(elem: &ResetElement, w: f64, phi: f64) -> Result<PeriodicOrbit> {
     positive("ω", w)?;
+    crate::error::finite("reset phase φ", phi)?;
+    let reset_phase = phi.rem_euclid(PI);
     let n = elem.order();
     let h = PI / w;
     let flow = (augmented(elem, w) * h).exp();
     let phi = flow.view((0, 0), (n, n)).into_owned();
-    // Forced response over [0, h) from x = 0, s = 0, c = 1.
-    let g: DVector<f64> = flow.view((0, n + 1), (n, 1)).column(0).into_owned();
+    // Forced response over [t₀, t₀ + h) from x = 0, s = sin φ, c = cos φ.
+    let (sin, cos) = reset_phase.sin_cos();
+    let g: DVector<f64> =
+        flow.view((0, n), (n, 1)).column(0) * sin + flow.view((0, n + 1), (n, 1)).column(0) * cos;
     let ar = &elem.a_rho;
     let lhs = DMatrix::identity(n, n) - ar * &phi * ar * &phi;
     let rhs = ar * &phi * ar * &g - ar * &g;
@@ -69,17 +86,23 @@ pub fn open_loop_orbit(elem: &ResetElement, w: f64) -> Result<PeriodicOrbit> {
             "no unique periodic orbit at ω = {w} rad/s (I − (A_ρΦ)² is singular; Lemma 1 fails)"
         ))
     })?;
-    Ok(PeriodicOrbit { w, x0_plus })
+    Ok(PeriodicOrbit {
+        w,
+        phi: reset_phase,
+        x0_plus,
+    })
 }
 
-/// The segment start states z(0) and z(h⁺) (after the reset at t = h).
+/// The segment start states z(t₀⁺) and z(t₀ + h⁺) (after the resets at t₀ = φ/ω and t₀ + h).
 fn segment_starts(elem: &ResetElement, orbit: &PeriodicOrbit) -> [DVector<f64>; 2] {
     let n = elem.order();
     let w = orbit.w;
     let flow = (augmented(elem, w) * (PI / w)).exp();
     let mut z0 = DVector::zeros(n + 2);
     z0.rows_mut(0, n).copy_from(&orbit.x0_plus);
-    z0[n + 1] = 1.0;
+    let (sin, cos) = orbit.phi.sin_cos();
+    z0[n] = sin;
+    z0[n + 1] = cos;
     let zh = &flow * &z0;
     let mut z1 = zh.clone();
     let xr = &elem.a_rho * zh.rows(0, n);
@@ -97,6 +120,7 @@ pub fn orbit_harmonics(
     let n = elem.order();
     let w = orbit.w;
     let h = PI / w;
+    let t0 = orbit.phi / w;
     let m = augmented(elem, w);
     let starts = segment_starts(elem, orbit);
     // u = C x + D s
@@ -124,8 +148,8 @@ pub fn orbit_harmonics(
         for (k, z) in starts.iter().enumerate() {
             let zc = z.map(|x| Complex64::new(x, 0.0));
             let seg: Complex64 = (c_aug.transpose() * (&integral * zc))[0];
-            // e^{−jnω t_k} for the segment starting at t_k = k h.
-            acc += seg * Complex64::from_polar(1.0, -nw * k as f64 * h);
+            // e^{−jnω t_k} for the segment starting at t_k = t₀ + k h.
+            acc += seg * Complex64::from_polar(1.0, -nw * (t0 + k as f64 * h));
         }
         let c_n = acc * (2.0 / (2.0 * h));
         out.push(Complex64::new(0.0, 1.0) * c_n);
@@ -147,6 +171,7 @@ pub fn orbit_samples(
     let h = PI / w;
     let m = augmented(elem, w);
     let r = elem.reset_state.unwrap_or(0);
+    let t0 = orbit.phi / w;
     let starts = segment_starts(elem, orbit);
     // Base-linear steady state: x = Im[(jωI − A)⁻¹B e^{jωt}], the sinusoidal response.
     let lin = crate::lti::resolvent_apply(&elem.sys.a, Complex64::new(0.0, w), &elem.sys.b)
@@ -158,7 +183,7 @@ pub fn orbit_samples(
         u: Vec::with_capacity(count),
         x_reset: Vec::with_capacity(count),
         x_reset_linear: Vec::with_capacity(count),
-        resets_s: vec![0.0, h],
+        resets_s: vec![t0, t0 + h],
     };
     // One exponential per step, applied sample after sample (an exponential per sample cost the
     // live dashboard most of its frame in the browser); each half period restarts from its
@@ -168,7 +193,14 @@ pub fn orbit_samples(
     let mut z = starts[0].clone();
     for k in 0..count {
         let t = k as f64 * dt;
-        let (seg, tau) = if t < h { (0, t) } else { (1, t - h) };
+        // Before t₀ the orbit is in the segment that starts at t₀ + h, one period earlier.
+        let (seg, tau) = if t < t0 {
+            (1, t - t0 + h)
+        } else if t < t0 + h {
+            (0, t - t0)
+        } else {
+            (1, t - t0 - h)
+        };
         if seg != seg_now {
             seg_now = seg;
             z = (&m * tau).exp() * &starts[seg];
