@@ -363,15 +363,3 @@ pub use modal::Modal;
 mod shaped_tests;
 #[cfg(test)]
 mod tests;
-
-/// PROVISIONAL (replaced by the shaped HOSIDF branch at merge).
-pub fn harmonics_at_shaped(
-    _elem: &ResetElement,
-    _w: f64,
-    _phi: f64,
-    _ns: &[usize],
-) -> Result<Vec<Complex64>> {
-    Err(crate::error::Error::Infeasible(
-        "shaped HOSIDF pending".into(),
-    ))
-}

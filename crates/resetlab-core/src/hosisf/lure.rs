@@ -294,14 +294,13 @@ impl LureForm {
         ns: &[usize],
         out: &mut [Complex64],
     ) -> Result<()> {
-        if phi != 0.0 {
-            if let Some(e) = &self.element {
+        match (&self.path, &self.element) {
+            (ElementPath::Modal(m), _) if phi != 0.0 => m.harmonics_shaped(w, phi, ns, out),
+            (ElementPath::Direct, Some(e)) if phi != 0.0 => {
                 let h = crate::hosidf::harmonics_at_shaped(e, w, phi, ns)?;
                 out.copy_from_slice(&h);
-                return Ok(());
+                Ok(())
             }
-        }
-        match (&self.path, &self.element) {
             (ElementPath::Modal(m), _) => m.harmonics(w, ns, out),
             (ElementPath::Direct, Some(e)) => {
                 let h = harmonics_at(e, w, ns)?;

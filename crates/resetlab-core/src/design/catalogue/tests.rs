@@ -362,6 +362,11 @@ fn shared_names_have_one_spec_and_defaults_lie_in_their_ranges() {
 fn every_preset_reads_its_own_values() {
     for name in names() {
         let d: Design = preset(name).unwrap();
+        if d.loop_.is_some() {
+            // A general loop's controller is its blocks' factors: the paper's names refuse.
+            assert!(d.param("w_i_hz").unwrap_err().to_string().contains("general loop"));
+            continue;
+        }
         let c = &d.controller;
         assert_eq!(d.param("w_i_hz").unwrap(), Some(c.w_i_hz));
         assert_eq!(d.param("w_c_hz").unwrap(), Some(c.w_c_hz));

@@ -105,8 +105,14 @@ impl Hybrid {
         // c_u is e itself without an element: no u_R row then.
         let u_r_row = element.map(|_| row(&cl.c_u, cl.d_u, &h));
         let q_e = row(&cl.c_e, cl.d_e, &h);
+        // The paper's loop resets on e itself; a general loop on q = C_s C_pre e.
+        let trigger = if cl.trigger_is_error {
+            q_e.clone()
+        } else {
+            row(&cl.c_q, cl.d_q, &h)
+        };
         Ok(Self {
-            trigger: q_e.clone(),
+            trigger,
             q_e,
             r_row: row(&RowDVector::zeros(n), 1.0, &h),
             u_row: row(&cl.c_p, cl.d_p, &h),
