@@ -364,7 +364,11 @@ fn every_preset_reads_its_own_values() {
         let d: Design = preset(name).unwrap();
         if d.loop_.is_some() {
             // A general loop's controller is its blocks' factors: the paper's names refuse.
-            assert!(d.param("w_i_hz").unwrap_err().to_string().contains("general loop"));
+            assert!(d
+                .param("w_i_hz")
+                .unwrap_err()
+                .to_string()
+                .contains("general loop"));
             continue;
         }
         let c = &d.controller;

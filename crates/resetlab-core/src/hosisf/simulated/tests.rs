@@ -241,3 +241,64 @@ fn bad_options_are_refused() {
         Err(Error::Budget { .. })
     ));
 }
+
+/// The general loop with a trigger filter C_s (a lead in the reset path, C_par beside the
+/// element): where the exact law settles to two resets per period, the prediction with the
+/// shaped HOSIDF and the counted trigger q = C_s y_R is off by the second-order term of the
+/// paper's loops above, with the trigger's harmonic ratio ρ_q (C_s lifts the harmonics that move
+/// the crossings) in place of one ρ: |E_n − S_n| = C ρ ρ_q |S₁|. Measured: C = 5.5 and 17.8 for
+/// C_s = 1 (the PCI loop, 100 and 300 Hz), 11.4 and 14.6 with the lead C_s; asserted C < 25, and
+/// one C (to 2 %) over γ ∈ {0.5, 0.9, 0.95} at 300 Hz while ρ changes 13-fold: second order.
+#[test]
+fn shaped_trigger_prediction_error_is_second_order() {
+    let mut at_300 = Vec::new();
+    for (name, gamma, f) in [
+        ("pci-stage", 0.9, 100.0),
+        ("pci-stage", 0.9, 300.0),
+        ("shaped-ci-stage", 0.9, 100.0),
+        ("shaped-ci-stage", 0.9, 300.0),
+        ("shaped-ci-stage", 0.95, 300.0),
+        ("shaped-ci-stage", 0.5, 300.0),
+    ] {
+        let mut d: Design = preset(name).unwrap();
+        if let Some(crate::design::ElementSpec::General { a_rho, .. }) = d.element.as_mut() {
+            a_rho[0][0] = gamma;
+        }
+        let b = d.build().unwrap();
+        let w = hz_to_rad_s(f);
+        let pred = b.closed_loop_hosisf(&[w], 15).unwrap();
+        assert_eq!(pred.predicted_crossings_per_period[0], 2, "{name} {f}");
+        let sim = SimulatedSweep::new(&b, SimulatedOptions::new(ResetLaw::Exact, 15))
+            .unwrap()
+            .at(w);
+        let st = steady(&sim);
+        assert_eq!(st.resets_per_period, 2.0, "{name} γ {gamma} {f} Hz");
+        let s1 = pred.hosisf[0].values[0].norm();
+        let rho = pred.hosisf[1..]
+            .iter()
+            .map(|h| h.values[0].norm())
+            .fold(0.0, f64::max)
+            / s1;
+        let lure = crate::hosisf::LureForm::from_design(&b).unwrap();
+        let q = |k: usize| {
+            let n = pred.reset_input[k].n as f64;
+            (lure.trigger().eval(Complex64::new(0.0, n * w)) * pred.reset_input[k].values[0]).norm()
+        };
+        let rho_q = (1..pred.reset_input.len()).map(q).fold(0.0, f64::max) / q(0);
+        let err = pred
+            .hosisf
+            .iter()
+            .map(|h| (sim.harmonic(h.n).unwrap() - h.values[0]).norm())
+            .fold(0.0, f64::max)
+            / s1;
+        let c = err / (rho * rho_q);
+        assert!(c < 25.0, "{name} γ {gamma} {f} Hz: C = {c}");
+        if name == "shaped-ci-stage" && f == 300.0 {
+            at_300.push(c);
+        }
+    }
+    let (lo, hi) = at_300
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &c| (a.min(c), b.max(c)));
+    assert!(hi / lo < 1.02, "C = {at_300:?}");
+}
