@@ -49,11 +49,26 @@ pub struct DesignArgs {
     /// k_p; without it, the crossover rule |L₁(jω_c)| = 1.
     #[arg(long, allow_hyphen_values = true)]
     pub kp: Option<f64>,
+    /// The plant as measured FRF data (CSV: freq_hz with mag_db|mag and phase_deg|phase_rad, or re and im; no header: Hz, dB, degrees); repeatable, each file or FRF column group one variation of the plant (frequency-domain commands).
+    #[arg(long = "plant-frf", value_name = "FILE")]
+    pub plant_frf: Vec<String>,
 }
 
 impl DesignArgs {
-    /// The design with the overrides applied in the order of docs/cli.md.
+    /// The design with the overrides applied in the order of docs/cli.md; `--plant-frf` is
+    /// refused here (the commands that take it go through `variations::run_varied`).
     pub fn load(&self) -> Result<Design, Fail> {
+        if !self.plant_frf.is_empty() {
+            return Err(Fail::flag(
+                "--plant-frf",
+                "this command needs a model of the plant, not measured data: fit one (resetlab fit) and pass it with --design",
+            ));
+        }
+        self.load_design()
+    }
+
+    /// [`load`](Self::load) whatever `--plant-frf` says.
+    pub fn load_design(&self) -> Result<Design, Fail> {
         let mut d = match (&self.preset, &self.design) {
             (Some(p), _) => preset(p).map_err(|e| Fail::flag("--preset", e))?,
             (None, Some(path)) => {

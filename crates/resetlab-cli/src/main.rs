@@ -10,6 +10,7 @@ mod fail;
 mod figure_style;
 mod output;
 mod paper_figures;
+mod variations;
 
 use std::process::ExitCode;
 

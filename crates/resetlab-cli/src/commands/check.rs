@@ -9,6 +9,8 @@ use resetlab_core::units::rad_s_to_hz;
 use super::Doc;
 use crate::args::DesignArgs;
 use crate::fail::Fail;
+use crate::variations::{run_varied, Varied};
+use resetlab_core::design::Design;
 
 #[derive(Args, Debug, Clone)]
 pub struct CheckArgs {
@@ -74,11 +76,29 @@ impl From<HBetaReport> for HBetaOut {
 pub struct CheckOutput {
     pub lemma1: Lemma1Out,
     pub h_beta: HBetaOut,
-    pub base_linear_stable: bool,
+    /// `null` for a loop with measured data (no state space), `base_linear_note` says why.
+    pub base_linear_stable: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_linear_note: Option<String>,
 }
 
-pub fn run(a: CheckArgs) -> Result<CheckOutput, Fail> {
-    let built = a.design.load()?.build()?;
+/// Why the loop has no state space (a block of measured data), if it has none.
+fn unrealised(built: &resetlab_core::design::BuiltDesign) -> Option<String> {
+    let g = built.general()?;
+    let chains = [Some(&g.pre), Some(&g.trigger), g.par.as_ref(), Some(&g.pos), Some(&g.plant)];
+    chains
+        .into_iter()
+        .flatten()
+        .find_map(|c| c.state_space().err())
+        .map(|e| e.to_string())
+}
+
+pub fn run(a: CheckArgs) -> Result<Varied<CheckOutput, ()>, Fail> {
+    run_varied(&a.design, run_one, |_| None)
+}
+
+fn run_one(design: Design) -> Result<CheckOutput, Fail> {
+    let built = design.build()?;
     let lemma = match &built.element {
         Some(el) => {
             let r = lemma1(el)?;
@@ -100,11 +120,21 @@ pub fn run(a: CheckArgs) -> Result<CheckOutput, Fail> {
             note: Some("no reset element"),
         },
     };
+    // A measured plant has no state space: the loop's checks need a fitted model.
+    if let Some(why) = unrealised(&built) {
+        return Ok(CheckOutput {
+            lemma1: lemma,
+            h_beta: HBetaReport::new(Verdict::NotChecked, None, None, why.clone()).into(),
+            base_linear_stable: None,
+            base_linear_note: Some(why),
+        });
+    }
     let base_linear_stable = built.base_linear_closed_loop()?.is_hurwitz()?;
     Ok(CheckOutput {
         lemma1: lemma,
         h_beta: built.h_beta()?.into(),
-        base_linear_stable,
+        base_linear_stable: Some(base_linear_stable),
+        base_linear_note: None,
     })
 }
 

@@ -19,6 +19,8 @@ use super::hosidf::HarmonicOut;
 use super::Doc;
 use crate::args::{parse_list, parse_reset_law, DesignArgs, List};
 use crate::fail::Fail;
+use crate::variations::{run_varied, Varied};
+use resetlab_core::design::Design;
 
 #[derive(Args, Debug, Clone)]
 pub struct ClosedLoopArgs {
@@ -73,6 +75,10 @@ pub struct ClosedLoopOutput {
     pub predicted_crossings_per_period: Vec<usize>,
     pub sigma2_percent: Vec<f64>,
     pub base_linear_sensitivity_abs: Vec<f64>,
+    /// Per frequency, the lowest harmonic left out above the last frequency of the loop's data
+    /// (`null`: all in); absent when nothing was left out.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub truncated_from: Vec<Option<usize>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub simulated: Option<SimulatedOut>,
 }
@@ -93,8 +99,35 @@ fn attribute(e: Error) -> Fail {
     }
 }
 
-pub fn run(a: ClosedLoopArgs) -> Result<ClosedLoopOutput, Fail> {
-    let design = a.design.load()?;
+/// The worst variation of the plant at each frequency: the largest pseudo-sensitivity.
+#[derive(Serialize)]
+pub struct WorstPseudo {
+    pub pseudo_sensitivity: Vec<f64>,
+    /// The variation it comes from, per frequency.
+    pub variation: Vec<String>,
+}
+
+pub fn run(a: ClosedLoopArgs) -> Result<Varied<ClosedLoopOutput, WorstPseudo>, Fail> {
+    run_varied(&a.design, |d| run_one(&a, d), |vs| {
+        let first = vs.first()?;
+        let m = first.output.pseudo_sensitivity.len();
+        let (mut best, mut name) = (vec![f64::NEG_INFINITY; m], vec![String::new(); m]);
+        for v in vs {
+            for (k, &p) in v.output.pseudo_sensitivity.iter().enumerate() {
+                if p > best[k] {
+                    best[k] = p;
+                    name[k].clone_from(&v.name);
+                }
+            }
+        }
+        Some(WorstPseudo {
+            pseudo_sensitivity: best,
+            variation: name,
+        })
+    })
+}
+
+fn run_one(a: &ClosedLoopArgs, design: Design) -> Result<ClosedLoopOutput, Fail> {
     let w = checked_hz_list("frequency", &a.freq_hz).map_err(|e| Fail::flag("--freq-hz", e))?;
     let built = design.build()?;
     let pred = built
@@ -150,7 +183,7 @@ pub fn run(a: ClosedLoopArgs) -> Result<ClosedLoopOutput, Fail> {
         }
     };
     Ok(ClosedLoopOutput {
-        freq_hz: a.freq_hz,
+        freq_hz: a.freq_hz.clone(),
         hosisf: pred
             .hosisf
             .into_iter()
@@ -165,6 +198,7 @@ pub fn run(a: ClosedLoopArgs) -> Result<ClosedLoopOutput, Fail> {
         predicted_crossings_per_period: pred.predicted_crossings_per_period,
         sigma2_percent: pred.sigma2_percent,
         base_linear_sensitivity_abs: pred.base_linear_sensitivity_abs,
+        truncated_from: pred.truncated_from,
         simulated,
     })
 }

@@ -6,6 +6,8 @@ use serde::Serialize;
 use super::Doc;
 use crate::args::DesignArgs;
 use crate::fail::Fail;
+use crate::variations::{run_varied, Varied};
+use resetlab_core::design::Design;
 
 #[derive(Args, Debug, Clone)]
 pub struct DesignCmdArgs {
@@ -24,8 +26,36 @@ pub struct DesignOutput {
     pub kp_from_rule: bool,
 }
 
-pub fn run(a: DesignCmdArgs) -> Result<DesignOutput, Fail> {
-    let built = a.design.load()?.build()?;
+/// The worst variation of the plant: the smallest DF phase margin.
+#[derive(Serialize)]
+pub struct WorstMargin {
+    pub name: String,
+    pub phase_margin_deg: f64,
+    pub base_linear_phase_margin_deg: f64,
+}
+
+pub fn run(a: DesignCmdArgs) -> Result<Varied<DesignOutput, WorstMargin>, Fail> {
+    run_varied(&a.design, run_one, |vs| {
+        let by = |f: fn(&DesignOutput) -> f64| {
+            vs.iter()
+                .map(|v| f(&v.output))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let worst = vs.iter().min_by(|x, y| {
+            x.output
+                .phase_margin_deg
+                .total_cmp(&y.output.phase_margin_deg)
+        })?;
+        Some(WorstMargin {
+            name: worst.name.clone(),
+            phase_margin_deg: by(|o| o.phase_margin_deg),
+            base_linear_phase_margin_deg: by(|o| o.base_linear_phase_margin_deg),
+        })
+    })
+}
+
+fn run_one(design: Design) -> Result<DesignOutput, Fail> {
+    let built = design.build()?;
     let m = built.margins()?;
     Ok(DesignOutput {
         kp: m.kp,

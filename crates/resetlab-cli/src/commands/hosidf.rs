@@ -18,6 +18,8 @@ use resetlab_core::{Error, Param};
 use super::Doc;
 use crate::args::{parse_list, parse_orders, DesignArgs, List, Orders};
 use crate::fail::Fail;
+use crate::variations::{run_varied, Varied};
+use resetlab_core::design::Design;
 
 #[derive(Args, Debug, Clone)]
 pub struct HosidfArgs {
@@ -121,11 +123,19 @@ fn attribute(e: Error) -> Fail {
     }
 }
 
-pub fn run(a: HosidfArgs) -> Result<HosidfOutput, Fail> {
-    let design = a.design.load()?;
+pub fn run(a: HosidfArgs) -> Result<Varied<HosidfOutput, ()>, Fail> {
+    run_varied(&a.design, |d| run_one(&a, d), |_| None)
+}
+
+fn run_one(a: &HosidfArgs, design: Design) -> Result<HosidfOutput, Fail> {
     let w = checked_hz_list("frequency", &a.freq_hz).map_err(|e| Fail::flag("--freq-hz", e))?;
     let ns = &a.harmonics;
     let response = match a.of {
+        // A general loop's element is shaped by its trigger filter C_s: the built loop says how.
+        Of::Element if design.loop_.is_some() => {
+            let built = design.build()?;
+            split_sweep(&w, |w| built.hosidf(HosidfOf::Element, w, ns))
+        }
         Of::Element => {
             let el = design.build_element_only()?;
             split_sweep(&w, |w| hosidf(&el, w, ns))
@@ -141,7 +151,7 @@ pub fn run(a: HosidfArgs) -> Result<HosidfOutput, Fail> {
     }
     .map_err(attribute)?;
     Ok(HosidfOutput {
-        freq_hz: a.freq_hz,
+        freq_hz: a.freq_hz.clone(),
         harmonics: response
             .harmonics
             .into_iter()

@@ -7,6 +7,8 @@ pub mod closed_loop;
 pub mod crone;
 pub mod design;
 pub mod figures;
+pub mod fit;
+pub mod frf;
 pub mod hosidf;
 pub mod preset;
 pub mod presets;
@@ -61,6 +63,10 @@ pub enum Command {
     Tune(tune::TuneArgs),
     /// Regenerate every paper figure with data: SVG plus CSV into DIR.
     Figures(figures::FiguresArgs),
+    /// A block's or the loop's frequency response as CSV, in the format --plant-frf reads.
+    Frf(frf::FrfArgs),
+    /// A rational model (vector fitting) of measured FRF data, with its error over frequency.
+    Fit(fit::FitArgs),
     /// Print the command reference as markdown (docs/cli.md is this output).
     #[command(hide = true)]
     HelpMarkdown,
@@ -83,6 +89,8 @@ pub const DOCS: &[(&str, Doc)] = &[
     ("closed-loop", closed_loop::DOC),
     ("tune", tune::DOC),
     ("figures", figures::DOC),
+    ("frf", frf::DOC),
+    ("fit", fit::DOC),
 ];
 
 /// Where a command's output goes: stdout in the binary, a value in tests.
@@ -105,6 +113,11 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
         Command::ClosedLoop(a) => sink.emit(&closed_loop::run(a)?),
         Command::Tune(a) => sink.emit(&tune::run(a)?),
         Command::Figures(a) => sink.emit(&figures::run(a)?),
+        Command::Frf(a) => {
+            print!("{}", frf::run(a)?);
+            Ok(())
+        }
+        Command::Fit(a) => sink.emit(&fit::run(a)?),
         Command::HelpMarkdown => {
             print!("{}", crate::docs::markdown(Cli::command(), DOCS));
             Ok(())
