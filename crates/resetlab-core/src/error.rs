@@ -49,6 +49,10 @@ pub enum Error {
     /// A named preset does not exist.
     #[error("unknown preset '{0}' (run `resetlab presets` for the list)")]
     UnknownPreset(String),
+    /// Text that does not read as what was asked for ([`crate::lti::parse_tf`]): the 1-based
+    /// character where it fails and what was expected there.
+    #[error("at character {at}: {what}")]
+    Parse { at: usize, what: String },
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

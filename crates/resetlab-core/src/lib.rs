@@ -10,13 +10,16 @@
 //! # Map
 //!
 //! - [`element`]: the reset elements (Clegg, GCI, FORE, SORE, SOSRE, FOSRE, general);
-//!   [`crone`]: the CRONE approximation inside a FOSRE; [`lti`]: state spaces and the loop's blocks.
-//! - [`hosidf`]: higher-order sinusoidal-input describing functions; [`psi`]: ψ(ω) and ω_lb.
+//!   [`crone`]: the CRONE approximation inside a FOSRE; [`lti`]: state spaces, the loop's blocks
+//!   and transfer functions typed as text ([`lti::parse_tf`]).
+//! - [`hosidf`]: higher-order sinusoidal-input describing functions (also with a shaping filter
+//!   in the trigger path); [`psi`]: ψ(ω) and ω_lb.
 //! - [`design`] and [`presets`]: a whole loop (element, CgLp lead, PID, plant) as serde data, and
 //!   its realisation with the k_p and α rules and the phase margins; [`catalogue`] (kept in
 //!   `design`): every element kind, design parameter and block factor with its parameters.
 //! - [`stability`]: Lemma 1 and the H_β condition; [`closed_loop`]: the loop as one state space.
-//! - [`sim`]: the exact hybrid time simulation under the reset laws; [`paper`]: the paper's tables.
+//! - [`sim`]: the exact hybrid time simulation under the reset laws (resetting on e, or in open
+//!   loop on a shaped trigger C_s r); [`paper`]: the paper's tables.
 //! - [`units`] and [`solve`]: unit conversions and grids; the scalar solvers (bisection, bracketed
 //!   Newton, secant, golden section) that every root and optimum search of the core calls.
 //! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
@@ -63,6 +66,25 @@
 //! assert!((g[0].arg().to_degrees() + 38.146).abs() < 1e-3);
 //! assert_eq!(g[1].norm(), 0.0); // even harmonics vanish
 //! assert!((g[2].re - 4.0 / (3.0 * PI * w)).abs() < 1e-12 && g[2].im.abs() < 1e-12);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! With a shaping filter C_s in the trigger path the Clegg integrator resets at ωt = φ + kπ,
+//! φ = −∠C_s(jω): its output is −cos(ωt)/ω plus cos φ/ω times a square wave switching there, so
+//! H_n = 4 cos φ e^{−jnφ}/(nπω) for odd n ≥ 3 (here C_s is a lead typed as text):
+//!
+//! ```
+//! use resetlab_core::{element::ResetElement, lti::StateSpace, Complex64};
+//! use resetlab_core::hosidf::{harmonics_at_shaped, shaping_phase};
+//! use std::f64::consts::PI;
+//! # fn main() -> resetlab_core::Result<()> {
+//! let cs = StateSpace::from_text("(s/10 + 1)/(s/100 + 1)")?;
+//! let w = 20.0;
+//! let phi = shaping_phase(cs.freq_response(w))?;
+//! let h3 = harmonics_at_shaped(&ResetElement::clegg(), w, phi, &[3])?[0];
+//! let want = Complex64::from_polar(4.0 * phi.cos() / (3.0 * PI * w), -3.0 * phi);
+//! assert!((h3 - want).norm() < 1e-14);
 //! # Ok(())
 //! # }
 //! ```

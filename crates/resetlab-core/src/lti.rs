@@ -1,5 +1,6 @@
 //! Single-input single-output LTI systems in state-space form, and the linear blocks of the paper's
-//! loop (Fig. closed-loop): lead/lag, PI, tamed derivative, 2nd-order low-pass, plant from num/den.
+//! loop (Fig. closed-loop): lead/lag, PI, tamed derivative, 2nd-order low-pass, plant from num/den
+//! or from a transfer function typed as text ([`parse_tf`]).
 //!
 //! Every block is realised directly as a small state space (never by expanding products of
 //! polynomials), so cascades of many first-order sections keep their conditioning.
@@ -218,6 +219,13 @@ impl StateSpace {
             c: RowDVector::from_row_slice(&[1.0, 0.0]),
             d: 0.0,
         })
+    }
+
+    /// A transfer function typed as text (`3.038e4/(s^2 + 0.7413 s + 243.3)`, [`parse_tf`]),
+    /// realised as [`StateSpace::from_num_den`] does.
+    pub fn from_text(text: &str) -> Result<StateSpace> {
+        let (num, den) = parse_tf(text)?;
+        Self::from_num_den(&num, &den)
     }
 
     /// Proper rational transfer function num(s)/den(s), coefficients in descending powers of s.
@@ -472,7 +480,9 @@ pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Compl
 }
 
 mod eigen;
+mod parse;
 pub use eigen::eigenvectors;
+pub use parse::{parse_tf, MAX_TF_ORDER};
 
 #[cfg(test)]
 mod tests;
