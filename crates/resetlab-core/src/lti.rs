@@ -492,7 +492,7 @@ pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Compl
 mod eigen;
 mod parse;
 pub use eigen::eigenvectors;
-pub use parse::{parse_tf, MAX_TF_ORDER};
+pub use parse::parse_tf;
 
 #[cfg(test)]
 mod tests;

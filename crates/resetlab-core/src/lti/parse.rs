@@ -3,8 +3,9 @@
 
 use crate::error::{Error, Result};
 
-/// Highest order of any polynomial of a parsed transfer function (and highest |exponent|).
-pub const MAX_TF_ORDER: usize = 40;
+// The highest order of any polynomial of a parsed transfer function (and highest |exponent|)
+// is the realisation's limit.
+use super::MAX_TF_ORDER;
 /// Deepest nesting of parentheses.
 const MAX_DEPTH: usize = 100;
 
