@@ -139,7 +139,7 @@ fn crossover_and_margin_in(
     (lo, hi): (f64, f64),
     l: impl Fn(f64) -> Result<Complex64>,
 ) -> Result<(f64, f64)> {
-    if !(lo < hi) {
+    if lo.is_nan() || hi.is_nan() || lo >= hi {
         return Err(Error::Infeasible(
             "the loop's data leave no band in which to look for a crossover".into(),
         ));

@@ -164,8 +164,10 @@ pub struct LoopSpec {
 pub const GENERAL_VERSION: u32 = 2;
 
 /// A complete design: element, CgLp lead, controller and plant (version 1), or an element in a
-/// general loop (version 2, `loop`; then `cglp`, `controller` and `plant` are not used).
+/// general loop (version 2, `loop`; then `cglp`, `controller` and `plant` are not used and may be
+/// absent). A version-1 file must carry its controller and plant.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "DesignFile")]
 pub struct Design {
     /// Absent in version-1 files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -180,11 +182,67 @@ pub struct Design {
     /// `None`: no lead after the element.
     #[serde(default)]
     pub cglp: Option<CglpSpec>,
-    #[serde(default = "ControllerSpec::paper")]
     pub controller: ControllerSpec,
-    #[serde(default = "PlantSpec::stage")]
     pub plant: PlantSpec,
     /// The general loop (version 2); `None` is the paper's loop of the fields above.
     #[serde(default, rename = "loop", skip_serializing_if = "Option::is_none")]
     pub loop_: Option<LoopSpec>,
+}
+
+/// A design as a file holds it: controller and plant may be absent only in a general loop.
+#[derive(Deserialize)]
+struct DesignFile {
+    #[serde(default)]
+    version: Option<u32>,
+    #[serde(default)]
+    name: String,
+    #[serde(default)]
+    description: String,
+    #[serde(default)]
+    element: Option<ElementSpec>,
+    #[serde(default)]
+    cglp: Option<CglpSpec>,
+    #[serde(default)]
+    controller: Option<ControllerSpec>,
+    #[serde(default)]
+    plant: Option<PlantSpec>,
+    #[serde(default, rename = "loop")]
+    loop_: Option<LoopSpec>,
+}
+
+impl TryFrom<DesignFile> for Design {
+    type Error = String;
+
+    fn try_from(f: DesignFile) -> std::result::Result<Self, String> {
+        let general = f.loop_.is_some();
+        if f.version.is_some_and(|v| v > GENERAL_VERSION) {
+            return Err(format!(
+                "design version {} is newer than this resetlab reads ({GENERAL_VERSION})",
+                f.version.unwrap_or_default()
+            ));
+        }
+        let required = |what: &str| {
+            format!("missing field `{what}` (a version-1 design needs it; a version-2 design has a `loop`)")
+        };
+        let controller = match (f.controller, general) {
+            (Some(c), _) => c,
+            (None, true) => ControllerSpec::paper(),
+            (None, false) => return Err(required("controller")),
+        };
+        let plant = match (f.plant, general) {
+            (Some(p), _) => p,
+            (None, true) => PlantSpec::stage(),
+            (None, false) => return Err(required("plant")),
+        };
+        Ok(Design {
+            version: f.version,
+            name: f.name,
+            description: f.description,
+            element: f.element,
+            cglp: f.cglp,
+            controller,
+            plant,
+            loop_: f.loop_,
+        })
+    }
 }
