@@ -48,14 +48,29 @@ impl Controls {
         preset_choice(ui, &state.shared, &mut actions);
         ui.separator();
         let mut design = state.shared.design.clone();
+        let general = design.loop_.is_some();
         let mut changed = crate::sliders::element_type_combo(ui, &mut design);
+        if changed && general {
+            // A general loop carries its lead as a factor of C_pos: never a `cglp` beside it.
+            design.cglp = None;
+        }
         match &mut design.element {
             Some(el) => changed |= crate::sliders::element_sliders(ui, el),
+            None if general => {
+                ui.label("No reset element: R = 1 in the general loop.");
+            }
             None => {
                 ui.label("Linear controller (PID): no reset element.");
             }
         }
-        changed |= crate::sliders::loop_sliders(ui, &mut design);
+        if general {
+            // α, ω_f and ω_c belong to the paper's loop; a general loop's are its blocks.
+            ui.label(
+                "A general loop: its blocks and its crossover rule are edited in the Loop view.",
+            );
+        } else {
+            changed |= crate::sliders::loop_sliders(ui, &mut design);
+        }
         if changed {
             actions.push(Action::EditDesign(Box::new(design)));
         }

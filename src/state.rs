@@ -26,6 +26,8 @@ pub enum Tab {
     Dashboard,
     /// The closed-loop prediction against the simulation.
     ClosedLoop,
+    /// The loop's block diagram and, for a general loop, the editor of its blocks.
+    Loop,
 }
 
 /// The simulation settings of the time-domain views.

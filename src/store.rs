@@ -345,6 +345,12 @@ impl Store {
         self.build.as_ref().map(|k| k.value.0)
     }
 
+    /// The current build, when the design builds (once served, of the current design).
+    pub fn current_build(&self) -> Option<&BuiltDesign> {
+        let (_, built) = &self.build.as_ref()?.value;
+        built.as_ref().ok().map(|b| b.as_ref())
+    }
+
     /// The crossover frequency (Hz) of the current build, when it builds.
     pub fn w_c_hz(&self) -> Option<f64> {
         let (_, built) = &self.build.as_ref()?.value;

@@ -66,6 +66,7 @@ fn one_build_and_one_analysis_per_edit_and_jobs_only_for_the_view_on_screen() {
         (Tab::Results, [1, 1, 1, 1, 0, 0, 0]),
         (Tab::Tune, [1, 1, 0, 0, 0, 0, 0]),
         (Tab::Element, [1, 1, 0, 0, 0, 0, 0]),
+        (Tab::Loop, [1, 1, 0, 0, 0, 0, 0]),
     ];
     for (tab, want) in cases {
         let mut app = ResetLabApp::default();

@@ -5,12 +5,14 @@ mod bode;
 pub mod closed_loop;
 pub mod dashboard;
 pub mod element;
+mod loop_;
 mod normalised;
 mod psi;
 mod results;
 mod time;
 mod tune;
 
+use resetlab_core::design::BuiltDesign;
 use resetlab_core::paper::TableRow;
 
 use crate::action::Action;
@@ -44,6 +46,8 @@ pub struct View<'a> {
     pub live: &'a crate::tasks::Live,
     /// The current build's crossover (Hz), when it builds.
     w_c_hz: Option<f64>,
+    /// The current build, when it builds.
+    built: Option<&'a BuiltDesign>,
 }
 
 impl<'a> View<'a> {
@@ -78,6 +82,7 @@ impl<'a> View<'a> {
             locating_peak: jobs.peak.running(),
             live: &store.live,
             w_c_hz: store.w_c_hz(),
+            built: store.current_build(),
         }
     }
 
@@ -100,6 +105,16 @@ impl<'a> View<'a> {
             .build_error
             .is_none()
             .then_some(self.w_c_hz)
+            .flatten()
+    }
+
+    /// The current build (the rules' k_p and α, a general loop's blocks), when the whole design
+    /// builds.
+    pub fn built(&self) -> Option<&'a BuiltDesign> {
+        self.freq
+            .build_error
+            .is_none()
+            .then_some(self.built)
             .flatten()
     }
 
@@ -129,6 +144,17 @@ pub trait Panel: Sync {
         Needs::SWEEPS
     }
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>);
+    /// A view that edits the design is drawn even when the design has no analysis at all (the
+    /// error above it says why), so that the edit can be undone where it was made; whether it
+    /// drew (`false`: the error alone).
+    fn show_unbuilt(
+        &self,
+        _ui: &mut egui::Ui,
+        _shared: &SharedState,
+        _actions: &mut Vec<Action>,
+    ) -> bool {
+        false
+    }
     /// Every series the view shows, as CSV with units in the header.
     fn csv(&self, view: &View<'_>) -> String;
 }
@@ -144,6 +170,7 @@ pub const PANELS: &[&dyn Panel] = &[
     &results::ResultsPanel,
     &tune::TunePanel,
     &element::ElementPanel,
+    &loop_::LoopPanel,
 ];
 
 /// The view of a tab.
@@ -164,7 +191,8 @@ pub fn central(
     actions: &mut Vec<Action>,
 ) -> egui::Rect {
     let tab = state.shared.tab;
-    ui.horizontal(|ui| {
+    // Wrapped: ten tabs do not fit in one row of a narrow window.
+    ui.horizontal_wrapped(|ui| {
         for p in PANELS {
             let r = ui.selectable_label(tab == p.tab(), p.title());
             crate::platform::mark(&format!("tab:{}", p.title()), r.rect);
@@ -187,7 +215,9 @@ pub fn central(
         Some(Ok(v)) => current.show(ui, v, actions),
         Some(Err(e)) => {
             ui.colored_label(egui::Color32::RED, format!("Error: {e}"));
-            ui.label("Change the parameter named above, or reset to the preset.");
+            if !current.show_unbuilt(ui, &state.shared, actions) {
+                ui.label("Change the parameter named above, or reset to the preset.");
+            }
         }
         None => {}
     }
