@@ -49,6 +49,64 @@ pub enum Error {
     /// A named preset does not exist.
     #[error("unknown preset '{0}' (run `resetlab presets` for the list)")]
     UnknownPreset(String),
+    /// Measured frequency-response data (a CSV text, or [`crate::frf::FrfData`] from a design
+    /// file) is malformed: the data's name, where in it and what is wrong, on one line.
+    #[error("FRF data '{name}'{at}: {message}")]
+    Data {
+        name: String,
+        at: DataPlace,
+        message: String,
+    },
+}
+
+/// Where in measured data an [`Error::Data`] is: lines, columns and rows count from 1, as a text
+/// editor and a spreadsheet count them. `Display` is the place as the message gives it (with a
+/// leading comma; nothing for the whole data).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DataPlace {
+    /// The data as a whole (too few rows, no data at all).
+    Whole,
+    /// A line of the text.
+    Line { line: usize },
+    /// A cell: a line of the text and a column (separated fields).
+    Cell { line: usize, column: usize },
+    /// A character of a line of the text (a control byte, which has no column).
+    Char { line: usize, character: usize },
+    /// A row of data that came as numbers (from a design file, not a text).
+    Row { row: usize },
+}
+
+impl std::fmt::Display for DataPlace {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Self::Whole => Ok(()),
+            Self::Line { line } => write!(f, ", line {line}"),
+            Self::Cell { line, column } => write!(f, ", line {line}, column {column}"),
+            Self::Char { line, character } => write!(f, ", line {line}, character {character}"),
+            Self::Row { row } => write!(f, ", row {row}"),
+        }
+    }
+}
+
+/// Longest data name an [`Error::Data`] repeats (longer names are cut, with an ellipsis).
+const DATA_NAME_MAX: usize = 80;
+
+/// An [`Error::Data`]: the name is kept to one short line (control characters become '?', a long
+/// name is cut), so that a file name from anywhere cannot break the message.
+pub(crate) fn data_error(name: &str, at: DataPlace, message: impl Into<String>) -> Error {
+    let mut clean: String = name
+        .chars()
+        .take(DATA_NAME_MAX)
+        .map(|c| if c.is_control() { '?' } else { c })
+        .collect();
+    if name.chars().nth(DATA_NAME_MAX).is_some() {
+        clean.push('…');
+    }
+    Error::Data {
+        name: clean,
+        at,
+        message: message.into(),
+    }
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

@@ -22,6 +22,9 @@
 //! - [`tune`]: the paper's tuning guideline (Sec. 5); [`hosisf`]: the closed-loop frequency
 //!   analysis (HOSISFs, pseudo-sensitivity), beyond the paper.
 //! - [`palette`]: the colours and line styles of every view (plain numbers; no UI here).
+//! - [`frf`]: measured frequency-response data of a plant (CSV in and out, interpolation in log
+//!   frequency, the harmonics it can predict); [`fit`]: a rational model of such data by vector
+//!   fitting, as a real state space and as zeros, poles and gain.
 //!
 //! # Examples
 //!
@@ -208,10 +211,12 @@ pub mod hosidf;
 pub mod hosisf;
 pub mod lti;
 
-pub use error::{Error, Param, Result, Work};
+pub use error::{DataPlace, Error, Param, Result, Work};
 pub use num_complex::Complex64;
 pub mod closed_loop;
 pub mod design;
+pub mod fit;
+pub mod frf;
 pub mod palette;
 pub use design::catalogue;
 pub mod paper;
