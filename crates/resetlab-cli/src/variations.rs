@@ -42,7 +42,10 @@ pub fn plant_frfs(files: &[String]) -> Result<Vec<FrfData>, Fail> {
         let text = std::str::from_utf8(&bytes).map_err(|e| {
             Fail::flag(
                 &flag,
-                format!("not a text file (invalid UTF-8 at byte {})", e.valid_up_to()),
+                format!(
+                    "not a text file (invalid UTF-8 at byte {})",
+                    e.valid_up_to()
+                ),
             )
         })?;
         let name = std::path::Path::new(path)

@@ -62,6 +62,11 @@ pub struct HBetaReport {
 }
 
 impl HBetaReport {
+    /// "Not checked", with why (e.g. a loop of measured data has no state space).
+    pub fn not_checked(why: impl Into<String>) -> Self {
+        Self::new(Verdict::NotChecked, None, None, why)
+    }
+
     fn new(
         verdict: Verdict,
         beta_interval: Option<(f64, f64)>,

@@ -85,7 +85,13 @@ pub struct CheckOutput {
 /// Why the loop has no state space (a block of measured data), if it has none.
 fn unrealised(built: &resetlab_core::design::BuiltDesign) -> Option<String> {
     let g = built.general()?;
-    let chains = [Some(&g.pre), Some(&g.trigger), g.par.as_ref(), Some(&g.pos), Some(&g.plant)];
+    let chains = [
+        Some(&g.pre),
+        Some(&g.trigger),
+        g.par.as_ref(),
+        Some(&g.pos),
+        Some(&g.plant),
+    ];
     chains
         .into_iter()
         .flatten()
@@ -124,7 +130,7 @@ fn run_one(design: Design) -> Result<CheckOutput, Fail> {
     if let Some(why) = unrealised(&built) {
         return Ok(CheckOutput {
             lemma1: lemma,
-            h_beta: HBetaReport::new(Verdict::NotChecked, None, None, why.clone()).into(),
+            h_beta: HBetaReport::not_checked(why.clone()).into(),
             base_linear_stable: None,
             base_linear_note: Some(why),
         });

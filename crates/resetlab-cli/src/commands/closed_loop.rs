@@ -108,23 +108,27 @@ pub struct WorstPseudo {
 }
 
 pub fn run(a: ClosedLoopArgs) -> Result<Varied<ClosedLoopOutput, WorstPseudo>, Fail> {
-    run_varied(&a.design, |d| run_one(&a, d), |vs| {
-        let first = vs.first()?;
-        let m = first.output.pseudo_sensitivity.len();
-        let (mut best, mut name) = (vec![f64::NEG_INFINITY; m], vec![String::new(); m]);
-        for v in vs {
-            for (k, &p) in v.output.pseudo_sensitivity.iter().enumerate() {
-                if p > best[k] {
-                    best[k] = p;
-                    name[k].clone_from(&v.name);
+    run_varied(
+        &a.design,
+        |d| run_one(&a, d),
+        |vs| {
+            let first = vs.first()?;
+            let m = first.output.pseudo_sensitivity.len();
+            let (mut best, mut name) = (vec![f64::NEG_INFINITY; m], vec![String::new(); m]);
+            for v in vs {
+                for (k, &p) in v.output.pseudo_sensitivity.iter().enumerate() {
+                    if p > best[k] {
+                        best[k] = p;
+                        name[k].clone_from(&v.name);
+                    }
                 }
             }
-        }
-        Some(WorstPseudo {
-            pseudo_sensitivity: best,
-            variation: name,
-        })
-    })
+            Some(WorstPseudo {
+                pseudo_sensitivity: best,
+                variation: name,
+            })
+        },
+    )
 }
 
 fn run_one(a: &ClosedLoopArgs, design: Design) -> Result<ClosedLoopOutput, Fail> {

@@ -53,7 +53,8 @@ pub fn run(a: FitArgs) -> Result<FitOutput, Fail> {
     let rows = (0..ss.a.nrows())
         .map(|i| ss.a.row(i).iter().copied().collect())
         .collect();
-    let hz = |z: resetlab_core::Complex64| [z.re / std::f64::consts::TAU, z.im / std::f64::consts::TAU];
+    let hz =
+        |z: resetlab_core::Complex64| [z.re / std::f64::consts::TAU, z.im / std::f64::consts::TAU];
     Ok(FitOutput {
         design_plant: Block::of(FactorSpec::Ss {
             a: rows,

@@ -55,7 +55,10 @@ pub fn run(a: FrfArgs) -> Result<String, Fail> {
     } else {
         // The first variation: an export of one response.
         let data = crate::variations::plant_frfs(&a.design.plant_frf)?;
-        let first = data.into_iter().next().ok_or_else(|| Fail::input("--plant-frf: no data"))?;
+        let first = data
+            .into_iter()
+            .next()
+            .ok_or_else(|| Fail::input("--plant-frf: no data"))?;
         design
             .with_plant(resetlab_core::design::Block::of(
                 resetlab_core::catalogue::FactorSpec::Frf(first),
@@ -64,7 +67,10 @@ pub fn run(a: FrfArgs) -> Result<String, Fail> {
     };
     let w = checked_hz_list("frequency", &a.freq_hz).map_err(|e| Fail::flag("--freq-hz", e))?;
     if w.windows(2).any(|p| p[1] <= p[0]) {
-        return Err(Fail::flag("--freq-hz", "frequencies must increase (an FRF file's rule)"));
+        return Err(Fail::flag(
+            "--freq-hz",
+            "frequencies must increase (an FRF file's rule)",
+        ));
     }
     let built = design.to_general()?.build()?;
     let g: &GeneralLoop = built

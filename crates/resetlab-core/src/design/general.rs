@@ -43,6 +43,17 @@ pub(crate) fn chain_of(block: &Block, what: &str) -> Result<Chain> {
     let mut chain = Chain::unit();
     let mut states = 0;
     for f in &block.factors {
+        if let FactorSpec::Frf(data) = f {
+            let interp = crate::frf::FrfInterp::new(data).map_err(|e| in_block(what, e))?;
+            let band = (interp.w_min(), interp.w_max());
+            let nan = Complex64::new(f64::NAN, f64::NAN);
+            chain.push_data(
+                format!("the FRF '{}' in {what}", data.name),
+                band,
+                move |s| interp.eval(s.im).unwrap_or(nan),
+            );
+            continue;
+        }
         let sys = f.state_space().map_err(|e| in_block(what, e))?;
         states += sys.order();
         if states > MAX_BLOCK_STATES {

@@ -92,6 +92,11 @@ fn the_other_factors_have_their_textbook_values() {
 fn factor_realisations_are_their_responses() {
     for f in FACTORS {
         let spec = f.default_spec();
+        if f.kind == "frf" {
+            // Measured data has no realisation: the error says to fit a model.
+            assert!(spec.state_space().unwrap_err().to_string().contains("fit"));
+            continue;
+        }
         assert_eq!(spec.entry().kind, f.kind);
         let ss = spec.state_space().unwrap();
         // The delay is exact in frequency and its Padé approximation in time: they agree where

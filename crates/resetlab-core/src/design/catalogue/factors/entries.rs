@@ -308,4 +308,12 @@ pub const FACTORS: &[FactorEntry] = &[
             _ => Vec::new(),
         },
     },
+    FactorEntry {
+        kind: "frf",
+        title: "Measured FRF",
+        formula: "G(jω) interpolated from data (log f; log|G| and unwrapped phase, cubic)",
+        params: &[],
+        template: || FactorSpec::Frf(crate::frf::FrfData::default()),
+        slots: |_| Vec::new(),
+    },
 ];

@@ -72,6 +72,9 @@ pub enum FactorSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         fractional: Option<FractionalSpec>,
     },
+    /// Measured frequency-response data (a plant's FRF): interpolated in frequency, never
+    /// extrapolated, no realisation (the time domain needs a fitted model, `resetlab fit`).
+    Frf(crate::frf::FrfData),
     /// e^{−sτ}: exact in frequency; in time its [N/N] Padé approximation, N = `pade_order`
     /// (default [`DEFAULT_PADE_ORDER`]).
     Delay {
@@ -131,6 +134,11 @@ impl FactorSpec {
             } => rational::zpk_eval(zeros_hz, poles_hz, *k, s),
             FactorSpec::Ss { a, b, c, d } => rational::ss_eval(a, b, c, *d, s),
             FactorSpec::Delay { tau_s, .. } => (-s * *tau_s).exp(),
+            // One value: the interpolant is prepared per call (a loop's chain prepares it once).
+            FactorSpec::Frf(data) => crate::frf::FrfInterp::new(data)
+                .ok()
+                .and_then(|i| i.eval(s.im))
+                .unwrap_or(Complex64::new(f64::NAN, f64::NAN)),
             FactorSpec::CglpLead { w_f_hz, .. } => match self.lead() {
                 Ok(l) => l.eval_no_lpf(s) * l.lpf_eval(TAU * w_f_hz, s),
                 Err(_) => Complex64::new(f64::NAN, f64::NAN),
@@ -197,6 +205,10 @@ impl FactorSpec {
                 rational::pade(*tau_s, pade_order.unwrap_or(DEFAULT_PADE_ORDER))
             }
             FactorSpec::CglpLead { w_f_hz, .. } => self.lead()?.state_space(rad_s("ω_f", *w_f_hz)?),
+            FactorSpec::Frf(data) => Err(Error::Infeasible(format!(
+                "the FRF '{}' is measured data with no model: fit one (resetlab fit) for the time simulation and the state-space checks",
+                data.name
+            ))),
         }
     }
 
@@ -253,6 +265,7 @@ impl FactorSpec {
             FactorSpec::Ss { .. } => 10,
             FactorSpec::CglpLead { .. } => 11,
             FactorSpec::Delay { .. } => 12,
+            FactorSpec::Frf(_) => 13,
         };
         &FACTORS[kind]
     }
