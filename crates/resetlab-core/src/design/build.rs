@@ -370,7 +370,7 @@ impl BuiltDesign {
                 let v = match of {
                     HosidfOf::Element => hn,
                     _ => {
-                        if n as f64 * w > w_max * (1.0 + 1e-12) {
+                        if n as f64 * w > w_max {
                             return Err(Error::Infeasible(format!(
                                 "harmonic {n} at {:.6e} Hz lies above the last frequency of the loop's data ({:.6e} Hz): nothing is extrapolated; ask for fewer harmonics or lower frequencies",
                                 crate::units::rad_s_to_hz(w),

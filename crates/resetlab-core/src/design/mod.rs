@@ -25,6 +25,8 @@
 
 mod build;
 pub mod catalogue;
+#[cfg(test)]
+mod frf_tests;
 mod general;
 #[cfg(test)]
 mod general_tests;

@@ -215,9 +215,9 @@ impl<'a> Sweep<'a> {
         let kept = self
             .orders
             .iter()
-            .take_while(|&&n| n as f64 * w <= w_max * (1.0 + 1e-12))
+            .take_while(|&&n| n as f64 * w <= w_max)
             .count();
-        if kept == 0 || w < lure.w_min() * (1.0 - 1e-12) {
+        if kept == 0 || w < lure.w_min() {
             return Err(Error::Infeasible(format!(
                 "{:.6e} Hz lies outside the loop's data ({:.6e} … {:.6e} Hz): nothing is extrapolated",
                 crate::units::rad_s_to_hz(w),
