@@ -199,6 +199,17 @@ pub const DOC: Doc = Doc {
             "h_beta.note",
             "the same as `reason` (kept for older scripts)",
         ),
-        ("base_linear_stable", "the loop with A_ρ = I is Hurwitz"),
+        (
+            "base_linear_stable",
+            "the loop with A_ρ = I is Hurwitz (null for a loop of measured data)",
+        ),
+        (
+            "variations.*",
+            "with several `--plant-frf` variations: `[{\"name\": …, …the keys above…}]`, one per variation",
+        ),
+        (
+            "base_linear_note",
+            "why `base_linear_stable` is null: a block of the loop is measured data (no state space)",
+        ),
     ],
 };

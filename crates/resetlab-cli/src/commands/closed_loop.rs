@@ -281,5 +281,14 @@ pub const DOC: Doc = Doc {
             "simulated.t_end_s",
             "length of each run (s); the steady state is its second half",
         ),
+        (
+            "variations.*",
+            "with several `--plant-frf` variations: `[{\"name\": …, …the keys above…}]`, one per variation",
+        ),
+        ("worst.*", "per frequency, the largest pseudo-sensitivity over the variations and which variation (`variation`)"),
+        (
+            "truncated_from",
+            "per frequency, the lowest harmonic left out above the last frequency of the loop's data (null: all in); absent when none is",
+        ),
     ],
 };

@@ -85,5 +85,10 @@ pub const DOC: Doc = Doc {
         ),
         ("crossover_hz", "first-harmonic gain crossover (Hz)"),
         ("kp_from_rule", "whether k_p came from the rule"),
+        (
+            "variations.*",
+            "with several `--plant-frf` variations: `[{\"name\": …, …the keys above…}]`, one per variation",
+        ),
+        ("worst.*", "the smallest margins over the variations and the variation of the smallest DF margin (`name`)"),
     ],
 };

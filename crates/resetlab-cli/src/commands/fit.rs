@@ -75,8 +75,9 @@ pub fn run(a: FitArgs) -> Result<FitOutput, Fail> {
 pub const DOC: Doc = Doc {
     example: "fit --frf crates/resetlab-core/tests/data/frf/stage_pos_a.csv --order 8",
     keys: &[
+        ("design_plant", "the fitted plant as a block"),
         (
-            "design_plant",
+            "design_plant.*",
             "the fitted plant as a block (`{\"factors\": [{\"kind\": \"ss\", …}]}`) for a design's `loop.plant`",
         ),
         ("max_error_db", "the largest |20 log₁₀(|G_fit|/|G_data|)| over the data (dB)"),

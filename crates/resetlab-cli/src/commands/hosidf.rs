@@ -132,7 +132,8 @@ fn run_one(a: &HosidfArgs, design: Design) -> Result<HosidfOutput, Fail> {
     let ns = &a.harmonics;
     let response = match a.of {
         // A general loop's element is shaped by its trigger filter C_s: the built loop says how.
-        Of::Element if design.loop_.is_some() => {
+        // A linear loop answers with R = 1 (no higher harmonics).
+        Of::Element if design.loop_.is_some() || design.element.is_none() => {
             let built = design.build()?;
             split_sweep(&w, |w| built.hosidf(HosidfOf::Element, w, ns))
         }
@@ -174,5 +175,9 @@ pub const DOC: Doc = Doc {
             "Re G_n at each frequency: e = sin(ωt) gives the output Σ |G_n| sin(nωt + ∠G_n)",
         ),
         ("harmonics[].im", "Im G_n at each frequency"),
+        (
+            "variations.*",
+            "with several `--plant-frf` variations: `[{\"name\": …, …the keys above…}]`, one per variation",
+        ),
     ],
 };

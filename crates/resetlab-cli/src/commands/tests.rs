@@ -155,6 +155,14 @@ fn every_example_runs_and_prints_exactly_the_documented_keys() {
             let i = argv.iter().position(|a| a == "--out").unwrap() + 1;
             argv[i] = tmp.to_string_lossy().into_owned();
         }
+        if *name == "frf" {
+            // CSV, not JSON: its rows are checked in tests/own_loop.rs.
+            continue;
+        }
+        // Examples name files from the repository's root; the tests run in the crate's.
+        for a in argv.iter_mut().filter(|a| a.starts_with("crates/")) {
+            *a = format!("{}/../../{a}", env!("CARGO_MANIFEST_DIR"));
+        }
         let cli = Cli::try_parse_from(&argv).unwrap_or_else(|e| panic!("{name}: {e}"));
         let mut keys = Keys(Vec::new());
         dispatch(cli.command, &mut keys).unwrap_or_else(|e| panic!("{name}: {e:?}"));
@@ -172,6 +180,8 @@ fn every_example_runs_and_prints_exactly_the_documented_keys() {
                 "step",
                 "h_beta.certificate_at_high_frequency_limit",
                 "h_beta.lmi_certificate",
+                "base_linear_note",
+                "truncated_from",
             ]
             .iter()
             .any(|c| k == c || k.starts_with(&format!("{c}.")));
