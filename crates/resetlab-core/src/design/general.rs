@@ -65,13 +65,65 @@ pub(crate) fn chain_of(block: &Block, what: &str) -> Result<Chain> {
             // A polynomial ratio through its balanced realisation's Schur form (as the paper's
             // plant always was): Horner's rule loses digits near lightly damped roots.
             FactorSpec::Ss { .. } | FactorSpec::Tf { .. } => chain.push(sys)?,
-            _ => {
-                let f = f.clone();
-                chain.push_formula(sys, move |s| f.eval(s));
-            }
+            _ => match prepared(f) {
+                Some(eval) => chain.push_formula(sys, eval),
+                None => {
+                    let f = f.clone();
+                    chain.push_formula(sys, move |s| f.eval(s));
+                }
+            },
         }
     }
     Ok(chain)
+}
+
+/// A factor's formula with its constants in rad/s worked out once (a sweep evaluates every
+/// block at 20,000 × 16 points): the same transfer function as [`FactorSpec::eval`], whose
+/// test `prepared_factors_are_their_formulas` compares them.
+pub(super) fn prepared(
+    f: &FactorSpec,
+) -> Option<Box<dyn Fn(Complex64) -> Complex64 + Send + Sync>> {
+    use std::f64::consts::TAU;
+    let one = Complex64::new(1.0, 0.0);
+    let inv = |f_hz: f64| 1.0 / (TAU * f_hz);
+    Some(match *f {
+        FactorSpec::Gain { k } => Box::new(move |_| Complex64::new(k, 0.0)),
+        FactorSpec::Integrator => Box::new(move |s| one / s),
+        FactorSpec::Pi { w_i_hz } => {
+            let w = TAU * w_i_hz;
+            Box::new(move |s| one + w / s)
+        }
+        FactorSpec::TamedDerivative { w_d_hz, w_t_hz } => {
+            let (a, b) = (inv(w_d_hz), inv(w_t_hz));
+            Box::new(move |s| (s * a + 1.0) / (s * b + 1.0))
+        }
+        FactorSpec::LeadLag { w_z_hz, w_p_hz } => {
+            let (a, b) = (inv(w_z_hz), inv(w_p_hz));
+            Box::new(move |s| (s * a + 1.0) / (s * b + 1.0))
+        }
+        FactorSpec::LowPass1 { w_hz } => {
+            let a = inv(w_hz);
+            Box::new(move |s| one / (s * a + 1.0))
+        }
+        FactorSpec::LowPass2 { w_hz, zeta } => {
+            let a = inv(w_hz);
+            Box::new(move |s| one / ((s * a) * (s * a) + s * (2.0 * zeta * a) + 1.0))
+        }
+        FactorSpec::Notch {
+            w_n_hz,
+            zeta_z,
+            zeta_p,
+        } => {
+            let a = inv(w_n_hz);
+            Box::new(move |s| {
+                let x = s * a;
+                let x2 = x * x + 1.0;
+                (x2 + x * (2.0 * zeta_z)) / (x2 + x * (2.0 * zeta_p))
+            })
+        }
+        FactorSpec::Delay { tau_s, .. } => Box::new(move |s| (-s * tau_s).exp()),
+        _ => return None,
+    })
 }
 
 fn in_block(what: &str, e: Error) -> Error {

@@ -149,3 +149,18 @@ fn the_parallel_path_and_pre_filter_enter_the_first_harmonic_as_the_block_diagra
     let l3 = lag.eval(s) * h[1] * g.post(Complex64::new(0.0, 3.0 * w));
     assert!(rel(ol.harmonics[1].values[0], l3) < 1e-14);
 }
+
+#[test]
+fn prepared_factors_are_their_formulas() {
+    use crate::catalogue::FACTORS;
+    for entry in FACTORS {
+        let f = entry.default_spec();
+        let Some(eval) = super::general::prepared(&f) else {
+            continue;
+        };
+        for w in [0.3, 7.0, 600.0, 2e4, 3e6] {
+            let s = Complex64::new(0.0, w);
+            assert!(rel(eval(s), f.eval(s)) < 1e-14, "{} at {w}", entry.kind);
+        }
+    }
+}

@@ -326,8 +326,8 @@ fn sums(sz: &[Complex64]) -> (f64, f64) {
 /// The closed-loop prediction over `freqs` (rad/s), harmonics up to `max_harmonic`.
 pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<HosisfResponse> {
     frequencies("frequency list", freqs)?;
-    let mut sweep = Sweep::new(lure, max_harmonic)?;
-    let points = freqs.len() * sweep.orders.len();
+    check_max_harmonic(max_harmonic)?;
+    let points = freqs.len() * odd_orders(max_harmonic).len();
     if points > MAX_SWEEP_POINTS {
         return Err(Error::Budget {
             what: "the closed-loop sweep".into(),
@@ -337,6 +337,82 @@ pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<Hos
             hint: "use fewer frequencies or a lower --max-harmonic",
         });
     }
+    let mut out = sweep_in_parts(lure, freqs, max_harmonic)?;
+    if out.truncated_from.iter().all(Option::is_none) {
+        out.truncated_from.clear();
+    }
+    Ok(out)
+}
+
+/// Below this many frequencies a sweep runs on one thread (a thread's start and a busy
+/// machine's scheduling cost more than half of a short sweep).
+const PARALLEL_MIN: usize = 4096;
+
+/// The sweep on every core natively (contiguous shares, joined in order: the same numbers as
+/// one pass, and the error of the lowest frequency that fails); one pass in the browser.
+#[cfg(not(target_arch = "wasm32"))]
+fn sweep_in_parts(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<HosisfResponse> {
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
+    if workers <= 1 || freqs.len() < PARALLEL_MIN {
+        return sweep_serial(lure, freqs, max_harmonic);
+    }
+    let share = freqs.len().div_ceil(workers);
+    let parts: Vec<Result<HosisfResponse>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = freqs
+            .chunks(share)
+            .map(|part| scope.spawn(move || sweep_serial(lure, part, max_harmonic)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(Error::Infeasible(
+                        "a closed-loop sweep thread panicked".into(),
+                    ))
+                })
+            })
+            .collect()
+    });
+    let mut parts = parts.into_iter();
+    let mut out = parts
+        .next()
+        .unwrap_or_else(|| sweep_serial(lure, &[], max_harmonic))?;
+    for part in parts {
+        out.append(part?);
+    }
+    Ok(out)
+}
+
+#[cfg(target_arch = "wasm32")]
+fn sweep_in_parts(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<HosisfResponse> {
+    sweep_serial(lure, freqs, max_harmonic)
+}
+
+impl HosisfResponse {
+    /// `other`'s frequencies after these (the same harmonics).
+    fn append(&mut self, other: HosisfResponse) {
+        self.freq.extend(other.freq);
+        for (a, b) in self.hosisf.iter_mut().zip(other.hosisf) {
+            a.values.extend(b.values);
+        }
+        for (a, b) in self.reset_input.iter_mut().zip(other.reset_input) {
+            a.values.extend(b.values);
+        }
+        self.df_sensitivity_abs.extend(other.df_sensitivity_abs);
+        self.pseudo_sensitivity.extend(other.pseudo_sensitivity);
+        self.predicted_rms.extend(other.predicted_rms);
+        self.predicted_crossings_per_period
+            .extend(other.predicted_crossings_per_period);
+        self.sigma2_percent.extend(other.sigma2_percent);
+        self.base_linear_sensitivity_abs
+            .extend(other.base_linear_sensitivity_abs);
+        self.truncated_from.extend(other.truncated_from);
+    }
+}
+
+/// The sweep in one pass (`truncated_from` kept per frequency).
+fn sweep_serial(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<HosisfResponse> {
+    let mut sweep = Sweep::new(lure, max_harmonic)?;
     let orders = sweep.orders.clone();
     let m = freqs.len();
     let column = |n: usize| Harmonic {
@@ -375,9 +451,6 @@ pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<Hos
         out.predicted_crossings_per_period.push(crossings);
         out.sigma2_percent.push(sigma2);
         out.truncated_from.push(sweep.truncated_from);
-    }
-    if out.truncated_from.iter().all(Option::is_none) {
-        out.truncated_from.clear();
     }
     Ok(out)
 }

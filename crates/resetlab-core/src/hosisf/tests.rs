@@ -424,3 +424,16 @@ fn design_blocks_evaluate_as_their_realisations() {
         }
     }
 }
+
+#[test]
+fn a_long_sweep_in_parts_is_the_sweep_in_one_pass() {
+    // Above the threshold the sweep is shared between threads natively: the same numbers.
+    let b = built("toolbox-aggressive-cs");
+    let lure = LureForm::from_design(&b).unwrap();
+    let w: Vec<f64> = (1..=5000).map(|k| hz_to_rad_s(0.4 * k as f64)).collect();
+    let whole = hosisf(&lure, &w, 9).unwrap();
+    let mut parts = super::sweep_serial(&lure, &w[..2500], 9).unwrap();
+    parts.append(super::sweep_serial(&lure, &w[2500..], 9).unwrap());
+    parts.truncated_from.clear();
+    assert_eq!(whole, parts);
+}
