@@ -103,7 +103,7 @@ impl ResetElement {
         let n = a.nrows();
         if n > MAX_ELEMENT_STATES {
             return Err(Error::Infeasible(format!(
-                "a general reset element of {n} states is beyond the limit of {MAX_ELEMENT_STATES} (docs/conventions.md, \"Limits\")"
+                "a general reset element of {n} states is beyond the limit of {MAX_ELEMENT_STATES} (docs/conventions.md, \"Input limits\")"
             )));
         }
         let sys = StateSpace::new(a, b, c, d)?;

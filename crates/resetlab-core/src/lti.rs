@@ -247,7 +247,7 @@ impl StateSpace {
         let order = den.len().max(num.len()).saturating_sub(1);
         if order > MAX_TF_ORDER {
             return Err(Error::Infeasible(format!(
-                "a transfer function of order {order} is beyond the limit of {MAX_TF_ORDER} (docs/conventions.md, \"Limits\")"
+                "a transfer function of order {order} is beyond the limit of {MAX_TF_ORDER} (docs/conventions.md, \"Input limits\")"
             )));
         }
         if den.is_empty() {

@@ -21,7 +21,7 @@ use crate::hosisf::{Chain, LoopChains};
 use crate::lti::StateSpace;
 
 /// Most states one block may realise, and the whole loop (element, blocks, plant); a hostile
-/// design is refused before any matrix of that size is formed (docs/conventions.md, "Limits").
+/// design is refused before any matrix of that size is formed (docs/conventions.md, "Input limits").
 pub const MAX_BLOCK_STATES: usize = 80;
 pub const MAX_LOOP_STATES: usize = 160;
 
@@ -58,7 +58,7 @@ pub(crate) fn chain_of(block: &Block, what: &str) -> Result<Chain> {
         states += sys.order();
         if states > MAX_BLOCK_STATES {
             return Err(Error::Infeasible(format!(
-                "{what} realises more than {MAX_BLOCK_STATES} states (docs/conventions.md, \"Limits\")"
+                "{what} realises more than {MAX_BLOCK_STATES} states (docs/conventions.md, \"Input limits\")"
             )));
         }
         match f {
@@ -162,7 +162,7 @@ impl GeneralLoop {
                 .sum::<usize>();
         if states > MAX_LOOP_STATES {
             return Err(Error::Infeasible(format!(
-                "the loop has {states} states, beyond the limit of {MAX_LOOP_STATES} (docs/conventions.md, \"Limits\")"
+                "the loop has {states} states, beyond the limit of {MAX_LOOP_STATES} (docs/conventions.md, \"Input limits\")"
             )));
         }
         if let Some(f_hz) = spec.crossover_rule_hz {

@@ -462,7 +462,7 @@ pub const ELEMENTS: &[ElementEntry] = &[
                 // Refused before any n×n matrix is formed (a hostile file may carry any n).
                 if n > crate::element::MAX_ELEMENT_STATES {
                     return Err(Error::Infeasible(format!(
-                        "a general reset element of {n} states is beyond the limit of {} (docs/conventions.md, \"Limits\")",
+                        "a general reset element of {n} states is beyond the limit of {} (docs/conventions.md, \"Input limits\")",
                         crate::element::MAX_ELEMENT_STATES
                     )));
                 }

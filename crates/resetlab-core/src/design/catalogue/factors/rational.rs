@@ -1,5 +1,5 @@
 //! The general factors: a transfer function as num/den or as zeros/poles/gain, a state space, and
-//! the delay's Padé realisation. Each is bounded in order (docs/conventions.md, "Limits"): a
+//! the delay's Padé realisation. Each is bounded in order (docs/conventions.md, "Input limits"): a
 //! pasted link or an opened file may carry any list, and a polynomial of order 10⁴ took minutes.
 //!
 //! Zeros/poles are realised as a cascade of first- and second-order sections, never as one
@@ -64,7 +64,7 @@ pub(super) fn ss_eval(a: &[Vec<f64>], b: &[f64], c: &[f64], d: f64, s: Complex64
 fn order_limit(what: &str, n: usize) -> Result<()> {
     if n > MAX_FACTOR_ORDER {
         return Err(Error::Infeasible(format!(
-            "{what} of order {n} is beyond the limit of {MAX_FACTOR_ORDER} per factor (docs/conventions.md, \"Limits\")"
+            "{what} of order {n} is beyond the limit of {MAX_FACTOR_ORDER} per factor (docs/conventions.md, \"Input limits\")"
         )));
     }
     Ok(())
