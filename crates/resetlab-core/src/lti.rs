@@ -489,10 +489,14 @@ pub(crate) fn dot_real_row(c: &RowDVector<f64>, x: &DVector<Complex64>) -> Compl
     c.iter().zip(x.iter()).map(|(ci, xi)| xi * *ci).sum()
 }
 
+mod chain;
 mod eigen;
 mod parse;
+mod resolvent;
+pub use chain::Chain;
 pub use eigen::eigenvectors;
 pub use parse::parse_tf;
+pub use resolvent::Resolvent;
 
 #[cfg(test)]
 mod tests;

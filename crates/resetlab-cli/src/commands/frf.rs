@@ -8,7 +8,7 @@ use resetlab_core::Complex64;
 
 use resetlab_core::design::GeneralLoop;
 use resetlab_core::frf::{to_csv, CsvFormat};
-use resetlab_core::hosisf::Chain;
+use resetlab_core::lti::Chain;
 use resetlab_core::units::checked_hz_list;
 
 use super::Doc;

@@ -17,13 +17,38 @@ use crate::catalogue::FactorSpec;
 use crate::element::ResetElement;
 use crate::error::{Error, Result};
 use crate::hosidf::{harmonics_at, harmonics_at_shaped};
-use crate::hosisf::{Chain, LoopChains};
+use crate::lti::Chain;
 use crate::lti::StateSpace;
 
 /// Most states one block may realise, and the whole loop (element, blocks, plant); a hostile
 /// design is refused before any matrix of that size is formed (docs/conventions.md, "Input limits").
 pub const MAX_BLOCK_STATES: usize = 80;
 pub const MAX_LOOP_STATES: usize = 160;
+
+/// The linear paths of a loop, as the Lur'e form reads them (`hosisf`); an empty chain is the unit gain.
+#[derive(Debug, Clone)]
+pub struct LoopChains {
+    /// C_pre: e → v.
+    pub pre: Chain,
+    /// C_s: v → the trigger q.
+    pub trigger: Chain,
+    /// C_par: v → the sum (None: no parallel path).
+    pub parallel: Option<Chain>,
+    /// C_post = C_pos G: the sum → y.
+    pub post: Chain,
+}
+
+impl LoopChains {
+    /// The paper's paths: C_pre = C_s = 1, no C_par, and `post` after the element.
+    pub fn series(post: Chain) -> Self {
+        Self {
+            pre: Chain::unit(),
+            trigger: Chain::unit(),
+            parallel: None,
+            post,
+        }
+    }
+}
 
 /// The general loop, realised (rad/s).
 #[derive(Debug, Clone)]

@@ -37,7 +37,7 @@ mod rules;
 mod schema;
 
 pub use build::{BuiltDesign, HosidfOf};
-pub use general::{GeneralLoop, MAX_BLOCK_STATES, MAX_LOOP_STATES};
+pub use general::{GeneralLoop, LoopChains, MAX_BLOCK_STATES, MAX_LOOP_STATES};
 pub use lead::{Lead, LeadKind};
 pub use margins::Margins;
 pub use overrides::{Override, OVERRIDE_PARAMS};

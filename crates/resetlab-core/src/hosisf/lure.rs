@@ -18,14 +18,12 @@
 //! zero crossings are counted. The paper's loop has C_pre = C_s = 1, no C_par, and
 //! C_post = L_lin (lead, PID, plant): G_wz = G_wy = 1, G_uz = G_uy = −L_lin.
 //!
-//! The blocks of the paths are [`Chain`]s (`chain`: series chains, each block evaluated by a
-//! formula, through a [`Resolvent`] or from data, `resolvent`: a state space prepared for sweeps).
+//! The blocks of the paths are [`Chain`]s (`lti`: series chains, each block evaluated by a
+//! formula, through a [`Resolvent`] — a state space prepared for sweeps — or from data), held
+//! together as the design's [`LoopChains`].
 
-mod chain;
-mod resolvent;
-
-pub use chain::Chain;
-pub use resolvent::Resolvent;
+pub use crate::design::LoopChains;
+pub use crate::lti::{Chain, Resolvent};
 
 use num_complex::Complex64;
 
@@ -81,31 +79,6 @@ pub struct LureForm {
     post: Chain,
     base_linear: Option<Resolvent>,
     path: ElementPath,
-}
-
-/// The linear paths of a loop in Lur'e form (module docs); an empty chain is the unit gain.
-#[derive(Debug, Clone)]
-pub struct LoopChains {
-    /// C_pre: e → v.
-    pub pre: Chain,
-    /// C_s: v → the trigger q.
-    pub trigger: Chain,
-    /// C_par: v → the sum (None: no parallel path).
-    pub parallel: Option<Chain>,
-    /// C_post = C_pos G: the sum → y.
-    pub post: Chain,
-}
-
-impl LoopChains {
-    /// The paper's paths: C_pre = C_s = 1, no C_par, and `post` after the element.
-    pub fn series(post: Chain) -> Self {
-        Self {
-            pre: Chain::unit(),
-            trigger: Chain::unit(),
-            parallel: None,
-            post,
-        }
-    }
 }
 
 impl LureForm {

@@ -1,4 +1,5 @@
-//! A series chain of linear blocks, the paths of the Lur'e form: each block kept as a state space
+//! A series chain of linear blocks (the paths of a loop: its blocks' factors, the Lur'e form's
+//! paths): each block kept as a state space
 //! and evaluated through its prepared [`Resolvent`] or by a closed-form formula of the same
 //! transfer function.
 
@@ -6,7 +7,7 @@ use std::sync::Arc;
 
 use num_complex::Complex64;
 
-use super::Resolvent;
+use super::resolvent::Resolvent;
 use crate::error::Result;
 use crate::lti::StateSpace;
 
