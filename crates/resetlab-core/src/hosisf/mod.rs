@@ -346,6 +346,7 @@ pub fn hosisf(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<Hos
 
 /// Below this many frequencies a sweep runs on one thread (a thread's start and a busy
 /// machine's scheduling cost more than half of a short sweep).
+#[cfg(not(target_arch = "wasm32"))]
 const PARALLEL_MIN: usize = 4096;
 
 /// The sweep on every core natively (contiguous shares, joined in order: the same numbers as
@@ -392,6 +393,7 @@ fn sweep_in_parts(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result
 
 impl HosisfResponse {
     /// `other`'s frequencies after these (the same harmonics).
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     fn append(&mut self, other: HosisfResponse) {
         self.freq.extend(other.freq);
         for (a, b) in self.hosisf.iter_mut().zip(other.hosisf) {
