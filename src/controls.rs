@@ -2,7 +2,6 @@
 //! It edits copies and returns [`Action`]s; the app applies them.
 
 use resetlab_core::design::Design;
-use resetlab_core::presets::PRESETS;
 use resetlab_core::sim::ResetLaw;
 
 use crate::action::Action;
@@ -168,7 +167,8 @@ fn preset_choice(ui: &mut egui::Ui, shared: &SharedState, actions: &mut Vec<Acti
     egui::ComboBox::from_label("Preset")
         .selected_text(&shared.preset_name)
         .show_ui(ui, |ui| {
-            for (name, desc) in PRESETS {
+            // Every preset: the paper's loops, then the general loops (toolbox, PCI, shaped CI).
+            for (name, desc) in resetlab_core::presets::all() {
                 if ui
                     .selectable_label(shared.preset_name == *name, *name)
                     .on_hover_text(*desc)

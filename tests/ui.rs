@@ -45,7 +45,7 @@ fn omega_lb_readout_follows_the_w_ra_slider() {
 
 #[test]
 fn every_preset_loads_without_error() {
-    for (name, _) in resetlab_core::presets::PRESETS {
+    for (name, _) in resetlab_core::presets::all() {
         let mut app = ResetLabApp::default();
         app.load_preset(name);
         for tab in [Tab::Psi, Tab::Bode, Tab::Normalised, Tab::Results] {
