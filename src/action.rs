@@ -24,6 +24,14 @@ pub enum Action {
     ExportPng,
     SaveDesign,
     OpenDialog,
+    /// Choose an FRF file (CSV) for the plant.
+    OpenFrfDialog,
+    /// Fit the measured plant with this many poles.
+    FitPlant(usize),
+    /// Replace the measured plant by its fitted model (the data stays a variation).
+    UsePlantModel,
+    /// Stop drawing the plant's variations.
+    ForgetPlantData,
     /// Text from the paste box: a design JSON or a link.
     LoadPasted(String),
     Pin,
@@ -53,6 +61,9 @@ impl Action {
             Action::SetTuneInputs(t) => state.tune_inputs = t,
             Action::Pin => state.pin(),
             Action::ClearPins => state.pinned.clear(),
+            Action::FitPlant(order) => crate::plant::fit_plant(state, order),
+            Action::UsePlantModel => crate::plant::use_model(state),
+            Action::ForgetPlantData => state.plant_variations.clear(),
             other => return Err(other),
         }
         Ok(())

@@ -99,12 +99,23 @@ impl ResetLabApp {
     fn install(&mut self, incoming: Incoming) {
         let built = incoming.install(&mut self.state.shared);
         self.store.adopt(&self.state.shared.design, built);
+        self.state.forget_plant_data();
+    }
+
+    /// FRF data (a CSV text, as a dialog or a drop delivers it) as the plant; the notice says
+    /// what happened, the design is unchanged on an error. Whether it loaded.
+    pub fn load_frf(&mut self, source: &str, text: &str) -> bool {
+        let loaded = crate::plant::load_frf(&mut self.state, &mut self.store, source, text);
+        let ok = loaded.is_ok();
+        self.notice = Some(loaded.unwrap_or_else(|e| e));
+        ok
     }
 
     /// Load a named preset (also the "reset to preset" action).
     pub fn load_preset(&mut self, name: &str) {
         if let Ok(d) = preset(name) {
             self.set_design(name, d);
+            self.state.forget_plant_data();
         }
     }
 
@@ -130,9 +141,15 @@ impl ResetLabApp {
             self.state.presentation = p;
         }
         let dragging = ctx.input(|i| i.pointer.any_down());
-        if let Some(opened) = crate::files::take(&self.opened, &ctx) {
-            let loaded = crate::loading::opened(opened, &mut self.store);
-            self.take_loaded(loaded);
+        match crate::files::take(&self.opened, &ctx) {
+            Some(crate::files::Opened::Frf(name, bytes)) => {
+                self.load_frf(&name, &String::from_utf8_lossy(&bytes));
+            }
+            Some(opened) => {
+                let loaded = crate::loading::opened(opened, &mut self.store);
+                self.take_loaded(loaded);
+            }
+            None => {}
         }
         self.poll_jobs(&ctx);
         let tab = self.state.shared.tab;
@@ -194,9 +211,7 @@ impl ResetLabApp {
         };
         match action {
             Action::LoadPreset(name) => self.load_preset(&name),
-            Action::CopyLink => {
-                self.notice = Some(crate::export::copy_link(ctx, &self.state.shared));
-            }
+            Action::CopyLink => self.notice = Some(crate::export::copy_link(ctx, &self.state)),
             Action::ExportCsv => {
                 let csv = self.current_csv();
                 self.notice = Some(crate::export::save_csv(self.state.shared.tab, &csv));
@@ -205,9 +220,10 @@ impl ResetLabApp {
             Action::SaveDesign => {
                 self.notice = Some(crate::export::save_design(&self.state.shared.design));
             }
-            Action::OpenDialog => {
-                crate::files::pick_json(self.opened.clone(), ctx.clone());
-                self.notice = Some("choosing a file...".into());
+            Action::OpenDialog | Action::OpenFrfDialog => {
+                let frf = action == Action::OpenFrfDialog;
+                let slot = self.opened.clone();
+                self.notice = Some(crate::files::pick(slot, ctx.clone(), frf));
             }
             Action::LoadPasted(text) => {
                 if self.load_text("pasted text", &text) {
@@ -238,7 +254,10 @@ impl ResetLabApp {
             | Action::SetShowExplain(_)
             | Action::SetTuneInputs(_)
             | Action::Pin
-            | Action::ClearPins => {}
+            | Action::ClearPins
+            | Action::FitPlant(_)
+            | Action::UsePlantModel
+            | Action::ForgetPlantData => {}
         }
     }
 

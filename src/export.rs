@@ -8,7 +8,7 @@ use resetlab_core::design::Design;
 use resetlab_core::sim::SimResult;
 
 use crate::platform::save_bytes;
-use crate::state::{SharedState, Tab};
+use crate::state::{AppState, SharedState, Tab};
 
 /// The file name of an export of a view: `resetlab-<view>.<ext>`.
 pub fn file_name(tab: Tab, ext: &str) -> String {
@@ -83,10 +83,15 @@ pub fn link_text(state: &SharedState) -> String {
     }
 }
 
-/// Put a link that restores `state` on the clipboard; the notice for the user.
-pub fn copy_link(ctx: &egui::Context, state: &SharedState) -> String {
-    let text = link_text(state);
-    let notice = if text.starts_with("RESETLAB_STATE=") {
+/// Put a link that restores the shared state on the clipboard; the notice for the user. A link
+/// never drops data silently: a design holding measured data, or too large for a link, gets no
+/// link (the clipboard is left alone) and the notice says to save the design JSON instead.
+pub fn copy_link(ctx: &egui::Context, state: &AppState) -> String {
+    if let Some(why) = crate::share::refusal(&state.shared) {
+        return why;
+    }
+    let text = link_text(&state.shared);
+    let mut notice = if text.starts_with("RESETLAB_STATE=") {
         format!(
             "copied the RESETLAB_STATE=... line (start the app with it; set {} to the web build's URL to copy a link)",
             crate::platform::WEB_URL_VAR
@@ -94,6 +99,11 @@ pub fn copy_link(ctx: &egui::Context, state: &SharedState) -> String {
     } else {
         "link copied to the clipboard".into()
     };
+    if !state.plant_variations.is_empty() {
+        notice.push_str(
+            "; the measured FRF drawn beside the plant on the Bode view is not in the link (open its CSV again)",
+        );
+    }
     ctx.copy_text(text);
     notice
 }

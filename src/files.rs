@@ -1,6 +1,8 @@
 //! Opening a file the user chooses: a file dialog (natively the XDG portal or zenity through rfd,
 //! off the frame so the UI keeps drawing; in the browser its file input), or a file dropped on the
-//! window. Both end in the same slot, read by the app on its next frame.
+//! window. Both end in the same slot, read by the app on its next frame. A design JSON (or a link
+//! in a text file) loads as a design; FRF data (a `.csv` or `.txt` file, or whatever "Open FRF…"
+//! chose) becomes the plant.
 
 use std::sync::{Arc, Mutex};
 
@@ -8,6 +10,8 @@ use std::sync::{Arc, Mutex};
 pub enum Opened {
     /// A file's name and contents.
     File(String, Vec<u8>),
+    /// An FRF file's name and contents (for the plant).
+    Frf(String, Vec<u8>),
     /// The file could not be read.
     Failed(String),
     /// No file was chosen (cancelled, or no dialog could be shown).
@@ -31,20 +35,32 @@ impl OpenSlot {
     }
 }
 
-/// Show a dialog for one JSON file; the result goes to `slot` and wakes the UI.
-pub fn pick_json(slot: OpenSlot, ctx: egui::Context) {
+/// Show a dialog for one design JSON, or (`frf`) one FRF file (CSV) for the plant; the result goes
+/// to `slot` and wakes the UI. The notice for the user meanwhile.
+pub fn pick(slot: OpenSlot, ctx: egui::Context, frf: bool) -> String {
+    let (title, what, extensions): (_, _, &[&str]) = if frf {
+        (
+            "Open FRF data for the plant",
+            "FRF data (CSV)",
+            &["csv", "txt"],
+        )
+    } else {
+        ("Open a resetlab design", "design JSON", &["json"])
+    };
     crate::platform::spawn_future(async move {
         let file = rfd::AsyncFileDialog::new()
-            .set_title("Open a resetlab design")
-            .add_filter("design JSON", &["json"])
+            .set_title(title)
+            .add_filter(what, extensions)
             .pick_file()
             .await;
         slot.put(match file {
+            Some(f) if frf => Opened::Frf(f.file_name(), f.read().await),
             Some(f) => Opened::File(f.file_name(), f.read().await),
             None => Opened::NoneChosen,
         });
         ctx.request_repaint();
     });
+    format!("choosing {}...", if frf { "an FRF file" } else { "a file" })
 }
 
 /// Read a file dropped on the window into `slot` (at once natively, later on the web).
@@ -57,6 +73,7 @@ fn read_dropped(file: &egui::DroppedFileHandle, slot: &OpenSlot, ctx: &egui::Con
     let (slot, ctx) = (slot.clone(), ctx.clone());
     crate::platform::read_dropped(file, move |bytes| {
         slot.put(match bytes {
+            Ok(b) if crate::plant::is_frf_file(&name) => Opened::Frf(name, b),
             Ok(b) => Opened::File(name, b),
             Err(e) => Opened::Failed(format!("could not read {name}: {e}")),
         });
@@ -74,7 +91,7 @@ fn drop_hint(ctx: &egui::Context) {
         .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
         .show(ctx, |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
-                ui.heading("Drop a design JSON to load it");
+                ui.heading("Drop a design JSON to load it, or FRF data (.csv) for the plant");
             });
         });
 }

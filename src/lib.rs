@@ -14,6 +14,7 @@ pub mod jobs;
 pub mod lessons;
 mod loading;
 mod panels;
+mod plant;
 pub mod platform;
 mod plots;
 pub mod presentation;

@@ -73,6 +73,8 @@ pub fn opened(opened: Opened, store: &mut Store) -> Result<(Incoming, String), S
             Ok(t) => text(&name, &t, store),
             Err(_) => Err(format!("Error: {name} is not a text file")),
         },
+        // The app gives FRF data to the plant (`crate::plant::load_frf`) before this.
+        Opened::Frf(name, _) => Err(format!("Error: {name} is FRF data, not a design")),
         Opened::Failed(e) => Err(format!("Error: {e}")),
         // rfd cannot tell "cancelled" from "no dialog available here" (no XDG portal, no
         // zenity): say both, and the other ways in.

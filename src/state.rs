@@ -2,6 +2,8 @@
 //! and the panels read it; only the app shell changes it.
 
 use resetlab_core::design::{Design, HosidfOf};
+use resetlab_core::fit::FitResult;
+use resetlab_core::frf::FrfData;
 use resetlab_core::presets::preset;
 use resetlab_core::sim::ResetLaw;
 use serde::{Deserialize, Serialize};
@@ -140,6 +142,14 @@ impl Default for Presentation {
     }
 }
 
+/// A fit of the measured plant: the data it was made from, the order asked, its result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantFit {
+    pub data: FrfData,
+    pub order: usize,
+    pub result: Result<FitResult, String>,
+}
+
 /// What the app remembers between runs (eframe's storage): the shared state, the pinned
 /// designs, the tuning inputs, the explain switch.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -153,6 +163,13 @@ pub struct AppState {
     pub lesson: Option<usize>,
     /// Presentation: UI zoom factor, light theme, thick plot lines.
     pub presentation: Presentation,
+    /// The plant's measured variations (an FRF file's), drawn on the Bode view beside the plant
+    /// (a design has one plant: the first variation, or the model fitted to it). Cleared when
+    /// another design is loaded.
+    pub plant_variations: Vec<FrfData>,
+    /// The last fit of the measured plant (recomputed on request, not remembered).
+    #[serde(skip)]
+    pub plant_fit: Option<PlantFit>,
 }
 
 impl AppState {
@@ -160,6 +177,12 @@ impl AppState {
     pub fn pin(&mut self) {
         let label = format!("{} #{}", self.shared.preset_name, self.pinned.len() + 1);
         self.pinned.push((label, self.shared.design.clone()));
+    }
+
+    /// Another design came in: the plant's variations and fit were of the old one.
+    pub fn forget_plant_data(&mut self) {
+        self.plant_variations.clear();
+        self.plant_fit = None;
     }
 }
 
@@ -172,6 +195,8 @@ impl Default for AppState {
             show_explain: true,
             lesson: None,
             presentation: Default::default(),
+            plant_variations: Vec::new(),
+            plant_fit: None,
         }
     }
 }

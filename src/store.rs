@@ -17,8 +17,9 @@
 use std::sync::Arc;
 
 use resetlab_core::design::{BuiltDesign, Design, HosidfOf};
+use resetlab_core::frf::FrfData;
 
-use crate::analysis::{self, Checks, FreqAnalysis, TimeAnalysis};
+use crate::analysis::{self, Checks, FreqAnalysis, PlantCurves, TimeAnalysis};
 use crate::jobs::{Exec, Lane};
 use crate::state::{AppState, SimSettings};
 use crate::tasks::{Live, LiveFrame, SimWork};
@@ -103,6 +104,9 @@ type ViewKey = (HosidfOf, HosidfOf);
 /// A build: its identity and the built design, or why it does not build.
 type Build = (BuildId, Result<Arc<BuiltDesign>, String>);
 
+/// The plant's curves follow the build and the measured variations beside it.
+type PlantKey = (BuildId, Vec<FrfData>);
+
 /// The pinned designs (name, design) and the view settings their sweeps follow.
 type PinKey = (Vec<(String, Design)>, ViewKey);
 
@@ -127,6 +131,8 @@ pub struct Store {
     freq: Option<Keyed<(BuildId, ViewKey), Result<FreqAnalysis, String>>>,
     pinned: Option<Keyed<PinKey, Vec<Option<FreqAnalysis>>>>,
     checks: Option<Keyed<BuildId, Checks>>,
+    /// The plant beside its measured variations (the Bode view; with the sweeps).
+    plant: Option<Keyed<PlantKey, Option<PlantCurves>>>,
     /// The time responses' job, and the inputs it runs (or ran) for.
     pub sim: Lane<SimWork>,
     sim_for: Option<(BuildId, SimSettings)>,
@@ -146,6 +152,7 @@ impl Default for Store {
             freq: None,
             pinned: None,
             checks: None,
+            plant: None,
             sim: Lane::new("simulation"),
             sim_for: None,
             time: None,
@@ -260,6 +267,15 @@ impl Store {
                 self.pinned = Some(Keyed { key, value });
             }
         }
+        // Compared in place: the variations are cloned into the key only when they change.
+        let variations = &state.plant_variations;
+        let held = (self.plant.as_ref()).is_some_and(|k| k.key.0 == id && k.key.1 == *variations);
+        if needs.freq && !held {
+            let b = built.as_ref().ok().map(|b| b.as_ref());
+            let value = analysis::plant_curves(&shared.design, b, variations);
+            let key = (id, variations.clone());
+            self.plant = Some(Keyed { key, value });
+        }
         if needs.checks && Keyed::value_for(&self.checks, &id).is_none() {
             if let Ok(b) = &built {
                 self.counts.checks += 1;
@@ -320,6 +336,12 @@ impl Store {
     pub fn checks(&self) -> Option<&Checks> {
         let id = self.build_id()?;
         Keyed::value_for(&self.checks, &id)
+    }
+
+    /// The plant beside its measured variations, when there are some (of the current build).
+    pub fn plant_curves(&self) -> Option<&PlantCurves> {
+        let k = self.plant.as_ref()?;
+        (Some(k.key.0) == self.build_id()).then_some(k.value.as_ref())?
     }
 
     /// The pinned designs' analyses (`None` for one that does not build), in pin order.

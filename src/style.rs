@@ -63,6 +63,12 @@ pub const PAPER_COLOR: Color32 = rgb(palette::PAPER);
 pub const RESET_COLOR: Color32 = Color32::RED;
 /// ψ of the realised CRONE cascade beside the exact ψ.
 pub const REALISED_COLOR: Color32 = rgb(palette::REALISED);
+
+/// The k-th measured plant variation's points (the Bode view).
+pub fn data_color(k: usize) -> Color32 {
+    const DATA: [Color32; 4] = [PAPER_COLOR, REALISED_COLOR, PID_COLOR, SIM_COLOR];
+    DATA[k % DATA.len()]
+}
 pub const BAND_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 60, 0, 40);
 
 /// The central panel without its fill: the window is cleared to the panel colour (the app's

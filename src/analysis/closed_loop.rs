@@ -40,6 +40,21 @@ pub fn grid_rad_s() -> Vec<f64> {
     ))
 }
 
+/// The grid of the prediction of `built`, in rad/s: [`grid_rad_s`], or for a loop holding
+/// measured data the part of it inside the data (the harmonics above the data are left out by
+/// the core, frequency by frequency).
+pub fn grid_for(built: &resetlab_core::design::BuiltDesign) -> Vec<f64> {
+    let band = built.general().map(|g| (g.w_min(), g.w_max()));
+    match band.filter(|(_, hi)| hi.is_finite()) {
+        None => grid_rad_s(),
+        Some((lo, hi)) => {
+            let a = (rad_s_to_hz(lo) * (1.0 + 1e-9)).max(PREDICTION_HZ.0);
+            let b = (rad_s_to_hz(hi) * (1.0 - 1e-9)).min(PREDICTION_HZ.1);
+            hz_list_to_rad_s(&log_space(a, b.max(a), PREDICTION_HZ.2))
+        }
+    }
+}
+
 /// The curves of a computed prediction.
 pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
     let f_hz = rad_s_list_to_hz(&r.freq);

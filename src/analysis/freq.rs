@@ -6,7 +6,7 @@ use resetlab_core::element::ResetElement;
 use resetlab_core::hosidf::{hosidf, HosidfResponse};
 use resetlab_core::psi::{psi_response, PsiMethod};
 use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
-use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz};
+use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz, rad_s_to_hz};
 
 /// The harmonics the Bode view offers.
 pub const HARMONICS: [usize; 4] = [1, 3, 5, 7];
@@ -36,6 +36,9 @@ pub struct FreqAnalysis {
     pub crone_realised: bool,
     /// The design has a reset element (a PID has none).
     pub has_element: bool,
+    /// The band (Hz) of the loop's measured data, when a block holds some: the sweeps then span
+    /// only the part of 0.1 … 1000 Hz where every harmonic they show lies inside it.
+    pub data_band_hz: Option<(f64, f64)>,
 }
 
 impl FreqAnalysis {
@@ -122,6 +125,8 @@ pub struct Checks {
     pub margins: Result<Margins, String>,
     pub lemma1: Option<Lemma1Report>,
     pub h_beta: Option<HBetaReport>,
+    /// Why H_β was not checked (a measured plant has no state space: fit a model).
+    pub h_beta_error: Option<String>,
     pub base_linear_stable: Option<bool>,
 }
 
@@ -153,7 +158,16 @@ pub fn analyse(
     of: HosidfOf,
     norm_of: HosidfOf,
 ) -> Result<FreqAnalysis, String> {
-    let f_hz = log_space(0.1, 1000.0, 400);
+    let data_band = match &source {
+        Source::Built(b) => b.general().map(|g| (g.w_min(), g.w_max())),
+        Source::ElementOnly(..) => None,
+    }
+    .filter(|(_, hi)| hi.is_finite())
+    .map(|(lo, hi)| (rad_s_to_hz(lo), rad_s_to_hz(hi)));
+    let f_hz = match data_band {
+        None => log_space(0.1, 1000.0, 400),
+        Some(band) => data_grid(band)?,
+    };
     let w = hz_list_to_rad_s(&f_hz);
     let element = match &source {
         Source::Built(b) => b.element.as_ref(),
@@ -177,6 +191,7 @@ pub fn analyse(
         },
         crone_realised: element.is_some_and(|el| el.crone.is_some()),
         has_element: element.is_some(),
+        data_band_hz: data_band,
     };
     let Some(el) = element else {
         // A PID: its open loop is linear, the first harmonic is all there is.
@@ -250,11 +265,32 @@ pub fn analyse(
     Ok(a)
 }
 
+/// The sweeps' grid for a loop whose data spans `lo … hi` Hz: 400 points over the part of
+/// 0.1 … 1000 Hz where every harmonic up to the highest shown lies inside the data (a hair
+/// inside, so that no conversion rounds a point out).
+fn data_grid((lo, hi): (f64, f64)) -> Result<Vec<f64>, String> {
+    let n_max = HARMONICS[HARMONICS.len() - 1] as f64;
+    let (a, b) = (
+        (lo * (1.0 + 1e-9)).max(0.1),
+        (hi / n_max * (1.0 - 1e-9)).min(1000.0),
+    );
+    if a >= b {
+        return Err(format!(
+            "the loop's measured data spans {lo:.4} … {hi:.4} Hz: too narrow for the sweeps, whose harmonics up to n = {n_max} must lie inside it (nothing is extrapolated)"
+        ));
+    }
+    Ok(log_space(a, b, 400))
+}
+
 /// Margins and stability checks of a built design (the Results tab).
 pub fn checks(built: &BuiltDesign) -> Checks {
+    let h_beta = built
+        .h_beta()
+        .map_err(|e| super::displayable(&e.to_string()));
     Checks {
         margins: built.margins().map_err(|e| e.to_string()),
-        h_beta: built.h_beta().ok(),
+        h_beta_error: h_beta.as_ref().err().cloned(),
+        h_beta: h_beta.ok(),
         base_linear_stable: built
             .base_linear_closed_loop()
             .and_then(|c| c.is_hurwitz())

@@ -8,9 +8,11 @@
 
 pub mod closed_loop;
 mod freq;
+mod plant;
 mod time;
 
 pub use freq::{analyse, checks, part_name, Checks, FreqAnalysis, Labels, Source, HARMONICS};
+pub use plant::{measured_plant, plant_curves, PlantCurves, PlantSeries};
 pub use time::{
     check_settings, closed_options, simulate, step_window, StepWindow, TimeAnalysis, TimeRun,
     SIM_AMPLITUDE, SIM_FREQ_HZ, SIM_PERIODS, STEP_WINDOW_S,
@@ -20,9 +22,13 @@ use std::sync::Arc;
 
 use resetlab_core::design::{BuiltDesign, Design};
 
-/// A core message in the app's fonts (they lack the modifier letter ᴿ of G₁ᴿ).
+/// A core message in the app's fonts (they lack the modifier letter ᴿ of G₁ᴿ) and words (a
+/// measured plant is fitted in the Loop view, not by the CLI's `resetlab fit`).
 pub fn displayable(msg: &str) -> String {
-    msg.replace('ᴿ', "^R")
+    msg.replace('ᴿ', "^R").replace(
+        "fit one (resetlab fit)",
+        "fit a model (the Loop view: select G, \"Fit a model\")",
+    )
 }
 
 /// The analyses of a design whose build is given, results dropped: the browser's warm-up of the

@@ -145,7 +145,7 @@ impl TimeRun {
     pub fn step(&mut self) -> Option<Result<TimeAnalysis, String>> {
         match self.piece() {
             Ok(done) => done.map(Ok),
-            Err(e) => Some(Err(e.to_string())),
+            Err(e) => Some(Err(super::displayable(&e.to_string()))),
         }
     }
 

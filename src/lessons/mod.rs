@@ -65,6 +65,7 @@ pub fn open(state: &mut AppState, index: usize) -> bool {
         Some(shared) => {
             state.shared = shared;
             state.lesson = Some(index);
+            state.forget_plant_data();
             true
         }
         None => false,

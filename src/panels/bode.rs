@@ -1,11 +1,11 @@
 //! The HOSIDF Bode plot: magnitude and phase of the odd harmonics.
 
-use egui_plot::Legend;
+use egui_plot::{Legend, PlotPoints, PlotUi, Points};
 use resetlab_core::design::HosidfOf;
 
 use super::{Panel, View};
 use crate::action::Action;
-use crate::analysis::HARMONICS;
+use crate::analysis::{PlantCurves, HARMONICS};
 use crate::curves::{self, Curve};
 use crate::plots::{freq_plot, YUnit};
 use crate::state::Tab;
@@ -51,6 +51,10 @@ impl Panel for BodePanel {
             }
             if shown != shared.harmonics {
                 actions.push(Action::SetHarmonics(shown));
+            }
+            if view.plant.is_some() {
+                ui.separator();
+                plant_toggle(ui);
             }
         });
         let a = view.freq;
@@ -98,7 +102,25 @@ impl Panel for BodePanel {
             }
             out
         };
-        let (mag, phase) = (curves(true), curves(false));
+        let (mut mag, mut phase) = (curves(true), curves(false));
+        if let Some(c) = &a.data_band_hz {
+            ui.label(format!(
+                "The loop holds measured data ({:.4} … {:.4} Hz): the curves span {:.4} … {:.4} Hz, where every harmonic up to n = {} lies inside it (nothing is extrapolated).",
+                c.0,
+                c.1,
+                a.f_hz.first().copied().unwrap_or(0.0),
+                a.f_hz.last().copied().unwrap_or(0.0),
+                HARMONICS[HARMONICS.len() - 1]
+            ));
+        }
+        let plant = view.plant.filter(|_| plant_shown(ui.ctx()));
+        if let Some(p) = plant {
+            ui.label(plant_caption(p));
+            if let Some(m) = &p.model {
+                mag.push(Curve::new(&m.name, &m.f_hz, &m.db, style::LINEAR_COLOR));
+                phase.push(Curve::new(&m.name, &m.f_hz, &m.deg, style::LINEAR_COLOR));
+            }
+        }
         let w_c = view.crossover_hz();
         freq_plot("bode-mag", YUnit::Db, format!("|{}_n| (dB)", labels.symbol))
             .height(h)
@@ -110,6 +132,7 @@ impl Panel for BodePanel {
             .show(ui, |p| {
                 style::freq_markers(p, &a.w_lb_hz, w_c);
                 curves::draw(p, &mag);
+                draw_data(p, plant, true);
             });
         freq_plot(
             "bode-phase",
@@ -124,6 +147,7 @@ impl Panel for BodePanel {
         .show(ui, |p| {
             style::freq_markers(p, &a.w_lb_hz, w_c);
             curves::draw(p, &phase);
+            draw_data(p, plant, false);
         });
     }
 
@@ -136,5 +160,62 @@ impl Panel for BodePanel {
             series.push((format!("arg {} (deg)", l.series(*n)), p));
         }
         crate::export::freq_csv(&a.f_hz, &format!("value: {}", l.title), &series)
+    }
+}
+
+fn plant_toggle_id() -> egui::Id {
+    egui::Id::unique("bode-plant-data")
+}
+
+/// Whether the plant and its data are drawn (on until unticked).
+fn plant_shown(ctx: &egui::Context) -> bool {
+    ctx.data(|d| d.get_temp(plant_toggle_id())).unwrap_or(true)
+}
+
+/// "plant data": draw the plant G, its model and its measured variations, beside the harmonics.
+fn plant_toggle(ui: &mut egui::Ui) {
+    let mut on = plant_shown(ui.ctx());
+    let tip = "the plant G alone beside the harmonics: each measured variation as points, the \
+plant's model (typed or fitted) as the green curve";
+    if ui
+        .checkbox(&mut on, "plant data")
+        .on_hover_text(tip)
+        .changed()
+    {
+        ui.ctx().data_mut(|d| d.insert_temp(plant_toggle_id(), on));
+    }
+}
+
+/// What the plant's points and curve are.
+fn plant_caption(p: &PlantCurves) -> String {
+    let data: Vec<String> = (p.data.iter())
+        .map(|d| {
+            let band = match (d.f_hz.first(), d.f_hz.last()) {
+                (Some(a), Some(b)) => format!(", {a} … {b} Hz"),
+                _ => String::new(),
+            };
+            format!("{} ({} points{band})", d.name, d.f_hz.len())
+        })
+        .collect();
+    let model = match &p.model {
+        Some(m) => format!("; {}: the plant's model, the green curve", m.name),
+        None => "; the plant is this data".to_string(),
+    };
+    format!("plant data |G|, ∠G as points: {}{model}", data.join(", "))
+}
+
+/// The measured variations' points (magnitude or phase), one colour each.
+fn draw_data(p: &mut PlotUi<'_>, plant: Option<&PlantCurves>, magnitude: bool) {
+    let Some(plant) = plant else {
+        return;
+    };
+    for (k, d) in plant.data.iter().enumerate() {
+        let y = if magnitude { &d.db } else { &d.deg };
+        let pts = curves::log_points(&d.f_hz, y);
+        p.points(
+            Points::new(format!("G data: {}", d.name), PlotPoints::from(pts))
+                .radius(1.5)
+                .color(style::data_color(k)),
+        );
     }
 }

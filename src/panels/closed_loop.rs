@@ -46,7 +46,11 @@ pub fn plot(ui: &mut egui::Ui, view: &View<'_>, id: &str, height: f32, compact: 
         style::LINEAR_COLOR,
         egui_plot::LineStyle::dashed_loose(),
     ));
-    if let Some(pid) = live.pid_db() {
+    // On the default grid only (a measured loop's prediction spans its data).
+    let default_grid = pred.f_hz.first() == Some(&PREDICTION_HZ.0)
+        && pred.f_hz.last() == Some(&PREDICTION_HZ.1)
+        && pred.f_hz.len() == PREDICTION_HZ.2;
+    if let Some(pid) = live.pid_db().filter(|_| default_grid) {
         curves.push((
             "PID loop (set 1)".into(),
             curves::log_points(&pred.f_hz, pid),

@@ -16,8 +16,8 @@ use resetlab_core::design::BuiltDesign;
 use resetlab_core::paper::TableRow;
 
 use crate::action::Action;
-use crate::analysis::{Checks, FreqAnalysis, TimeAnalysis};
-use crate::state::{AppState, SharedState, Tab, TuneInputs};
+use crate::analysis::{Checks, FreqAnalysis, PlantCurves, TimeAnalysis};
+use crate::state::{AppState, PlantFit, SharedState, Tab, TuneInputs};
 use crate::store::{Needs, Store};
 use crate::tasks::{Jobs, TableProgress, TuneState, TuneStatus};
 
@@ -44,6 +44,12 @@ pub struct View<'a> {
     pub locating_peak: bool,
     /// The dashboard's live run and the closed-loop prediction.
     pub live: &'a crate::tasks::Live,
+    /// The plant beside its measured variations (the Bode view), when there are some.
+    pub plant: Option<&'a PlantCurves>,
+    /// The plant's measured variations (the app state's).
+    pub variations: usize,
+    /// The last fit of the plant, when it is of the plant's current data.
+    pub plant_fit: Option<&'a PlantFit>,
     /// The current build's crossover (Hz), when it builds.
     w_c_hz: Option<f64>,
     /// The current build, when it builds.
@@ -81,6 +87,9 @@ impl<'a> View<'a> {
             tune_running: jobs.tune.running(),
             locating_peak: jobs.peak.running(),
             live: &store.live,
+            plant: store.plant_curves(),
+            variations: state.plant_variations.len(),
+            plant_fit: current_fit(state),
             w_c_hz: store.w_c_hz(),
             built: store.current_build(),
         }
@@ -130,6 +139,12 @@ impl<'a> View<'a> {
             Err(e) => Err(e.as_str()),
         })
     }
+}
+
+/// The fit of the plant's current data, if one was made.
+pub fn current_fit(state: &AppState) -> Option<&PlantFit> {
+    let data = crate::plant::measured(&state.shared.design)?;
+    state.plant_fit.as_ref().filter(|f| f.data == *data)
 }
 
 /// One view.

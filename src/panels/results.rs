@@ -140,6 +140,9 @@ fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
             };
             row(ui, "H_β", format!("{}: {detail}", h.verdict.label()));
         }
+        if let Some(e) = &c.h_beta_error {
+            row(ui, "H_β", format!("not checked: {e}"));
+        }
         time_rows(ui, view);
     });
 }

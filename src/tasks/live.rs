@@ -292,10 +292,10 @@ impl Live {
         match current {
             Ok((id, b)) => {
                 self.predictions += 1;
-                let w = closed_loop::grid_rad_s();
+                let w = closed_loop::grid_for(b);
                 let p = (b.closed_loop_hosisf(&w, closed_loop::MAX_HARMONIC))
                     .map(|r| closed_loop::curves(&r, b.w_c))
-                    .map_err(|e| e.to_string());
+                    .map_err(|e| crate::analysis::displayable(&e.to_string()));
                 self.prediction = Some((*id, p));
             }
             // A design that does not build: its error until one does (never recomputed, as

@@ -73,7 +73,10 @@ pub(super) fn error_plot(ui: &mut egui::Ui, view: &View<'_>, w: f32, h: f32, col
         .map(|t| [t, 0.0])
         .collect();
     let title = match (&d.stopped, d.done) {
-        (Some(s), _) => format!("e(t): {} resets, {s}", d.resets_s.len()),
+        (Some(s), _) => {
+            let why = crate::analysis::displayable(&s.to_string());
+            format!("e(t): {} resets, {why}", d.resets_s.len())
+        }
         (None, true) => format!("e(t): {} resets", d.resets_s.len()),
         (None, false) => format!("e(t) so far: {} resets", d.resets_s.len()),
     };

@@ -7,8 +7,10 @@
 use resetlab_core::catalogue::{self, FactorSpec, FACTORS};
 use resetlab_core::design::{Block, BuiltDesign, ControllerSpec, Design, LoopSpec};
 
+use super::plant::PlantInfo;
 use super::text::{fixed_text, num};
 use super::BlockId;
+use crate::action::Action;
 use crate::sliders::param_slider;
 
 /// What a factor's row asks of its block.
@@ -19,12 +21,14 @@ enum RowOp {
 }
 
 /// The loop's switches and the `selected` block's editor for `d` (a version-2 design; anything
-/// else is left alone). Whether `d` changed.
+/// else is left alone). Whether `d` changed; the plant's sources (a file, a fit) ask by
+/// `actions`.
 pub fn show(
     ui: &mut egui::Ui,
     d: &mut Design,
     selected: BlockId,
     built: Option<&BuiltDesign>,
+    (info, actions): (PlantInfo<'_>, &mut Vec<Action>),
 ) -> bool {
     let Design {
         loop_: Some(l),
@@ -55,7 +59,7 @@ driven by v and reset when q = C_s v crosses zero.",
             }
         },
         BlockId::Pos => optional_block_ui(ui, &mut l.c_pos),
-        BlockId::Plant => plant_source_ui(ui, &mut l.plant),
+        BlockId::Plant => plant_source_ui(ui, &mut l.plant, info, actions),
     };
     changed
 }
@@ -128,17 +132,19 @@ fn optional_block_ui(ui: &mut egui::Ui, slot: &mut Option<Block>) -> bool {
     true
 }
 
-/// Where the plant G comes from. Today it is its factors, edited like any other block's (a model
-/// as num/den, zeros/poles/gain, a state space, or catalogue factors such as a delay).
-///
-/// The two plant sources being added to the core are wired here, above the factor list, each
-/// replacing `plant`'s factors: a transfer function typed as text (the core's
-/// `parse_tf(text) -> Result<(num, den)>`, giving one `tf` factor, its parse error shown beside
-/// the field), and measured FRF data (a CSV import: a file chosen through `crate::files` as a
-/// design JSON is, giving the plant's data factor; the views then say which analyses need a
-/// fitted model).
-pub fn plant_source_ui(ui: &mut egui::Ui, plant: &mut Block) -> bool {
-    block_ui(ui, plant, 1)
+/// Where the plant G comes from: typed as a transfer function, measured FRF data (a file) or a
+/// model fitted to that data (`super::plant`), then its factors, edited like any other block's
+/// (a model as num/den, zeros/poles/gain, a state space, or catalogue factors such as a delay).
+pub fn plant_source_ui(
+    ui: &mut egui::Ui,
+    plant: &mut Block,
+    info: PlantInfo<'_>,
+    actions: &mut Vec<Action>,
+) -> bool {
+    let typed = super::plant::general_sources(ui, plant, info, actions);
+    ui.separator();
+    let edited = block_ui(ui, plant, 1);
+    typed || edited
 }
 
 /// A block's factors, then its "Add factor" menu; at least `keep` factors stay (the plant's
@@ -217,13 +223,17 @@ fn factor_ui(
         }
     }
     if let Some(text) = fixed_text(f) {
-        // Read-only: these are written in a design JSON (a typed transfer function will be an
-        // editable field here once the core parses one: see `plant_source_ui`).
-        ui.label(text).on_hover_text(
-            "no scalar parameters: edit its coefficients in the design JSON (Save / Open design JSON)",
-        );
+        // Read-only: these are written in a design JSON (the plant's transfer function is typed
+        // above its factors: see `plant_source_ui`).
+        let tip = match f {
+            FactorSpec::Frf(_) => "measured data: open another file with \"Open FRF…\"",
+            _ => "no scalar parameters: edit its coefficients in the design JSON (Save / Open design JSON)",
+        };
+        ui.label(text).on_hover_text(tip);
     }
-    if let Err(e) = f.state_space() {
+    if let FactorSpec::Frf(_) = f {
+        // Data is never realised: the fit above the factors says what needs a model.
+    } else if let Err(e) = f.state_space() {
         ui.colored_label(egui::Color32::RED, format!("cannot be realised: {e}"));
     }
     (edited, op)
@@ -233,7 +243,8 @@ fn factor_ui(
 fn add_factor_menu(ui: &mut egui::Ui) -> Option<FactorSpec> {
     let mut added = None;
     ui.menu_button("Add factor", |ui| {
-        for e in FACTORS {
+        // Measured data comes from a file ("Open FRF…" under the plant), never empty.
+        for e in FACTORS.iter().filter(|e| e.kind != "frf") {
             if ui.button(e.title).on_hover_text(e.formula).clicked() {
                 added = Some(e.default_spec());
                 ui.close();

@@ -10,10 +10,13 @@
 
 mod diagram;
 mod editor;
+mod plant;
 mod text;
 
 use resetlab_core::design::{BuiltDesign, Design, HosidfOf};
 use resetlab_core::units::hz_to_rad_s;
+
+use plant::PlantInfo;
 
 use super::{Panel, View};
 use crate::action::Action;
@@ -118,7 +121,11 @@ Try: edit the paper's loop as a general loop, then add a lead/lag to C_s: the re
         if let Some(e) = &view.freq.build_error {
             super::error(ui, e);
         }
-        draw(ui, view.shared, view.built(), actions);
+        let info = PlantInfo {
+            fit: view.plant_fit,
+            variations: view.variations,
+        };
+        draw(ui, view.shared, view.built(), info, actions);
     }
 
     fn show_unbuilt(
@@ -127,7 +134,7 @@ Try: edit the paper's loop as a general loop, then add a lead/lag to C_s: the re
         shared: &SharedState,
         actions: &mut Vec<Action>,
     ) -> bool {
-        draw(ui, shared, None, actions);
+        draw(ui, shared, None, PlantInfo::default(), actions);
         true
     }
 
@@ -141,6 +148,7 @@ fn draw(
     ui: &mut egui::Ui,
     shared: &SharedState,
     built: Option<&BuiltDesign>,
+    info: PlantInfo<'_>,
     actions: &mut Vec<Action>,
 ) {
     let d = &shared.design;
@@ -157,7 +165,7 @@ fn draw(
     egui::ScrollArea::vertical().show(ui, |ui| {
         if d.loop_.is_some() {
             let mut edited = d.clone();
-            if editor::show(ui, &mut edited, sel, built) {
+            if editor::show(ui, &mut edited, sel, built, (info, actions)) {
                 actions.push(Action::EditDesign(Box::new(edited)));
             }
         } else {
@@ -166,6 +174,9 @@ fn draw(
             let b = boxes.iter().find(|b| b.id == sel);
             ui.strong(format!("{}: {}", sel.header(), sel.role()));
             ui.label(b.map_or("", |b| b.details.as_str()));
+            if sel == BlockId::Plant {
+                plant::paper_sources(ui, d, info, actions);
+            }
         }
     });
 }

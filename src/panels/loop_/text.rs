@@ -143,6 +143,16 @@ pub fn fixed_text(f: &FactorSpec) -> Option<String> {
             }
             s
         }
+        FactorSpec::Frf(d) => match (d.freq_hz.first(), d.freq_hz.last()) {
+            (Some(a), Some(b)) => format!(
+                "'{}': {} points, {} … {} Hz",
+                d.name,
+                d.len(),
+                num(*a),
+                num(*b)
+            ),
+            _ => format!("'{}': no data", d.name),
+        },
         _ => return None,
     })
 }
