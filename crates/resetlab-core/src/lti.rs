@@ -493,10 +493,6 @@ mod chain;
 mod eigen;
 mod parse;
 mod resolvent;
-pub use chain::Chain;
-pub use eigen::eigenvectors;
-pub use parse::parse_tf;
-pub use resolvent::Resolvent;
-
 #[cfg(test)]
 mod tests;
+pub use {chain::Chain, eigen::eigenvectors, parse::parse_tf, resolvent::Resolvent};
