@@ -113,12 +113,13 @@ fn two_plant_variations_give_every_output_and_the_worst() {
     assert_eq!(vars.len(), 2);
     assert_eq!(vars[0]["name"], "stage_pos_a");
     let worst = nums(&v["worst"]["pseudo_sensitivity"]);
-    for k in 0..3 {
+    assert_eq!(worst.len(), 3);
+    for (k, &w) in worst.iter().enumerate() {
         let each: Vec<f64> = vars
             .iter()
             .map(|x| nums(&x["pseudo_sensitivity"])[k])
             .collect();
-        assert_eq!(worst[k], each.iter().copied().fold(0.0, f64::max));
+        assert_eq!(w, each.iter().copied().fold(0.0, f64::max));
     }
     let (code, d, _) = run(&[
         "design",

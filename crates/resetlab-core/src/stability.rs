@@ -2,7 +2,9 @@
 //! steady state for every input frequency), and the H_β condition for the closed loop (Theorem:
 //! for one resetting state the interval of β for which H_β is strictly positive real, or a
 //! frequency that certifies there is none; for two, a search for (β, P_ρ); for any, a reset
-//! matrix of spectral radius above 1 proves it fails).
+//! matrix of spectral radius above 1 proves it fails); and θ_N (`theta`), the toolbox's
+//! frequency-domain test for first-order reset elements, from base-linear frequency responses
+//! only (measured plants too).
 
 use nalgebra::{DMatrix, DVector};
 use num_complex::Complex64;
@@ -17,7 +19,13 @@ use crate::units::{hz_to_rad_s, log_space, rad_s_to_hz};
 use crate::Result;
 
 mod lmi;
+mod theta;
 pub use lmi::HBetaCertificate;
+pub use theta::{
+    on_branch, smallest_arc, theta_grid, theta_n, theta_n_deg, theta_n_on, NyquistVector,
+    ThetaReport, ThetaSummary, ThetaVerdict, THETA_BAND_HZ, THETA_MAX_ADDED, THETA_MAX_DEPTH,
+    THETA_MAX_STEP_DEG, THETA_POINTS_PER_DECADE, THETA_REFINE, THETA_SETTLED_DEG,
+};
 
 /// The three honest answers of a stability check: it was checked and holds, it was checked and
 /// fails (with its reason: a certificate frequency, or a reset matrix that no P_ρ fits), or it was
@@ -469,3 +477,5 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod theta_tests;

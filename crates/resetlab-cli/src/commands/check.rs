@@ -1,9 +1,12 @@
-//! `resetlab check`: Lemma 1 for the element, H_β for the loop, base-linear stability.
+//! `resetlab check`: Lemma 1 for the element, H_β for the loop, base-linear stability, and θ_N
+//! (the toolbox's frequency-domain test for first-order reset elements).
 
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::stability::{lemma1, HBetaCertificate, HBetaReport, Verdict};
+use resetlab_core::stability::{
+    lemma1, HBetaCertificate, HBetaReport, ThetaReport, ThetaVerdict, Verdict,
+};
 use resetlab_core::units::rad_s_to_hz;
 
 use super::Doc;
@@ -72,6 +75,43 @@ impl From<HBetaReport> for HBetaOut {
     }
 }
 
+/// θ_N (docs/cli.md): the verdict from the branch-free test, the toolbox's numbers on its branch
+/// [−90°, 270°) beside it; every number is `null` when the test does not apply.
+#[derive(Serialize)]
+pub struct ThetaOut {
+    pub verdict: ThetaVerdict,
+    pub reason: String,
+    pub min_deg: Option<f64>,
+    pub max_deg: Option<f64>,
+    pub spread_deg: Option<f64>,
+    pub arc_deg: Option<f64>,
+    pub freq_hz_of_worst: Option<f64>,
+    pub toolbox_test: Option<bool>,
+    pub band_hz: Option<[f64; 2]>,
+    pub limits: [bool; 2],
+}
+
+impl From<ThetaReport> for ThetaOut {
+    fn from(r: ThetaReport) -> Self {
+        let s = r.summary.as_ref();
+        ThetaOut {
+            verdict: r.verdict,
+            min_deg: s.map(|s| s.min_deg),
+            max_deg: s.map(|s| s.max_deg),
+            spread_deg: s.map(|s| s.spread_deg),
+            arc_deg: s.map(|s| s.arc_deg),
+            freq_hz_of_worst: s.map(|s| rad_s_to_hz(s.worst_freq)),
+            toolbox_test: s.map(|s| s.toolbox_test),
+            band_hz: match (r.freq.first(), r.freq.last()) {
+                (Some(&lo), Some(&hi)) => Some([rad_s_to_hz(lo), rad_s_to_hz(hi)]),
+                _ => None,
+            },
+            limits: r.limits,
+            reason: r.reason,
+        }
+    }
+}
+
 #[derive(Serialize)]
 pub struct CheckOutput {
     pub lemma1: Lemma1Out,
@@ -80,6 +120,7 @@ pub struct CheckOutput {
     pub base_linear_stable: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub base_linear_note: Option<String>,
+    pub theta_n: ThetaOut,
 }
 
 /// Why the loop has no state space (a block of measured data), if it has none.
@@ -126,6 +167,9 @@ fn run_one(design: Design) -> Result<CheckOutput, Fail> {
             note: Some("no reset element"),
         },
     };
+    // θ_N needs frequency responses only (a measured plant too), and presumes a stable
+    // base-linear loop.
+    let theta = built.theta_n()?;
     // A measured plant has no state space: the loop's checks need a fitted model.
     if let Some(why) = unrealised(&built) {
         return Ok(CheckOutput {
@@ -133,6 +177,7 @@ fn run_one(design: Design) -> Result<CheckOutput, Fail> {
             h_beta: HBetaReport::not_checked(why.clone()).into(),
             base_linear_stable: None,
             base_linear_note: Some(why),
+            theta_n: theta.with_base_linear(None).into(),
         });
     }
     let base_linear_stable = built.base_linear_closed_loop()?.is_hurwitz()?;
@@ -141,6 +186,7 @@ fn run_one(design: Design) -> Result<CheckOutput, Fail> {
         h_beta: built.h_beta()?.into(),
         base_linear_stable: Some(base_linear_stable),
         base_linear_note: None,
+        theta_n: theta.with_base_linear(Some(base_linear_stable)).into(),
     })
 }
 
@@ -210,6 +256,50 @@ pub const DOC: Doc = Doc {
         (
             "base_linear_note",
             "why `base_linear_stable` is null: a block of the loop is measured data (no state space)",
+        ),
+        (
+            "theta_n",
+            "θ_N, the toolbox's frequency-domain test for first-order reset elements (N(ω) = (Re M̄₁M₂, Re M̄₁M₃), θ_N = atan2(N_y, N_x)): sufficient only, from frequency responses only (measured plants too), on the sampled grid (docs/conventions.md, \"Stability and reliability from data\")",
+        ),
+        (
+            "theta_n.verdict",
+            "`holds` (every sampled N(ω) in one open half-plane: the smallest arc holding the angles < 180°), `not_proven` (it is not, or N vanishes, or the base-linear loop is unstable: never \"unstable\") or `not_applicable` (no reset element, more than one state, |A_ρ| > 1)",
+        ),
+        (
+            "theta_n.reason",
+            "why: the arc, the grid and its limits, what failed, or why the test does not apply",
+        ),
+        (
+            "theta_n.min_deg",
+            "the smallest θ_N on the toolbox's branch [−90°, 270°) (null: not applicable)",
+        ),
+        (
+            "theta_n.max_deg",
+            "the largest θ_N on [−90°, 270°) (null: not applicable)",
+        ),
+        (
+            "theta_n.spread_deg",
+            "max − min on [−90°, 270°), the toolbox's spread (null: not applicable)",
+        ),
+        (
+            "theta_n.arc_deg",
+            "the smallest arc of the circle holding every θ_N, branch-free; the verdict is arc < 180° (null: not applicable)",
+        ),
+        (
+            "theta_n.freq_hz_of_worst",
+            "where N points farthest from the mean direction of all N/|N| (for a test that holds, an end of the arc): where the condition is closest to failing, or fails (Hz; null: not applicable)",
+        ),
+        (
+            "theta_n.toolbox_test",
+            "the toolbox's test: spread < 180° and every θ_N in (−90°, 180°) or in (0°, 270°) — conservative where the angles straddle −90° (null: not applicable)",
+        ),
+        (
+            "theta_n.band_hz",
+            "the band sampled, [lo, hi] (Hz): 10⁻⁶ … 10⁹ Hz for models, the data's band for a measured plant; 200 points per decade, bisected where θ_N turns by more than 5° between neighbours, the arc's ends refined (null: not applicable)",
+        ),
+        (
+            "theta_n.limits",
+            "[low, high]: whether the band's ends stand for ω → 0 and ω → ∞ (models, the direction settled within 0.5° over the last decade); [false, false] for data (nothing is extrapolated)",
         ),
     ],
 };

@@ -1,16 +1,17 @@
 //! `resetlab closed-loop`: the closed-loop frequency analysis of docs/conventions.md over a frequency list —
 //! the HOSISFs S_n of e for r = sin(ωt), the pseudo-sensitivity, the predicted crossings of the
 //! reset input, σ₂, the DF and base-linear sensitivities — and, with `--simulate LAW`, the exact
-//! steady state at each frequency beside them (RMS, max|e|, resets per period, harmonics of e).
+//! steady state at each frequency beside them (RMS, max|e|, resets per period, harmonics of e);
+//! θ_N per frequency, and with `--psi-sigma2-max X` the Ψ bound of nonlinearity shaping.
 //!
 //! A simulated run that stopped (chattering under the literal law, Zeno, an unstable loop) has no
 //! steady state: its entries in the simulated arrays are `null` and `simulated.stopped` says why.
-//! No other number is ever `null`.
+//! No other number is ever `null`, except θ_N where it does not apply and Ψ where it is ∞.
 
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::hosisf::{SimulatedOptions, DEFAULT_MAX_RESETS_PER_PERIOD};
+use resetlab_core::hosisf::{psi_bound, SimulatedOptions, DEFAULT_MAX_RESETS_PER_PERIOD};
 use resetlab_core::sim::{ResetLaw, MAX_HARMONICS};
 use resetlab_core::units::checked_hz_list;
 use resetlab_core::{Error, Work};
@@ -43,6 +44,9 @@ pub struct ClosedLoopArgs {
     /// With --simulate: a run stops as chattering beyond this many resets per simulated period (on average).
     #[arg(long = "max-resets-per-period", value_name = "N", default_value_t = DEFAULT_MAX_RESETS_PER_PERIOD, allow_hyphen_values = true)]
     pub max_resets_per_period: usize,
+    /// Also print Ψ(ω), the bound of nonlinearity shaping for this target σ₂,max (a ratio: 0.15 is 15 %): a complementary pair F (C_pre), F⁻¹ (C_pos) keeps the predicted σ₂ below it where |F(jω)| max_{odd 3≤n≤N} |F⁻¹(jnω)| ≤ Ψ(ω).
+    #[arg(long = "psi-sigma2-max", value_name = "X", allow_hyphen_values = true)]
+    pub psi_sigma2_max: Option<f64>,
 }
 
 /// One simulated harmonic over the frequency list; `null` where the run stopped.
@@ -81,6 +85,11 @@ pub struct ClosedLoopOutput {
     pub truncated_from: Vec<Option<usize>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub simulated: Option<SimulatedOut>,
+    /// θ_N per frequency on [−90°, 270°); `null` where the test does not apply.
+    pub theta_n_deg: Vec<Option<f64>>,
+    /// With `--psi-sigma2-max`: Ψ per frequency (`null` where it is ∞: no harmonics).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub psi: Option<Vec<Option<f64>>>,
 }
 
 /// Errors that come from the harmonic order or the reset cap are those flags'.
@@ -137,6 +146,12 @@ fn run_one(a: &ClosedLoopArgs, design: Design) -> Result<ClosedLoopOutput, Fail>
     let pred = built
         .closed_loop_hosisf(&w, a.max_harmonic)
         .map_err(attribute)?;
+    let theta_n_deg = built.theta_n_deg(&w)?;
+    let psi = a
+        .psi_sigma2_max
+        .map(|x| psi_bound(&pred, x).map_err(|e| Fail::flag("--psi-sigma2-max", e)))
+        .transpose()?
+        .map(|p| p.into_iter().map(|x| x.is_finite().then_some(x)).collect());
     let simulated = match a.simulate {
         None => None,
         Some(law) => {
@@ -204,11 +219,13 @@ fn run_one(a: &ClosedLoopArgs, design: Design) -> Result<ClosedLoopOutput, Fail>
         base_linear_sensitivity_abs: pred.base_linear_sensitivity_abs,
         truncated_from: pred.truncated_from,
         simulated,
+        theta_n_deg,
+        psi,
     })
 }
 
 pub const DOC: Doc = Doc {
-    example: "closed-loop --preset set1-sosre --freq-hz 1,2,100 --max-harmonic 5 --simulate exact",
+    example: "closed-loop --preset set1-sosre --freq-hz 1,2,100 --max-harmonic 5 --simulate exact --psi-sigma2-max 0.15",
     keys: &[
         ("freq_hz", "the frequencies asked for (Hz)"),
         (
@@ -289,6 +306,14 @@ pub const DOC: Doc = Doc {
         (
             "truncated_from",
             "per frequency, the lowest harmonic left out above the last frequency of the loop's data (null: all in); absent when none is",
+        ),
+        (
+            "theta_n_deg",
+            "θ_N = atan2(N_y, N_x) per frequency on [−90°, 270°) (`check`'s `theta_n` gives the test over a band); null where it does not apply (no reset element, more than one state, |A_ρ| > 1) or N vanishes",
+        ),
+        (
+            "psi",
+            "with --psi-sigma2-max X only: Ψ = |S_1| √((X² + 2X)/Σ_{n≥3}|S_n|²) per frequency, null where it is ∞ (no harmonics); where a complementary pair F, F⁻¹ has |F(jω)| max_{odd 3≤n≤N} |F⁻¹(jnω)| ≤ Ψ, the shaped loop's predicted σ₂ ≤ X (docs/conventions.md)",
         ),
     ],
 };

@@ -300,6 +300,54 @@ impl GeneralLoop {
     }
 }
 
+impl super::BuiltDesign {
+    /// The loop's paths, for the closed-loop prediction and θ_N: a version-2 design's blocks
+    /// ([`GeneralLoop::chains`]), or the paper's loop of a version-1 design (Fig. closed-loop):
+    /// C_pre = C_s = 1, no C_par, C_post = lead (with its low-pass) · PI · tamed derivative ·
+    /// plant. For a PID design the reset element is absent and the loop is linear. The lead and the
+    /// PID are evaluated by their formulas (the lead's realisation has a feedthrough of
+    /// (ω_f/ω_r)², which costs a Schur form digits at low frequencies), the plant through its
+    /// realisation.
+    pub fn loop_chains(&self) -> Result<LoopChains> {
+        if let Some(g) = self.general() {
+            return Ok(g.chains());
+        }
+        let mut post = Chain::unit();
+        let w_f = self.w_f;
+        let lead = self.lead.clone();
+        // The FOSRE numerator's CRONE factor with its corners computed once (`Crone::eval`
+        // recomputes them per call): (s/ω_r² + 2β/ω_r)/CRONE(s) + 1 (docs/conventions.md "CgLp").
+        let crone = match &lead {
+            Some(super::Lead {
+                kind: super::LeadKind::Fosre { w_ra, beta, crone },
+                alpha,
+            }) => Some((alpha * w_ra, *beta, crone.zeros(), crone.poles())),
+            _ => None,
+        };
+        post.push_formula(self.lead_state_space()?, move |s| {
+            let one = Complex64::new(1.0, 0.0);
+            match (&lead, &crone) {
+                (Some(l), Some((w_r, beta, zeros, poles))) => {
+                    let c: Complex64 = zeros
+                        .iter()
+                        .zip(poles)
+                        .map(|(z, p)| (one + s / z) / (one + s / p))
+                        .product();
+                    ((s / (w_r * w_r) + 2.0 * beta / w_r) / c + 1.0) * l.lpf_eval(w_f, s)
+                }
+                (Some(l), None) => l.eval_no_lpf(s) * l.lpf_eval(w_f, s),
+                (None, _) => 1.0 / ((s / w_f) * (s / w_f) + 2.0 * s / w_f + 1.0),
+            }
+        });
+        let (kp, w_i, w_d, w_t) = (self.kp, self.w_i, self.w_d, self.w_t);
+        post.push_formula(self.controller_state_space()?, move |s| {
+            kp * (1.0 + w_i / s) * (s / w_d + 1.0) / (s / w_t + 1.0)
+        });
+        post.push(self.plant.clone())?;
+        Ok(LoopChains::series(post))
+    }
+}
+
 impl super::Design {
     /// The paper's loop of a version-1 design as a version-2 general loop, exactly: C_pre = C_s = 1,
     /// no C_par, C_pos = k_p · D(s) (with its low-pass, or the low-pass alone for a PID) · PI ·

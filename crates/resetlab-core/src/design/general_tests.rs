@@ -37,8 +37,8 @@ fn every_preset_as_a_general_loop_gives_the_paper_loop_to_rounding() {
             (Ok(x), Ok(y)) => (x, y),
             (Err(_), Ok(y)) => {
                 // A PID: the paper path refuses, the general one answers R = 1 (no harmonics).
-                for w in 0..freqs.len() {
-                    let l = a.l1(freqs[w], false).unwrap();
+                for (w, &f) in freqs.iter().enumerate() {
+                    let l = a.l1(f, false).unwrap();
                     assert!(rel(y.harmonics[0].values[w], l) < 1e-13, "{name}");
                     assert!(y.harmonics[1..]
                         .iter()

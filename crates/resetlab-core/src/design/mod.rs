@@ -37,6 +37,7 @@ mod rules;
 mod schema;
 
 pub use build::{BuiltDesign, HosidfOf};
+pub(crate) use general::chain_of;
 pub use general::{GeneralLoop, LoopChains, MAX_BLOCK_STATES, MAX_LOOP_STATES};
 pub use lead::{Lead, LeadKind};
 pub use margins::Margins;

@@ -27,7 +27,7 @@ pub use crate::lti::{Chain, Resolvent};
 
 use num_complex::Complex64;
 
-use crate::design::{BuiltDesign, Lead, LeadKind};
+use crate::design::BuiltDesign;
 use crate::element::ResetElement;
 use crate::error::Result;
 use crate::hosidf::{harmonics_at, Modal};
@@ -109,48 +109,11 @@ impl LureForm {
         })
     }
 
-    /// The paper's loop (Fig. closed-loop) of a built design: C_s = 1, no parallel path,
-    /// C_post = lead (with its low-pass) · PI · tamed derivative · plant. For a PID design the
-    /// reset element is absent and the loop is linear. The lead and the PID are evaluated by their
-    /// formulas (the lead's realisation has a feedthrough of (ω_f/ω_r)², which costs a Schur form
-    /// digits at low frequencies), the plant through its realisation.
+    /// The loop of a built design: its general loop's blocks, or the paper's loop (Fig.
+    /// closed-loop: C_s = 1, no parallel path, C_post = lead · PI · tamed derivative · plant), as
+    /// [`BuiltDesign::loop_chains`] gives them. For a PID design the loop is linear.
     pub fn from_design(design: &BuiltDesign) -> Result<Self> {
-        if let Some(g) = design.general() {
-            return Self::new(design.element.clone(), g.chains());
-        }
-        let mut post = Chain::unit();
-        let w_f = design.w_f;
-        let lead = design.lead.clone();
-        // The FOSRE numerator's CRONE factor with its corners computed once (`Crone::eval`
-        // recomputes them per call): (s/ω_r² + 2β/ω_r)/CRONE(s) + 1 (docs/conventions.md "CgLp").
-        let crone = match &lead {
-            Some(Lead {
-                kind: LeadKind::Fosre { w_ra, beta, crone },
-                alpha,
-            }) => Some((alpha * w_ra, *beta, crone.zeros(), crone.poles())),
-            _ => None,
-        };
-        post.push_formula(design.lead_state_space()?, move |s| {
-            let one = Complex64::new(1.0, 0.0);
-            match (&lead, &crone) {
-                (Some(l), Some((w_r, beta, zeros, poles))) => {
-                    let c: Complex64 = zeros
-                        .iter()
-                        .zip(poles)
-                        .map(|(z, p)| (one + s / z) / (one + s / p))
-                        .product();
-                    ((s / (w_r * w_r) + 2.0 * beta / w_r) / c + 1.0) * l.lpf_eval(w_f, s)
-                }
-                (Some(l), None) => l.eval_no_lpf(s) * l.lpf_eval(w_f, s),
-                (None, _) => 1.0 / ((s / w_f) * (s / w_f) + 2.0 * s / w_f + 1.0),
-            }
-        });
-        let (kp, w_i, w_d, w_t) = (design.kp, design.w_i, design.w_d, design.w_t);
-        post.push_formula(design.controller_state_space()?, move |s| {
-            kp * (1.0 + w_i / s) * (s / w_d + 1.0) / (s / w_t + 1.0)
-        });
-        post.push(design.plant.clone())?;
-        Self::new(design.element.clone(), LoopChains::series(post))
+        Self::new(design.element.clone(), design.loop_chains()?)
     }
 
     /// The lowest frequency (rad/s) at which every path is defined (0 without data).

@@ -18,17 +18,24 @@
 //! does; the predicted y_R(t) is checked for that (`predicted_crossings_per_period`: 2 is
 //! self-consistent, more means the real loop resets more often and the prediction is not to be
 //! trusted). L_lin, H_n and R_bl are evaluated at nω directly, so any frequency grid works.
+//!
+//! `shaping`: the Ψ bound of nonlinearity shaping with a complementary pair F, F⁻¹ (where the
+//! filter's weight stays below Ψ, the shaped loop's σ₂ stays below a target).
 
 mod lure;
 mod periodic;
 #[cfg(test)]
 mod periodic_tests;
+mod shaping;
+#[cfg(test)]
+mod shaping_tests;
 mod signal;
 mod simulated;
 #[cfg(test)]
 mod tests;
 
 pub use lure::{Chain, LoopChains, LureAt, LureForm, Resolvent};
+pub use shaping::{psi_bound, shaping_bound, shaping_weight, ShapingBound};
 pub use signal::PeriodicSignal;
 pub use simulated::{
     SimulatedOptions, SimulatedPoint, SimulatedResponse, SimulatedSweep,
@@ -351,6 +358,7 @@ const PARALLEL_MIN: usize = 4096;
 /// The sweep on every core natively (contiguous shares, joined in order: the same numbers as
 /// one pass, and the error of the lowest frequency that fails); one pass in the browser.
 #[cfg(not(target_arch = "wasm32"))]
+#[allow(clippy::disallowed_methods)] // native only: the wasm32 twin below runs one pass
 fn sweep_in_parts(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result<HosisfResponse> {
     let workers = std::thread::available_parallelism().map_or(1, |n| n.get().min(8));
     if workers <= 1 || freqs.len() < PARALLEL_MIN {

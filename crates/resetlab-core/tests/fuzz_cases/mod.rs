@@ -276,6 +276,19 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
         }
         Err(e) => message(&e)?,
     }
+    // θ_N: NaN only in the samples where N is not finite (and then "not proven"), never in the
+    // summary.
+    match b.theta_n() {
+        Ok(t) => {
+            if let Some(s) = &t.summary {
+                finite(
+                    "theta_n",
+                    [s.min_deg, s.max_deg, s.spread_deg, s.arc_deg, s.worst_freq],
+                )?;
+            }
+        }
+        Err(e) => message(&e)?,
+    }
     if let Some(el) = &b.element {
         match lemma1(el) {
             Ok(r) => {
