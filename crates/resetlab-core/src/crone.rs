@@ -79,8 +79,10 @@ impl Crone {
 
     /// N = ⌈log₁₀(ω_h/ω_l)⌉ + 1.
     pub fn default_order(w_l: f64, w_h: f64) -> usize {
-        // The small tolerance keeps an exact number of decades (10⁴ → 4) from rounding up.
-        ((w_h / w_l).log10() - 1e-9).ceil().max(0.0) as usize + 1
+        // The small tolerance keeps an exact number of decades (10⁴ → 4) from rounding up; the
+        // clamp keeps an infinite ratio (not yet refused: the band check follows) from
+        // overflowing the + 1.
+        ((w_h / w_l).log10() - 1e-9).ceil().clamp(0.0, 1e6) as usize + 1
     }
 
     fn corner(&self, exponent_num: f64) -> f64 {
