@@ -366,8 +366,6 @@ fn sweep_in_parts(lure: &LureForm, freqs: &[f64], max_harmonic: usize) -> Result
         return sweep_serial(lure, freqs, max_harmonic);
     }
     let share = freqs.len().div_ceil(workers);
-    // Native only (this function's wasm32 twin is one pass).
-    #[allow(clippy::disallowed_methods)]
     let parts: Vec<Result<HosisfResponse>> = std::thread::scope(|scope| {
         let handles: Vec<_> = freqs
             .chunks(share)

@@ -131,11 +131,6 @@ impl Chain {
         &self.blocks
     }
 
-    /// True when every block has a realisation.
-    pub fn is_realised(&self) -> bool {
-        self.data.is_empty()
-    }
-
     /// The highest frequency (rad/s) where the chain is defined (∞ without data).
     pub fn w_max(&self) -> f64 {
         self.w_max
