@@ -365,3 +365,82 @@ fn figures_draw_the_closed_loop_of_the_four_table_loops() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// σ_t from N samples of the trigger (for the paper's loop the reset input is e itself, so
+/// `hosisf` holds its harmonics): the width of the smallest interval holding q₁'s zero and q's
+/// zeros between q₁'s maximum and minimum, over half a period.
+fn sampled_sigma_t(coeffs: &[(f64, C)], n: usize) -> f64 {
+    let q = |th: f64, all: bool| -> f64 {
+        coeffs
+            .iter()
+            .take(if all { coeffs.len() } else { 1 })
+            .map(|&(k, c)| c.abs() * (k * th + c.1.atan2(c.0)).sin())
+            .sum()
+    };
+    let h = 2.0 * PI / n as f64;
+    let q1: Vec<f64> = (0..n).map(|i| q(i as f64 * h, false)).collect();
+    let qa: Vec<f64> = (0..n).map(|i| q(i as f64 * h, true)).collect();
+    let imax = (0..n).max_by(|&a, &b| q1[a].total_cmp(&q1[b])).unwrap();
+    let imin = (0..n).min_by(|&a, &b| q1[a].total_cmp(&q1[b])).unwrap();
+    let (lo, hi) = (imax.min(imin), imax.max(imin));
+    let zeros = |v: &[f64]| -> Vec<usize> {
+        (lo + 1..hi)
+            .filter(|&i| (v[i] > 0.0) != (v[i - 1] > 0.0))
+            .collect()
+    };
+    let mut all = zeros(&qa);
+    all.extend(zeros(&q1));
+    let (a, b) = (all.iter().min().unwrap(), all.iter().max().unwrap());
+    (b - a) as f64 / (n as f64 / 2.0) * 100.0
+}
+
+#[test]
+fn sigma_t_and_sigma_d_follow_the_sampled_trigger_and_vanish_without_resets() {
+    let freqs = [0.5, 2.0, 10.0, 40.0, 150.0];
+    let list = freqs.map(|f| f.to_string()).join(",");
+    let (code, out, _) = run(&[
+        "closed-loop",
+        "--preset",
+        "set1-fosre",
+        "--freq-hz",
+        &list,
+        "--max-harmonic",
+        "31",
+    ]);
+    assert_eq!(code, 0);
+    let (st, sd) = (nums(&out["sigma_t"]), nums(&out["sigma_d"]));
+    assert_eq!((st.len(), sd.len()), (freqs.len(), freqs.len()));
+    for k in 0..freqs.len() {
+        let coeffs: Vec<(f64, C)> = (1..=31)
+            .step_by(2)
+            .map(|n| (n as f64, harmonic(&out["hosisf"], n, k).unwrap()))
+            .collect();
+        let n = 200_000;
+        let s = sampled_sigma_t(&coeffs, n);
+        assert!(
+            (s - st[k]).abs() <= 400.0 / n as f64,
+            "{} Hz: {s} vs {}",
+            freqs[k],
+            st[k]
+        );
+        // Extra crossings are what σ_d above 100 says.
+        let extra = out["predicted_crossings_per_period"][k].as_u64().unwrap() > 2;
+        assert_eq!(sd[k] > 100.0, extra, "{} Hz", freqs[k]);
+    }
+    // Without resets (γ = 1) the trigger is its first harmonic: σ_t = σ_d = 0.
+    let (code, out, _) = run(&[
+        "closed-loop",
+        "--preset",
+        "set1-fosre",
+        "--gamma",
+        "1",
+        "--freq-hz",
+        &list,
+    ]);
+    assert_eq!(code, 0);
+    for k in 0..freqs.len() {
+        assert!(nums(&out["sigma_t"])[k].abs() < 1e-9);
+        assert_eq!(nums(&out["sigma_d"])[k], 0.0);
+        assert!(out["sigma_absent"][k].is_null());
+    }
+}

@@ -11,7 +11,9 @@
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::hosisf::{psi_bound, SimulatedOptions, DEFAULT_MAX_RESETS_PER_PERIOD};
+use resetlab_core::hosisf::{
+    psi_bound, reliability, LureForm, SimulatedOptions, DEFAULT_MAX_RESETS_PER_PERIOD,
+};
 use resetlab_core::sim::{ResetLaw, MAX_HARMONICS};
 use resetlab_core::units::checked_hz_list;
 use resetlab_core::{Error, Work};
@@ -90,6 +92,12 @@ pub struct ClosedLoopOutput {
     /// With `--psi-sigma2-max`: Ψ per frequency (`null` where it is ∞: no harmonics).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub psi: Option<Vec<Option<f64>>>,
+    /// σ_t per frequency (%), `null` where it is absent (see `sigma_absent`).
+    pub sigma_t: Vec<Option<f64>>,
+    /// σ_d per frequency (%), `null` where it is absent.
+    pub sigma_d: Vec<Option<f64>>,
+    /// Why σ_t or σ_d is `null` at a frequency (`null`: both are there).
+    pub sigma_absent: Vec<Option<String>>,
 }
 
 /// Errors that come from the harmonic order or the reset cap are those flags'.
@@ -147,6 +155,16 @@ fn run_one(a: &ClosedLoopArgs, design: Design) -> Result<ClosedLoopOutput, Fail>
         .closed_loop_hosisf(&w, a.max_harmonic)
         .map_err(attribute)?;
     let theta_n_deg = built.theta_n_deg(&w)?;
+    let rel = reliability(&LureForm::from_design(&built)?, &pred);
+    let sigma_absent = rel
+        .iter()
+        .map(|r| {
+            r.sigma_t_percent
+                .and(r.sigma_d_percent)
+                .err()
+                .map(|why| why.to_string())
+        })
+        .collect();
     let psi = a
         .psi_sigma2_max
         .map(|x| psi_bound(&pred, x).map_err(|e| Fail::flag("--psi-sigma2-max", e)))
@@ -221,6 +239,9 @@ fn run_one(a: &ClosedLoopArgs, design: Design) -> Result<ClosedLoopOutput, Fail>
         simulated,
         theta_n_deg,
         psi,
+        sigma_t: rel.iter().map(|r| r.sigma_t_percent.ok()).collect(),
+        sigma_d: rel.iter().map(|r| r.sigma_d_percent.ok()).collect(),
+        sigma_absent,
     })
 }
 
@@ -314,6 +335,18 @@ pub const DOC: Doc = Doc {
         (
             "psi",
             "with --psi-sigma2-max X only: Ψ = |S_1| √((X² + 2X)/Σ_{n≥3}|S_n|²) per frequency, null where it is ∞ (no harmonics); where a complementary pair F, F⁻¹ has |F(jω)| max_{odd 3≤n≤N} |F⁻¹(jnω)| ≤ Ψ, the shaped loop's predicted σ₂ ≤ X (docs/conventions.md)",
+        ),
+        (
+            "sigma_t",
+            "σ_t per frequency (%): in the half period from the maximum to the minimum of the trigger's first harmonic q₁, the width of the smallest interval holding q₁'s zero and every zero of the predicted trigger q = Σ C_s(jnω) S_n^y sin(…), over half a period; 0: the resets happen where the first harmonic says; found by root-finding, not sampled (null: see sigma_absent)",
+        ),
+        (
+            "sigma_d",
+            "σ_d per frequency (%): with one zero per half period 100 (1 − d/q_∞), d the smallest |q| at an extremum bending back towards zero (0 without one); with extra zeros 100 (1 + d/q_∞), d the largest |q| at an extremum moving against q₁'s slope. Below 100: one clean crossing (larger = closer to an extra one); above: extra crossings, the prediction is not to be trusted there (null: see sigma_absent)",
+        ),
+        (
+            "sigma_absent",
+            "per frequency, why sigma_t or sigma_d is null (the trigger's first harmonic vanishes; extra crossings with no extremum against q₁'s slope), null where both are given",
         ),
     ],
 };

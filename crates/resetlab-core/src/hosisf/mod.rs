@@ -19,6 +19,9 @@
 //! self-consistent, more means the real loop resets more often and the prediction is not to be
 //! trusted). L_lin, H_n and R_bl are evaluated at nω directly, so any frequency grid works.
 //!
+//! `reliability`: σ_t and σ_d of the predicted reset trigger (how far the resets move from
+//! where the first harmonic puts them, how close the trigger comes to an extra crossing).
+//!
 //! `shaping`: the Ψ bound of nonlinearity shaping with a complementary pair F, F⁻¹ (where the
 //! filter's weight stays below Ψ, the shaped loop's σ₂ stays below a target).
 
@@ -26,6 +29,9 @@ mod lure;
 mod periodic;
 #[cfg(test)]
 mod periodic_tests;
+mod reliability;
+#[cfg(test)]
+mod reliability_tests;
 mod shaping;
 #[cfg(test)]
 mod shaping_tests;
@@ -35,6 +41,9 @@ mod simulated;
 mod tests;
 
 pub use lure::{Chain, LoopChains, LureAt, LureForm, Resolvent};
+pub use reliability::{
+    reliability, trigger_harmonics, trigger_reliability, Sigma, SigmaAbsent, TriggerReliability,
+};
 pub use shaping::{psi_bound, shaping_bound, shaping_weight, ShapingBound};
 pub use signal::PeriodicSignal;
 pub use simulated::{
