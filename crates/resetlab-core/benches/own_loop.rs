@@ -13,8 +13,9 @@ use std::time::Instant;
 use resetlab_core::catalogue::FactorSpec;
 use resetlab_core::design::{Block, Design};
 use resetlab_core::frf::FrfData;
-use resetlab_core::hosisf::{hosisf, LureForm};
+use resetlab_core::hosisf::{hosisf, reliability, LureForm};
 use resetlab_core::presets::preset;
+use resetlab_core::stability::theta_n_on;
 use resetlab_core::Complex64;
 
 const N_MAX: usize = 31;
@@ -48,12 +49,43 @@ fn time(what: &str, design: &Design, freqs: &[f64], reps: usize) {
     );
 }
 
+/// The data analyses of the same sweep: θ_N on the 20,000 frequencies (its half-plane test
+/// included), σ_t and σ_d of the predicted trigger (the prediction itself is timed above).
+fn time_analyses(design: &Design, freqs: &[f64], reps: usize) {
+    let built = design.build().expect("design");
+    let lure = LureForm::from_design(&built).expect("Lur'e form");
+    let pred = hosisf(&lure, freqs, N_MAX).expect("sweep");
+    let chains = built.loop_chains().expect("chains");
+    let (mut best_theta, mut best_sigma) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..reps {
+        let t = Instant::now();
+        black_box(theta_n_on(built.element.as_ref(), &chains, black_box(freqs)).expect("θ_N"));
+        best_theta = best_theta.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        black_box(reliability(&lure, black_box(&pred)));
+        best_sigma = best_sigma.min(t.elapsed().as_secs_f64());
+    }
+    let rel = reliability(&lure, &pred);
+    let extra = rel
+        .iter()
+        .filter(|r| r.crossings_per_half_period > 1)
+        .count();
+    println!(
+        "θ_N + σ_t + σ_d: {} frequencies × odd n ≤ {N_MAX}: θ_N best {:.1} ms, σ_t + σ_d best {:.1} ms, together {:.1} ms, one core ({extra} frequencies with extra crossings)",
+        freqs.len(),
+        best_theta * 1e3,
+        best_sigma * 1e3,
+        (best_theta + best_sigma) * 1e3
+    );
+}
+
 fn main() {
     let design = preset("toolbox-aggressive-cs").expect("preset");
     let freqs: Vec<f64> = (1..=20_000)
         .map(|k| std::f64::consts::TAU * 0.1 * k as f64)
         .collect();
     time("model plant", &design, &freqs, 10);
+    time_analyses(&design, &freqs, 5);
     // The same plant measured: e^{−sτ}/s² at 2,000 log-spaced points.
     let n = 2000;
     let f_hz: Vec<f64> = (0..n)

@@ -85,12 +85,17 @@ struct Pt {
 struct Search<'a> {
     orders: &'a [usize],
     c: &'a [Complex64],
+    /// Rounding levels of q and q′ (4ε Σ|c|, 4ε Σ n|c|): a root is done below them.
+    tol: [f64; 2],
     /// B₂ = Σ n²|c| ≥ |q″|, B₃ = Σ n³|c| ≥ |q‴|.
     b2: f64,
     b3: f64,
     zeros: Vec<f64>,
     /// Extrema (φ, q, q″).
     extrema: Vec<(f64, f64, f64)>,
+    /// Cells holding one extremum that moves away from zero and no zero: located only when
+    /// σ_d needs them (most triggers have a clean crossing and no near miss).
+    lazy: Vec<(Pt, Pt)>,
 }
 
 impl Search<'_> {
@@ -112,8 +117,11 @@ impl Search<'_> {
         if pos(a.dd) == pos(b.dd) && a.dd.abs() + b.dd.abs() > self.b3 * h {
             if pos(a.d) == pos(b.d) {
                 self.monotone(a, b);
+            } else if pos(a.v) == pos(b.v) && a.v * a.dd < 0.0 {
+                // q bends away from zero on both sides of its extremum: no zero inside.
+                self.lazy.push((a, b));
             } else {
-                let m = self.root(a, b, |p| (p.d, p.dd));
+                let m = self.extremum(a, b);
                 self.extrema.push((m.x, m.v, m.dd));
                 self.monotone(a, m);
                 self.monotone(m, b);
@@ -128,14 +136,27 @@ impl Search<'_> {
     /// q is monotone on (a, b]: a zero where its sign changes.
     fn monotone(&mut self, a: Pt, b: Pt) {
         if (a.v > 0.0) != (b.v > 0.0) {
-            let z = self.root(a, b, |p| (p.v, p.d));
+            let z = self.root(a, b, self.tol[0], |p| (p.v, p.d));
             self.zeros.push(z.x);
+        }
+    }
+
+    /// The one extremum in (a, b], where q′ changes sign.
+    fn extremum(&self, a: Pt, b: Pt) -> Pt {
+        self.root(a, b, self.tol[1], |p| (p.d, p.dd))
+    }
+
+    /// Locate the lazy extrema.
+    fn settle(&mut self) {
+        for (a, b) in std::mem::take(&mut self.lazy) {
+            let m = self.extremum(a, b);
+            self.extrema.push((m.x, m.v, m.dd));
         }
     }
 
     /// The one sign change of f (with derivative) in (a, b]: safeguarded Newton, bisection
     /// where a step leaves the bracket.
-    fn root(&self, a: Pt, b: Pt, f: impl Fn(&Pt) -> (f64, f64)) -> Pt {
+    fn root(&self, a: Pt, b: Pt, tol: f64, f: impl Fn(&Pt) -> (f64, f64)) -> Pt {
         let (fa, fb) = (f(&a).0, f(&b).0);
         if fb == 0.0 {
             return b;
@@ -149,7 +170,7 @@ impl Search<'_> {
         let mut p = self.pt(x);
         for _ in 0..100 {
             let (fx, dfx) = f(&p);
-            if fx == 0.0 {
+            if fx.abs() <= tol {
                 break;
             }
             if (fx > 0.0) == lo_pos {
@@ -194,23 +215,34 @@ pub fn trigger_reliability(orders: &[usize], c: &[Complex64]) -> TriggerReliabil
         .zip(c)
         .map(|(&n, &ck)| ck * Complex64::from_polar(1.0, (n as f64 * th).rem_euclid(2.0 * PI)))
         .collect();
-    let (mut b2, mut b3) = (0.0, 0.0);
+    let (mut b0, mut b1, mut b2, mut b3) = (0.0, 0.0, 0.0, 0.0);
     for (&n, ck) in orders.iter().zip(&rot) {
         let (n, a) = (n as f64, ck.norm());
+        b0 += a;
+        b1 += n * a;
         b2 += n * n * a;
         b3 += n * n * n * a;
     }
     let mut s = Search {
         orders,
         c: &rot,
+        tol: [4.0 * f64::EPSILON * b0, 4.0 * f64::EPSILON * b1],
         b2,
         b3,
         zeros: Vec::new(),
         extrema: Vec::new(),
+        lazy: Vec::new(),
     };
-    // Four cells per period of the highest harmonic: most are settled without bisection.
+    // Cells of width h ≤ 2|c₁|/B₃ are settled at once where q ≈ q₁ (|q″| ≈ |c₁| there, the
+    // test above needs |q″_a| + |q″_b| > B₃h); more than four per period of the highest
+    // harmonic would only repeat the bisection's work.
     let top = orders.last().copied().unwrap_or(1);
-    let m = (2 * top + 2).max(8);
+    let want = (0.5 * PI * b3 / c1.norm()).ceil();
+    let m = if want.is_finite() {
+        (want as usize).clamp(8, (2 * top + 2).max(8))
+    } else {
+        (2 * top + 2).max(8)
+    };
     let mut a = s.pt(0.0);
     for i in 1..=m {
         let b = s.pt(PI * i as f64 / m as f64);
@@ -219,38 +251,41 @@ pub fn trigger_reliability(orders: &[usize], c: &[Complex64]) -> TriggerReliabil
     }
     // The half-open window [0, π): a zero or extremum exactly at π is the copy of one at 0.
     s.zeros.retain(|&x| x < PI);
-    s.extrema.retain(|&(x, _, _)| x < PI);
-    let ends = s.pt(0.0).v.abs().max(s.pt(PI).v.abs());
-    let q_inf = s.extrema.iter().fold(ends, |m, e| m.max(e.1.abs()));
     let (Some(&first), Some(&last)) = (s.zeros.first(), s.zeros.last()) else {
         return absent(SigmaAbsent::NoCrossing);
     };
     let (lo, hi) = (first.min(0.5 * PI), last.max(0.5 * PI));
     let sigma_t = 100.0 * (hi - lo) / PI;
-    let sigma_d = if s.zeros.len() == 1 {
-        let near = s
-            .extrema
-            .iter()
-            .filter(|e| e.1 * e.2 > 0.0)
-            .map(|e| e.1.abs())
-            .fold(f64::INFINITY, f64::min);
-        Ok(if near.is_finite() {
-            100.0 * (1.0 - near / q_inf)
-        } else {
-            0.0
-        })
+    // The extrema located so far are those that bend towards zero (or split a zero off).
+    let near_miss = s.extrema.iter().any(|e| e.0 < PI && e.1 * e.2 > 0.0);
+    let sigma_d = if s.zeros.len() == 1 && !near_miss {
+        Ok(0.0)
     } else {
-        // q₁′ = −|c₁| sin φ < 0 inside: against its slope means q″ < 0 (and q > 0).
-        let away = s
-            .extrema
-            .iter()
-            .filter(|e| e.0 >= lo && e.0 <= hi && e.1 * e.2 < 0.0 && e.2 < 0.0)
-            .map(|e| e.1.abs())
-            .fold(f64::NEG_INFINITY, f64::max);
-        if away.is_finite() {
-            Ok(100.0 * (1.0 + away / q_inf))
+        s.settle();
+        s.extrema.retain(|&(x, _, _)| x < PI);
+        let ends = s.pt(0.0).v.abs().max(s.pt(PI).v.abs());
+        let q_inf = s.extrema.iter().fold(ends, |m, e| m.max(e.1.abs()));
+        if s.zeros.len() == 1 {
+            let near = s
+                .extrema
+                .iter()
+                .filter(|e| e.1 * e.2 > 0.0)
+                .map(|e| e.1.abs())
+                .fold(f64::INFINITY, f64::min);
+            Ok(100.0 * (1.0 - near / q_inf))
         } else {
-            Err(SigmaAbsent::NoOpposingExtremum)
+            // q₁′ = −|c₁| sin φ < 0 inside: against its slope means q″ < 0 (and q > 0).
+            let away = s
+                .extrema
+                .iter()
+                .filter(|e| e.0 >= lo && e.0 <= hi && e.1 * e.2 < 0.0 && e.2 < 0.0)
+                .map(|e| e.1.abs())
+                .fold(f64::NEG_INFINITY, f64::max);
+            if away.is_finite() {
+                Ok(100.0 * (1.0 + away / q_inf))
+            } else {
+                Err(SigmaAbsent::NoOpposingExtremum)
+            }
         }
     };
     TriggerReliability {
@@ -264,31 +299,51 @@ pub fn trigger_reliability(orders: &[usize], c: &[Complex64]) -> TriggerReliabil
 /// The trigger's harmonics c_n = C_s(jnω) S_n^y at grid point `k` of a prediction of `lure`'s
 /// loop (S_n^y itself when C_s = 1; harmonics left out above the data stay 0).
 pub fn trigger_harmonics(lure: &LureForm, resp: &HosisfResponse, k: usize) -> Vec<Complex64> {
-    let (Some(&w), orders) = (resp.freq.get(k), resp.orders()) else {
-        return Vec::new();
+    let mut out = Vec::new();
+    let mut cs = Vec::new();
+    trigger_into(lure, resp, k, &mut cs, &mut out);
+    out
+}
+
+fn trigger_into(
+    lure: &LureForm,
+    resp: &HosisfResponse,
+    k: usize,
+    cs: &mut Vec<Complex64>,
+    out: &mut Vec<Complex64>,
+) {
+    out.clear();
+    let Some(&w) = resp.freq.get(k) else {
+        return;
     };
-    let mut c: Vec<Complex64> = resp.reset_input.iter().map(|h| h.values[k]).collect();
-    if !lure.trigger().is_unit() {
-        let s: Vec<Complex64> = orders
+    out.extend(resp.reset_input.iter().map(|h| h.values[k]));
+    if lure.trigger().is_unit() {
+        return;
+    }
+    cs.clear();
+    cs.extend(
+        resp.reset_input
             .iter()
-            .map(|&n| Complex64::new(0.0, n as f64 * w))
-            .collect();
-        let mut cs = vec![Complex64::ZERO; s.len()];
-        lure.trigger_many(&s, &mut cs);
-        for (ck, z) in c.iter_mut().zip(cs) {
-            // A left-out harmonic is 0 whatever C_s is (and C_s may have no data there).
-            if *ck != Complex64::ZERO {
-                *ck *= z;
-            }
+            .map(|h| Complex64::new(0.0, h.n as f64 * w)),
+    );
+    let s = cs.clone();
+    lure.trigger_many(&s, cs);
+    for (ck, z) in out.iter_mut().zip(cs.iter()) {
+        // A left-out harmonic is 0 whatever C_s is (and C_s may have no data there).
+        if *ck != Complex64::ZERO {
+            *ck *= z;
         }
     }
-    c
 }
 
 /// σ_t, σ_d and the trigger's zeros at every frequency of a prediction of `lure`'s loop.
 pub fn reliability(lure: &LureForm, resp: &HosisfResponse) -> Vec<TriggerReliability> {
     let orders = resp.orders();
+    let (mut cs, mut c) = (Vec::new(), Vec::new());
     (0..resp.freq.len())
-        .map(|k| trigger_reliability(&orders, &trigger_harmonics(lure, resp, k)))
+        .map(|k| {
+            trigger_into(lure, resp, k, &mut cs, &mut c);
+            trigger_reliability(&orders, &c)
+        })
         .collect()
 }
