@@ -478,4 +478,6 @@ pub fn lemma1(elem: &ResetElement) -> Result<Lemma1Report> {
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod theta_sim_tests;
+#[cfg(test)]
 mod theta_tests;
