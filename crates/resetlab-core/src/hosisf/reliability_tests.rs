@@ -88,10 +88,10 @@ fn triggers() -> Vec<(String, f64, Vec<usize>, Vec<Complex64>)> {
         let lure = LureForm::from_design(&b).unwrap();
         let w = log_grid_hz(1.0, 2000.0, 8);
         let r = hosisf(&lure, &w, 31).unwrap();
-        for k in 0..w.len() {
+        for (k, &wk) in w.iter().enumerate() {
             out.push((
                 name.to_string(),
-                w[k],
+                wk,
                 r.orders(),
                 trigger_harmonics(&lure, &r, k),
             ));
@@ -134,9 +134,9 @@ fn a_pure_third_harmonic_moves_the_zero_by_its_closed_form() {
     for _ in 0..200 {
         let m = 0.5 * (lo + hi);
         if f(m) > 0.0 {
-            lo = m
+            lo = m;
         } else {
-            hi = m
+            hi = m;
         }
     }
     let r = trigger_reliability(&orders, &c);
@@ -203,10 +203,11 @@ fn crossings_agree_with_the_prediction_and_every_number_is_finite_or_absent() {
                 "{name} at {} rad/s",
                 w[k]
             );
-            for s in [rel.sigma_t_percent, rel.sigma_d_percent] {
-                if let Ok(v) = s {
-                    assert!(v.is_finite() && v >= 0.0, "{name}: {v}");
-                }
+            for v in [rel.sigma_t_percent, rel.sigma_d_percent]
+                .into_iter()
+                .flatten()
+            {
+                assert!(v.is_finite() && v >= 0.0, "{name}: {v}");
             }
             assert!(rel.sigma_t_percent.is_ok(), "{name}: {rel:?}");
         }
