@@ -28,6 +28,8 @@
 //! - [`frf`]: measured frequency-response data of a plant (CSV in and out, interpolation in log
 //!   frequency, the harmonics it can predict); [`fit`]: a rational model of such data by vector
 //!   fitting, as a real state space and as zeros, poles and gain.
+//! - [`map`]: the tuning landscape, any scalar result over any two parameters, resumable and
+//!   refined coarse to fine, on every core natively.
 //!
 //! # Examples
 //!
@@ -239,6 +241,7 @@ pub mod closed_loop;
 pub mod design;
 pub mod fit;
 pub mod frf;
+pub mod map;
 pub mod palette;
 pub use design::catalogue;
 pub mod paper;

@@ -135,6 +135,13 @@ pub fn psi_response(elem: &ResetElement, freqs: &[f64], method: PsiMethod) -> Re
     })
 }
 
+/// ψ at one ω (rad/s) exactly as [`psi_response`] gives it there (the same prepared transfer,
+/// without the root search): what a map's cell reads.
+pub(crate) fn psi_as_in_response(elem: &ResetElement, w: f64, method: PsiMethod) -> Result<f64> {
+    frequencies("frequency list", &[w])?;
+    psi_of(Transfer::new(elem, method).at(w)?, w)
+}
+
 /// Every ω ∈ [w_min, w_max] with ψ(ω) = 0 (a sign change of Im X₂/E where Re X₂/E > 0, so that
 /// ±180° wraps are not taken for roots). Scans 200 points per decade, then bisects to full precision.
 pub fn w_lb_roots(
