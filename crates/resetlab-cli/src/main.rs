@@ -8,6 +8,7 @@ mod commands;
 mod docs;
 mod fail;
 mod figure_style;
+mod map_figure;
 mod output;
 mod paper_figures;
 mod variations;

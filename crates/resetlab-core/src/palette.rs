@@ -69,3 +69,30 @@ pub const fn design(k: usize) -> Dash {
         DESIGNS.len() - 1
     }]
 }
+
+/// The sequential scale of a map's values, low to high (viridis at nine stops: dark blue to
+/// yellow, ordered in lightness, readable in grey and by the colour-blind).
+pub const SEQUENTIAL: [Rgb; 9] = [
+    [68, 1, 84],
+    [71, 45, 123],
+    [59, 82, 139],
+    [44, 114, 142],
+    [33, 145, 140],
+    [40, 174, 128],
+    [94, 201, 98],
+    [173, 220, 48],
+    [253, 231, 37],
+];
+/// A map's cell without a value.
+pub const NO_VALUE: Rgb = [215, 215, 215];
+
+/// The colour of `t` ∈ [0, 1] on [`SEQUENTIAL`], linear between the stops (clamped; NaN low).
+pub fn sequential(t: f64) -> Rgb {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    let x = t * (SEQUENTIAL.len() - 1) as f64;
+    let k = (x.floor() as usize).min(SEQUENTIAL.len() - 2);
+    let f = x - k as f64;
+    let (a, b) = (SEQUENTIAL[k], SEQUENTIAL[k + 1]);
+    let mix = |i: usize| (a[i] as f64 + (b[i] as f64 - a[i] as f64) * f).round() as u8;
+    [mix(0), mix(1), mix(2)]
+}

@@ -1,4 +1,5 @@
-//! `resetlab figures`: regenerate every paper figure that has data, SVG plus CSV, into a folder.
+//! `resetlab figures`: regenerate every paper figure that has data, SVG plus CSV, into a folder,
+//! and two maps of the set-1 FOSRE loop (DF phase margin, pseudo-sensitivity at 10 Hz).
 
 use clap::Args;
 use serde::Serialize;
@@ -37,6 +38,10 @@ pub fn run(a: FiguresArgs) -> Result<FiguresOutput, Fail> {
         files.push(format!("{}.svg", f.file));
     }
     for f in crate::closed_loop_figure::closed_loop_figures(a.reset_law).map_err(Fail::Input)? {
+        f.write(dir).map_err(|e| at_out(&e))?;
+        files.push(format!("{}.svg", f.file));
+    }
+    for f in crate::map_figure::map_figures().map_err(Fail::Input)? {
         f.write(dir).map_err(|e| at_out(&e))?;
         files.push(format!("{}.svg", f.file));
     }

@@ -10,6 +10,7 @@ pub mod figures;
 pub mod fit;
 pub mod frf;
 pub mod hosidf;
+pub mod map;
 pub mod preset;
 pub mod presets;
 pub mod psi;
@@ -67,6 +68,8 @@ pub enum Command {
     Frf(frf::FrfArgs),
     /// A rational model (vector fitting) of measured FRF data, with its error over frequency.
     Fit(fit::FitArgs),
+    /// Any scalar result of the design over two of its parameters, a map (JSON or CSV).
+    Map(map::MapArgs),
     /// Print the command reference as markdown (docs/cli.md is this output).
     #[command(hide = true)]
     HelpMarkdown,
@@ -91,6 +94,7 @@ pub const DOCS: &[(&str, Doc)] = &[
     ("figures", figures::DOC),
     ("frf", frf::DOC),
     ("fit", fit::DOC),
+    ("map", map::DOC),
 ];
 
 /// Where a command's output goes: stdout in the binary, a value in tests.
@@ -118,6 +122,16 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
             Ok(())
         }
         Command::Fit(a) => sink.emit(&fit::run(a)?),
+        Command::Map(a) => {
+            let csv = a.csv;
+            let out = map::run(a)?;
+            if csv {
+                print!("{}", map::csv(&out));
+                Ok(())
+            } else {
+                sink.emit(&out)
+            }
+        }
         Command::HelpMarkdown => {
             print!("{}", crate::docs::markdown(Cli::command(), DOCS));
             Ok(())

@@ -195,7 +195,7 @@ impl Metric {
             }
             (Needs::Frequency | Needs::FrequencyOrBand, None) => {
                 return Err(Error::Infeasible(format!(
-                    "the metric {name} needs a frequency (--at-hz)"
+                    "the metric {name} needs a frequency (or a band, where it takes the peak)"
                 )))
             }
             (Needs::Frequency, Some(Place::Peak { .. })) => {
