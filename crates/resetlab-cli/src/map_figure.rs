@@ -8,7 +8,9 @@ use std::path::Path;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use resetlab_core::map::{compute_parallel, Axis, Map, MapPlan, MapSpec, Metric, MetricKind, Place};
+use resetlab_core::map::{
+    compute_parallel, Axis, Map, MapPlan, MapSpec, Metric, MetricKind, Place,
+};
 use resetlab_core::palette::{sequential, NO_VALUE};
 use resetlab_core::presets::preset;
 use resetlab_core::sim::ResetLaw;
@@ -81,7 +83,10 @@ pub fn map_figures() -> Result<Vec<MapFigure>, String> {
 
 impl MapFigure {
     pub fn write(&self, dir: &Path) -> Result<(), String> {
-        let mut csv = format!("{},{},{},reason\n", self.x.param, self.y.param, self.value_label);
+        let mut csv = format!(
+            "{},{},{},reason\n",
+            self.x.param, self.y.param, self.value_label
+        );
         for (j, y) in self.map.ys.iter().enumerate() {
             for (i, x) in self.map.xs.iter().enumerate() {
                 let (v, why) = match self.map.get(i, j) {
@@ -101,7 +106,11 @@ impl MapFigure {
 
     /// The value range of the cells that have one.
     fn range(&self) -> (f64, f64) {
-        let vals = self.map.cells.iter().filter_map(|c| c.as_ref()?.as_ref().ok());
+        let vals = self
+            .map
+            .cells
+            .iter()
+            .filter_map(|c| c.as_ref()?.as_ref().ok());
         let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
@@ -150,14 +159,18 @@ impl MapFigure {
             .x_label_formatter(&fx)
             .y_label_formatter(&fy)
             .draw()?;
-        chart.draw_series((0..ny).flat_map(|j| (0..nx).map(move |i| (i, j))).map(|(i, j)| {
-            let c = match self.map.get(i, j) {
-                Some(Ok(v)) => sequential((v - lo) / (hi - lo)),
-                _ => NO_VALUE,
-            };
-            let (x, y) = (i as f64, j as f64);
-            Rectangle::new([(x, y), (x + 1.0, y + 1.0)], rgb(c).filled())
-        }))?;
+        chart.draw_series(
+            (0..ny)
+                .flat_map(|j| (0..nx).map(move |i| (i, j)))
+                .map(|(i, j)| {
+                    let c = match self.map.get(i, j) {
+                        Some(Ok(v)) => sequential((v - lo) / (hi - lo)),
+                        _ => NO_VALUE,
+                    };
+                    let (x, y) = (i as f64, j as f64);
+                    Rectangle::new([(x, y), (x + 1.0, y + 1.0)], rgb(c).filled())
+                }),
+        )?;
         // The colour bar: hi at the top, lo at the bottom, the grey of a cell without a value.
         let (top, bottom, x0, x1) = (40, CHART.1 as i32 - 90, 16, 40);
         let steps = 100;
@@ -165,17 +178,35 @@ impl MapFigure {
             let t = 1.0 - k as f64 / steps as f64;
             let y0 = top + (bottom - top) * k / steps;
             let y1 = top + (bottom - top) * (k + 1) / steps;
-            strip.draw(&Rectangle::new([(x0, y0), (x1, y1 + 1)], rgb(sequential(t)).filled()))?;
+            strip.draw(&Rectangle::new(
+                [(x0, y0), (x1, y1 + 1)],
+                rgb(sequential(t)).filled(),
+            ))?;
         }
         let font = FONT
             .into_text_style(&strip)
             .pos(Pos::new(HPos::Left, VPos::Center));
-        for (y, v) in [(top, hi), ((top + bottom) / 2, (lo + hi) / 2.0), (bottom, lo)] {
-            strip.draw(&Text::new(value_label(&round3(v)), (x1 + 6, y), font.clone()))?;
+        for (y, v) in [
+            (top, hi),
+            ((top + bottom) / 2, (lo + hi) / 2.0),
+            (bottom, lo),
+        ] {
+            strip.draw(&Text::new(
+                value_label(&round3(v)),
+                (x1 + 6, y),
+                font.clone(),
+            ))?;
         }
-        strip.draw(&Text::new(self.value_label.clone(), (x0, top - 20), font.clone()))?;
+        strip.draw(&Text::new(
+            self.value_label.clone(),
+            (x0, top - 20),
+            font.clone(),
+        ))?;
         let ny_ = bottom + 30;
-        strip.draw(&Rectangle::new([(x0, ny_ - 8), (x1, ny_ + 8)], rgb(NO_VALUE).filled()))?;
+        strip.draw(&Rectangle::new(
+            [(x0, ny_ - 8), (x1, ny_ + 8)],
+            rgb(NO_VALUE).filled(),
+        ))?;
         strip.draw(&Text::new("no value".to_string(), (x1 + 6, ny_), font))?;
         root.present()?;
         Ok(())

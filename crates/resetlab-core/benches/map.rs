@@ -36,7 +36,11 @@ fn bench(what: &str, metric: Metric) {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (t1, m1) = run(&plan, 1);
     let (tn, mn) = run(&plan, cores);
-    let failed = m1.cells.iter().filter(|c| matches!(c, Some(Err(_)))).count();
+    let failed = m1
+        .cells
+        .iter()
+        .filter(|c| matches!(c, Some(Err(_))))
+        .count();
     assert_eq!(m1, mn, "one thread and {cores} threads differ");
     println!(
         "map {what} {N}x{N} set1-fosre gamma x w_ra_hz: 1 thread {t1:.3} s ({:.3} ms per cell), \

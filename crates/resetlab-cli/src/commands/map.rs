@@ -8,9 +8,7 @@ use std::fmt::Write as _;
 use clap::Args;
 use serde::Serialize;
 
-use resetlab_core::map::{
-    compute_parallel, Axis, MapPlan, MapSpec, Metric, MetricKind, Place,
-};
+use resetlab_core::map::{compute_parallel, Axis, MapPlan, MapSpec, Metric, MetricKind, Place};
 use resetlab_core::sim::ResetLaw;
 
 use super::Doc;
@@ -43,7 +41,12 @@ pub struct MapArgs {
     #[arg(long, value_name = "NAME")]
     pub metric: String,
     /// The frequency (Hz) a metric of frequency is read at.
-    #[arg(long = "at-hz", value_name = "HZ", allow_hyphen_values = true, conflicts_with = "band_hz")]
+    #[arg(
+        long = "at-hz",
+        value_name = "HZ",
+        allow_hyphen_values = true,
+        conflicts_with = "band_hz"
+    )]
     pub at_hz: Option<f64>,
     /// Instead of --at-hz: the peak over POINTS log-spaced frequencies LO … HI (Hz).
     #[arg(long = "band-hz", value_name = "LO..HI", value_parser = parse_band, allow_hyphen_values = true)]
