@@ -211,7 +211,9 @@ impl Metric {
             points,
         }) = place
         {
-            if !(lo_hz < hi_hz) || !(2..=BAND_MAX_POINTS).contains(&points) {
+            if lo_hz.partial_cmp(&hi_hz) != Some(std::cmp::Ordering::Less)
+                || !(2..=BAND_MAX_POINTS).contains(&points)
+            {
                 return Err(Error::Infeasible(format!(
                     "a band needs lo < hi and 2 … {BAND_MAX_POINTS} points, got {lo_hz} .. {hi_hz} Hz with {points}"
                 )));

@@ -146,15 +146,12 @@ impl MapPlan {
 
     /// The design of cell (i, j): the plan's with x = xs[i] and y = ys[j].
     pub fn design_at(&self, i: usize, j: usize) -> Result<Design> {
-        let (x, y) = match (self.xs.get(i), self.ys.get(j)) {
-            (Some(&x), Some(&y)) => (x, y),
-            _ => {
-                return Err(Error::Infeasible(format!(
-                    "cell ({i}, {j}) is outside the {} × {} map",
-                    self.xs.len(),
-                    self.ys.len()
-                )))
-            }
+        let (Some(&x), Some(&y)) = (self.xs.get(i), self.ys.get(j)) else {
+            return Err(Error::Infeasible(format!(
+                "cell ({i}, {j}) is outside the {} × {} map",
+                self.xs.len(),
+                self.ys.len()
+            )));
         };
         let mut d = self.design.clone();
         set_param(&mut d, &self.spec.x.param, x)?;
