@@ -50,7 +50,39 @@ fn bench(what: &str, metric: Metric) {
     );
 }
 
+/// Where a cell's time goes (one thread): the build, the margins, the 200-frequency prediction.
+fn breakdown() {
+    let d = preset("set1-fosre").expect("preset");
+    let w: Vec<f64> = (0..200)
+        .map(|k| 2.0 * std::f64::consts::PI * resetlab_core::units::log_point(1.0, 1000.0, k, 200))
+        .collect();
+    let reps = 200;
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(d.build().expect("build"));
+    }
+    let build = t.elapsed().as_secs_f64() / reps as f64;
+    let b = d.build().expect("build");
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(b.margins().expect("margins"));
+    }
+    let margins = t.elapsed().as_secs_f64() / reps as f64;
+    let t = Instant::now();
+    for _ in 0..reps {
+        std::hint::black_box(b.closed_loop_hosisf(&w, 15).expect("prediction"));
+    }
+    let pred = t.elapsed().as_secs_f64() / reps as f64;
+    println!(
+        "per cell, 1 thread: build {:.3} ms, margins {:.3} ms, prediction (200 freqs, N = 15) {:.3} ms",
+        build * 1e3,
+        margins * 1e3,
+        pred * 1e3
+    );
+}
+
 fn main() {
+    breakdown();
     let law = ResetLaw::Exact;
     bench(
         "DF phase margin",
