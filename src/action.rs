@@ -43,6 +43,8 @@ pub enum Action {
     StopTuning,
     ApplyTuned,
     LocatePeak,
+    /// Simulate the reset instants at this frequency (Hz), nominal and perturbed.
+    ProbeResets(f64),
 }
 
 impl Action {
@@ -64,6 +66,7 @@ impl Action {
             Action::FitPlant(order) => crate::plant::fit_plant(state, order),
             Action::UsePlantModel => crate::plant::use_model(state),
             Action::ForgetPlantData => state.plant_variations.clear(),
+            Action::ProbeResets(f) => state.probe_hz = Some(f),
             other => return Err(other),
         }
         Ok(())

@@ -257,7 +257,8 @@ impl ResetLabApp {
             | Action::ClearPins
             | Action::FitPlant(_)
             | Action::UsePlantModel
-            | Action::ForgetPlantData => {}
+            | Action::ForgetPlantData
+            | Action::ProbeResets(_) => {}
         }
     }
 

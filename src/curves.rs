@@ -69,7 +69,7 @@ pub fn curves_readout<'a>(
     }
 }
 
-fn hovered_x(pos: &egui_plot::HoverPosition<'_>) -> f64 {
+pub fn hovered_x(pos: &egui_plot::HoverPosition<'_>) -> f64 {
     match pos {
         egui_plot::HoverPosition::NearDataPoint { position, .. } => position.x,
         egui_plot::HoverPosition::Elsewhere { position } => position.x,

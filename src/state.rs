@@ -170,6 +170,9 @@ pub struct AppState {
     /// The last fit of the measured plant (recomputed on request, not remembered).
     #[serde(skip)]
     pub plant_fit: Option<PlantFit>,
+    /// The frequency (Hz) of the reset-instant probe of the closed-loop view (not remembered).
+    #[serde(skip)]
+    pub probe_hz: Option<f64>,
 }
 
 impl AppState {
@@ -197,6 +200,7 @@ impl Default for AppState {
             presentation: Default::default(),
             plant_variations: Vec::new(),
             plant_fit: None,
+            probe_hz: None,
         }
     }
 }

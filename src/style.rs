@@ -70,6 +70,8 @@ pub fn data_color(k: usize) -> Color32 {
     DATA[k % DATA.len()]
 }
 pub const BAND_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 60, 0, 40);
+/// A region where a sufficient condition holds (θ_N's arc under 180°).
+pub const OK_COLOR: Color32 = Color32::from_rgba_premultiplied(0, 90, 30, 40);
 
 /// The central panel without its fill: the window is cleared to the panel colour (the app's
 /// `clear_color`), and painting it again is a window's worth of pixels per frame that a software

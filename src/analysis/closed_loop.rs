@@ -4,12 +4,14 @@
 //! steady state at a few frequencies (`points`, a background job).
 
 mod points;
+mod probe;
 
 use resetlab_core::hosisf::HosisfResponse;
 use resetlab_core::paper::{PAPER_SET1, PAPER_SET2, TABLE_FREQS_HZ};
 use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz, rad_s_to_hz};
 
 pub use points::{SimPoint, SimPointsWork, SIMULATED_HZ};
+pub use probe::{ProbeResult, ProbeWork, PERTURBATION};
 
 /// Prediction grid (Hz): 300 points cost a few ms per edit, fewer than the plot's pixels.
 pub const PREDICTION_HZ: (f64, f64, usize) = (0.1, 1000.0, 300);
@@ -29,6 +31,8 @@ pub struct Prediction {
     /// largest count in each.
     pub bands: Vec<(f64, f64, usize)>,
     pub w_c_hz: f64,
+    /// σ₂, σ_t, σ_d and Ψ on the same grid (`super::reliability`).
+    pub reliability: Result<super::reliability::Reliability, String>,
 }
 
 /// The grid of the prediction, in rad/s.
@@ -67,23 +71,8 @@ pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
         })
         .collect();
     let c = &r.predicted_crossings_per_period;
-    let mid = |i: usize| (f_hz[i] * f_hz[i + 1]).sqrt();
-    let mut bands = Vec::new();
-    let mut open: Option<(f64, usize)> = None;
-    for (i, &k) in c.iter().enumerate() {
-        match (k > 2, open) {
-            (true, None) => open = Some((if i == 0 { f_hz[0] } else { mid(i - 1) }, k)),
-            (true, Some((s, m))) => open = Some((s, m.max(k))),
-            (false, Some((s, m))) => {
-                bands.push((s, mid(i - 1), m));
-                open = None;
-            }
-            (false, None) => {}
-        }
-    }
-    if let (Some((s, m)), Some(&last)) = (open, f_hz.last()) {
-        bands.push((s, last, m));
-    }
+    let flag: Vec<bool> = c.iter().map(|&k| k > 2).collect();
+    let bands = super::reliability::runs(&f_hz, &flag, c);
     Prediction {
         s_db,
         pseudo_db: to_db(&r.pseudo_sensitivity),
@@ -91,6 +80,7 @@ pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
         bands,
         w_c_hz: rad_s_to_hz(w_c),
         f_hz,
+        reliability: Err("not computed".into()),
     }
 }
 

@@ -5,7 +5,7 @@ use resetlab_core::design::{BuiltDesign, HosidfOf, Margins};
 use resetlab_core::element::ResetElement;
 use resetlab_core::hosidf::{hosidf, HosidfResponse};
 use resetlab_core::psi::{psi_response, PsiMethod};
-use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report};
+use resetlab_core::stability::{lemma1, HBetaReport, Lemma1Report, ThetaReport};
 use resetlab_core::units::{db, hz_list_to_rad_s, log_space, rad_s_list_to_hz, rad_s_to_hz};
 
 /// The harmonics the Bode view offers.
@@ -128,6 +128,9 @@ pub struct Checks {
     /// Why H_β was not checked (a measured plant has no state space: fit a model).
     pub h_beta_error: Option<String>,
     pub base_linear_stable: Option<bool>,
+    /// θ_N on the loop's analysis grid (its verdict already judged against the base-linear
+    /// loop's stability), or why it could not be evaluated.
+    pub theta: Result<ThetaReport, String>,
 }
 
 /// Where a design's frequency curves come from: its whole build, or only its element when the
@@ -287,14 +290,19 @@ pub fn checks(built: &BuiltDesign) -> Checks {
     let h_beta = built
         .h_beta()
         .map_err(|e| super::displayable(&e.to_string()));
+    let base_linear_stable = built
+        .base_linear_closed_loop()
+        .and_then(|c| c.is_hurwitz())
+        .ok();
     Checks {
         margins: built.margins().map_err(|e| e.to_string()),
         h_beta_error: h_beta.as_ref().err().cloned(),
         h_beta: h_beta.ok(),
-        base_linear_stable: built
-            .base_linear_closed_loop()
-            .and_then(|c| c.is_hurwitz())
-            .ok(),
+        base_linear_stable,
         lemma1: built.element.as_ref().and_then(|el| lemma1(el).ok()),
+        theta: built
+            .theta_n()
+            .map(|t| t.with_base_linear(base_linear_stable))
+            .map_err(|e| super::displayable(&e.to_string())),
     }
 }

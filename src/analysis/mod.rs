@@ -4,11 +4,12 @@
 //!
 //! `freq` holds the frequency-domain analyses (ψ, HOSIDF, labels, checks), `time` the
 //! simulations (the settings' domain, the step window, the run in pieces), `closed_loop` the
-//! prediction's curves and the simulated points.
+//! prediction's curves and the simulated points, `reliability` σ₂, σ_t, σ_d and Ψ beside it.
 
 pub mod closed_loop;
 mod freq;
 mod plant;
+pub mod reliability;
 mod time;
 
 pub use freq::{analyse, checks, part_name, Checks, FreqAnalysis, Labels, Source, HARMONICS};

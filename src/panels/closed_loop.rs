@@ -172,10 +172,10 @@ impl Panel for ClosedLoopPanel {
     }
 
     fn explain(&self) -> &'static str {
-        "HOSISFs (van Eijk, Kostić, HosseinNia 2025): for r = sin(wt), e(t) = sum |S_n| sin(nwt + arg S_n); S_1 = 1/(1 + L H_1), the higher ones circulate through the base-linear loop. |S_inf| = max |e(t)| per unit amplitude (pseudo-sensitivity).\nShaded: the predicted reset input crosses zero more than twice per period, so the prediction is not self-consistent there.\nPoints: the exact simulation's max|e| (filled) and RMS·√2 (hollow) under the chosen law, the paper's table (crosses).\nTry: move λ and watch |S_3| and the band; compare the points with |S_inf| above 100 Hz."
+        "HOSISFs (van Eijk, Kostić, HosseinNia 2025): for r = sin(wt), e(t) = sum |S_n| sin(nwt + arg S_n); S_1 = 1/(1 + L H_1), the higher ones circulate through the base-linear loop. |S_inf| = max |e(t)| per unit amplitude (pseudo-sensitivity).\nShaded: the predicted reset input crosses zero more than twice per period, so the prediction is not self-consistent there.\nBelow: sigma_2 (how much of e is harmonics), sigma_t (how far the predicted resets lie from where the first harmonic puts them, % of half a period) and sigma_d (< 100: one clean crossing, larger = closer to an extra one; > 100: extra crossings, shaded); then the Psi bound for sigma_2,max = 15 % with the weight of the loop's C_pre as F.\nPoints: the exact simulation's max|e| (filled) and RMS·√2 (hollow) under the chosen law, the paper's table (crosses).\nTry: move λ and watch |S_3| and the band; compare the points with |S_inf| above 100 Hz."
     }
 
-    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, _actions: &mut Vec<Action>) {
+    fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
         let live = view.live;
         ui.horizontal(|ui| {
             ui.label(format!(
@@ -194,8 +194,19 @@ impl Panel for ClosedLoopPanel {
                 super::error(ui, e);
             }
         });
-        let h = (ui.available_height() - 8.0).max(150.0);
-        plot(ui, view, "closed-loop", h, false);
+        let h = (ui.available_height() - 60.0).max(400.0);
+        plot(ui, view, "closed-loop", 0.5 * h, false);
+        if let Some(Ok(p)) = live.prediction() {
+            ui.label("Reliability of the reset trigger (hover for the predicted reset instants):");
+            super::reliability::plot(ui, &p.reliability, live.probe(), 0.28 * h, actions);
+            if live.probe_running() {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label("simulating the reset instants (nominal and perturbed)");
+                });
+            }
+            super::reliability::psi_plot(ui, &p.reliability, 0.22 * h);
+        }
     }
 
     fn csv(&self, view: &View<'_>) -> String {

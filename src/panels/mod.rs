@@ -8,7 +8,9 @@ pub mod element;
 mod loop_;
 mod normalised;
 mod psi;
+mod reliability;
 mod results;
+mod theta;
 mod time;
 mod tune;
 

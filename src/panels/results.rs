@@ -35,6 +35,11 @@ impl Panel for ResultsPanel {
 
     fn show(&self, ui: &mut egui::Ui, view: &View<'_>, actions: &mut Vec<Action>) {
         results_grid(ui, view);
+        if let Some(c) = view.checks {
+            ui.add_space(6.0);
+            ui.label("θ_N(ω) on the analysis grid (sampled; a sufficient test: \"not proven\" is not \"unstable\")");
+            super::theta::plot(ui, &c.theta, 180.0);
+        }
         paper_table(ui, view, actions);
     }
 
@@ -143,6 +148,7 @@ fn results_grid(ui: &mut egui::Ui, view: &View<'_>) {
         if let Some(e) = &c.h_beta_error {
             row(ui, "H_β", format!("not checked: {e}"));
         }
+        super::theta::row(ui, &c.theta);
         time_rows(ui, view);
     });
 }

@@ -11,7 +11,9 @@ use resetlab_core::sim::{
 };
 use resetlab_core::units::{db, hz_to_rad_s};
 
-use crate::analysis::closed_loop::{self, Prediction, SimPoint, SimPointsWork};
+use crate::analysis::closed_loop::{
+    self, Prediction, ProbeResult, ProbeWork, SimPoint, SimPointsWork,
+};
 use crate::jobs::{Exec, Lane, Step, Work};
 use crate::state::{AppState, SimSettings};
 use crate::store::{BuildId, Needs};
@@ -165,6 +167,10 @@ pub struct Live {
     points_done: Option<Result<Vec<SimPoint>, String>>,
     /// How many simulated-points jobs were started.
     pub points_starts: usize,
+    /// The reset-instant probe at the frequency the user clicked (Hz, as bits).
+    pub probe: Lane<ProbeWork>,
+    probe_for: Option<(BuildId, ResetLaw, u64)>,
+    probe_done: Option<ProbeResult>,
     pub live: Lane<LiveWork>,
     live_for: Option<(BuildId, SimSettings)>,
     live_last: Option<Arc<LiveData>>,
@@ -188,6 +194,9 @@ impl Default for Live {
             points_for: None,
             points_done: None,
             points_starts: 0,
+            probe: Lane::new("reset-probe"),
+            probe_for: None,
+            probe_done: None,
             live: Lane::new("live"),
             live_for: None,
             live_last: None,
@@ -230,6 +239,15 @@ impl Live {
                 self.points
                     .start(SimPointsWork::new(b.clone(), law), exec, ctx);
             }
+            if let Some(f) = state.probe_hz.filter(|_| needs.sim_points) {
+                let key = (*id, law, f.to_bits());
+                if self.probe_for != Some(key) {
+                    self.probe_for = Some(key);
+                    self.probe_done = None;
+                    self.probe
+                        .start(ProbeWork::new(b.clone(), law, f), exec, ctx);
+                }
+            }
             let fresh = (self.live_for.as_ref())
                 .is_some_and(|(lb, ls)| lb == id && *ls == state.shared.sim);
             if needs.live && !fresh {
@@ -250,6 +268,9 @@ impl Live {
         }
         if let Some(done) = self.points.poll(ctx) {
             self.points_done = Some(done);
+        }
+        if let Some(done) = self.probe.poll(ctx) {
+            self.probe_done = Some(done);
         }
         if let Exec::Sliced { budget_s } = exec {
             let left = FRAME_WORK_S - (crate::platform::now_s() - frame_start_s);
@@ -294,7 +315,11 @@ impl Live {
                 self.predictions += 1;
                 let w = closed_loop::grid_for(b);
                 let p = (b.closed_loop_hosisf(&w, closed_loop::MAX_HARMONIC))
-                    .map(|r| closed_loop::curves(&r, b.w_c))
+                    .map(|r| {
+                        let mut c = closed_loop::curves(&r, b.w_c);
+                        c.reliability = crate::analysis::reliability::of(b, &r);
+                        c
+                    })
                     .map_err(|e| crate::analysis::displayable(&e.to_string()));
                 self.prediction = Some((*id, p));
             }
@@ -325,6 +350,15 @@ impl Live {
             (_, Some(Ok(p))) => p,
             _ => &[],
         }
+    }
+
+    /// The reset-instant probe's result, once done (for the current build and law).
+    pub fn probe(&self) -> Option<&ProbeResult> {
+        self.probe_done.as_ref()
+    }
+
+    pub fn probe_running(&self) -> bool {
+        self.probe.running()
     }
 
     pub fn sim_points_running(&self) -> bool {

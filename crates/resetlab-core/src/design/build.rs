@@ -248,6 +248,27 @@ impl BuiltDesign {
         self.general.as_deref()
     }
 
+    /// The same loop with its gain multiplied by `factor` (k_p of a paper loop, a gain after a
+    /// general loop's plant; no rule is applied again): a perturbation, e.g. to watch the reset
+    /// instants move where σ_t is large.
+    pub fn with_loop_gain(&self, factor: f64) -> Result<BuiltDesign> {
+        if !(factor.is_finite() && factor > 0.0) {
+            return Err(crate::Error::Infeasible(format!(
+                "a loop gain factor must be a positive number, got {factor}"
+            )));
+        }
+        let mut b = self.clone();
+        match &self.general {
+            Some(g) => {
+                let mut g = GeneralLoop::clone(g);
+                g.plant.push(StateSpace::gain(factor))?;
+                b.general = Some(Arc::new(g));
+            }
+            None => b.kp *= factor,
+        }
+        Ok(b)
+    }
+
     /// The CgLp part after the element: D(s) with its low-pass, or the 2nd-order low-pass alone.
     pub fn lead_state_space(&self) -> Result<StateSpace> {
         Ok(self.lead_ss.clone())

@@ -69,6 +69,9 @@ pub struct TriggerReliability {
     /// Where they lie, as phase offsets from q₁'s zero (rad; θ = ωt): the reset instants move by
     /// these divided by ω.
     pub crossing_offsets: Vec<f64>,
+    /// θ = ωt ∈ [0, 2π) where q₁ falls through zero (r = sin ωt): the nominal reset; the
+    /// predicted ones are at it plus `crossing_offsets`, and π later (0 without a first harmonic).
+    pub first_zero_phase: f64,
 }
 
 /// Bisection depth limit (cells of π/M·2⁻⁴⁰).
@@ -203,6 +206,7 @@ pub fn trigger_reliability(orders: &[usize], c: &[Complex64]) -> TriggerReliabil
         sigma_d_percent: Err(why),
         crossings_per_half_period: 0,
         crossing_offsets: Vec::new(),
+        first_zero_phase: 0.0,
     };
     let c1 = c.first().copied().unwrap_or(Complex64::ZERO);
     if orders.first() != Some(&1) || !(c1.norm() > 0.0 && c1.norm().is_finite()) {
@@ -293,6 +297,7 @@ pub fn trigger_reliability(orders: &[usize], c: &[Complex64]) -> TriggerReliabil
         sigma_d_percent: sigma_d,
         crossings_per_half_period: s.zeros.len(),
         crossing_offsets: s.zeros.iter().map(|&z| z - 0.5 * PI).collect(),
+        first_zero_phase: (th + 0.5 * PI).rem_euclid(2.0 * PI),
     }
 }
 

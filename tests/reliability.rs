@@ -1,0 +1,119 @@
+//! The data analyses in the app (egui_kittest): θ_N in the Results view (the verdict of
+//! docs/conventions.md's table), σ₂, σ_t, σ_d and Ψ under the closed-loop plot (finite or absent
+//! with a reason, the unreliable bands where σ_d > 100 %), and the reset-instant probe, whose
+//! exact simulation puts the resets where the prediction does where σ_t ≈ 0.
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use resetlab::app::ResetLabApp;
+use resetlab::state::Tab;
+use resetlab_core::stability::ThetaVerdict;
+
+mod common;
+
+use common::harness;
+
+fn app_on(preset: &str, tab: Tab) -> Harness<'static, ResetLabApp> {
+    let mut app = ResetLabApp::default();
+    app.load_preset(preset);
+    app.state.shared.tab = tab;
+    harness(app)
+}
+
+#[test]
+fn results_show_theta_n_with_both_tests() {
+    for (preset, verdict) in [
+        ("toolbox-aggressive-cs", ThetaVerdict::Holds),
+        ("pci-stage", ThetaVerdict::NotProven),
+        ("set1-fosre", ThetaVerdict::NotApplicable),
+    ] {
+        let h = app_on(preset, Tab::Results);
+        let c = h.state().store.checks().expect("checks");
+        let t = c.theta.as_ref().expect("θ_N evaluated");
+        assert_eq!(t.verdict, verdict, "{preset}: {}", t.reason);
+        assert!(h
+            .query_all_by_label_contains("θ_N (sufficient)")
+            .next()
+            .is_some());
+        if verdict != ThetaVerdict::NotApplicable {
+            let s = t.summary.as_ref().expect("summary");
+            assert_eq!(s.arc_deg < 180.0, verdict == ThetaVerdict::Holds);
+            assert!(h
+                .query_all_by_label_contains("branch-free test")
+                .next()
+                .is_some());
+        }
+    }
+}
+
+#[test]
+fn the_closed_loop_view_shows_sigma_t_sigma_d_and_psi() {
+    let h = app_on("toolbox-aggressive-cs", Tab::ClosedLoop);
+    let Some(Ok(p)) = h.state().store.live.prediction() else {
+        panic!("no prediction")
+    };
+    let r = p.reliability.as_ref().expect("reliability");
+    assert_eq!(r.f_hz.len(), p.f_hz.len());
+    for k in 0..r.f_hz.len() {
+        for v in [r.sigma_t[k], r.sigma_d[k]].into_iter().flatten() {
+            assert!(v.is_finite() && v >= 0.0);
+        }
+        assert_eq!(
+            r.sigma_t[k].is_none() || r.sigma_d[k].is_none(),
+            r.absent[k].is_some()
+        );
+        // Two resets per predicted zero per half period.
+        assert_eq!(r.predicted_ms[k].len(), 2 * r.offsets_ms[k].len());
+    }
+    // The toolbox's aggressive loop has extra crossings at low frequencies: shaded.
+    assert!(!r.unreliable.is_empty());
+    let psi = r.psi.as_ref().expect("Ψ");
+    assert!(psi.psi_db.iter().flatten().all(|v| v.is_finite()));
+    assert!(h
+        .query_all_by_label_contains("Reliability of the reset trigger")
+        .next()
+        .is_some());
+}
+
+#[test]
+fn the_probe_simulates_the_resets_where_the_prediction_puts_them() {
+    let mut h = app_on("toolbox-aggressive-cs", Tab::ClosedLoop);
+    // 400 Hz: σ_t ≈ 0 (two clean crossings).
+    let f = 400.0;
+    h.state_mut().state.probe_hz = Some(f);
+    for _ in 0..200 {
+        h.run();
+        if h.state().store.live.probe().is_some() {
+            break;
+        }
+    }
+    let probe = h.state().store.live.probe().expect("the probe ran").clone();
+    assert_eq!(probe.f_hz, f);
+    let sim = probe.nominal_ms.as_ref().expect("a steady state");
+    let pert = probe
+        .perturbed_ms
+        .as_ref()
+        .expect("a perturbed steady state");
+    assert_eq!(sim.len(), 2, "{sim:?}");
+    assert_eq!(pert.len(), 2);
+    // The prediction at the nearest grid point of the view.
+    let Some(Ok(p)) = h.state().store.live.prediction() else {
+        panic!("no prediction")
+    };
+    let r = p.reliability.as_ref().expect("reliability");
+    let k = (0..r.f_hz.len())
+        .min_by(|&i, &j| (r.f_hz[i] - f).abs().total_cmp(&(r.f_hz[j] - f).abs()))
+        .expect("grid");
+    let period_ms = 1e3 / r.f_hz[k];
+    let predicted = &r.predicted_ms[k];
+    assert_eq!(predicted.len(), 2);
+    // Where σ_t ≈ 0 the two-reset prediction is exact up to its harmonics' truncation and the
+    // grid point's distance from 400 Hz (under 1.6 % in log f: the phase of q₁ moves little).
+    for (s, q) in sim.iter().zip(predicted) {
+        let d = (s - q).rem_euclid(period_ms);
+        let d = d.min(period_ms - d);
+        assert!(d < 0.02 * period_ms, "simulated {s} ms, predicted {q} ms");
+    }
+    let moved = probe.moved_ms().expect("both ran");
+    assert!(moved.is_finite() && moved < 0.05 * period_ms, "{moved}");
+}
