@@ -237,3 +237,54 @@ fn sigma_d_tells_one_clean_crossing_from_extra_ones() {
     let r = trigger_reliability(&orders, &[Complex64::ZERO, Complex64::new(1.0, 0.0)]);
     assert_eq!(r.sigma_t_percent, Err(SigmaAbsent::NoFirstHarmonic));
 }
+
+#[test]
+fn a_measured_plant_gives_the_models_sigmas_within_its_interpolation() {
+    // The toolbox's aggressive loop with its plant e^{−sτ}/s² as 5,000 log-spaced FRF points
+    // (0.01 Hz … 100 kHz: the spline's error is ~1e-8 there): σ_t and σ_d as the model's, every
+    // number finite or absent with a reason.
+    use crate::catalogue::FactorSpec;
+    use crate::design::Block;
+    use crate::frf::FrfData;
+    let design = presets::preset("toolbox-aggressive-cs").unwrap();
+    let n = 5000;
+    let f_hz: Vec<f64> = (0..n)
+        .map(|k| 0.01 * 1e7f64.powf(k as f64 / (n - 1) as f64))
+        .collect();
+    let values = f_hz
+        .iter()
+        .map(|&f| {
+            let s = Complex64::new(0.0, 2.0 * PI * f);
+            (-s * 0.5e-3).exp() / (s * s)
+        })
+        .collect();
+    let data = FrfData::new("mass+delay", f_hz, values).unwrap();
+    let measured = design
+        .with_plant(Block::of(FactorSpec::Frf(data)))
+        .unwrap()
+        .build()
+        .unwrap();
+    let model = design.build().unwrap();
+    let w = log_grid_hz(2.0, 900.0, 25);
+    let rel = |b: &crate::design::BuiltDesign| {
+        let lure = LureForm::from_design(b).unwrap();
+        reliability(&lure, &hosisf(&lure, &w, 31).unwrap())
+    };
+    let (a, b) = (rel(&model), rel(&measured));
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert_eq!(
+            x.crossings_per_half_period, y.crossings_per_half_period,
+            "{k}"
+        );
+        for (p, q) in [
+            (x.sigma_t_percent, y.sigma_t_percent),
+            (x.sigma_d_percent, y.sigma_d_percent),
+        ] {
+            match (p, q) {
+                (Ok(p), Ok(q)) => assert!((p - q).abs() < 1e-4, "{k}: {p} vs {q}"),
+                (Err(p), Err(q)) => assert_eq!(p, q),
+                other => panic!("{k}: {other:?}"),
+            }
+        }
+    }
+}

@@ -289,6 +289,40 @@ pub fn run_case(rng: &mut Rng) -> Result<(), Failure> {
         }
         Err(e) => message(&e)?,
     }
+    // The closed-loop prediction and its data analyses: σ_t, σ_d finite or absent with a
+    // reason, Ψ finite or ∞ (no harmonics), never NaN.
+    match resetlab_core::hosisf::LureForm::from_design(&b)
+        .and_then(|l| resetlab_core::hosisf::hosisf(&l, &freqs, 15).map(|r| (l, r)))
+    {
+        Ok((lure, r)) => {
+            finite(
+                "closed-loop prediction",
+                r.pseudo_sensitivity
+                    .iter()
+                    .chain(&r.sigma2_percent)
+                    .chain(&r.df_sensitivity_abs)
+                    .copied(),
+            )?;
+            for rel in resetlab_core::hosisf::reliability(&lure, &r) {
+                finite(
+                    "σ_t, σ_d",
+                    [rel.sigma_t_percent, rel.sigma_d_percent]
+                        .into_iter()
+                        .flatten()
+                        .chain(rel.crossing_offsets.iter().copied()),
+                )?;
+            }
+            match resetlab_core::hosisf::psi_bound(&r, 0.15) {
+                Ok(p) => {
+                    if p.iter().any(|x| x.is_nan()) {
+                        return Err(Failure("NaN Ψ".into()));
+                    }
+                }
+                Err(e) => message(&e)?,
+            }
+        }
+        Err(e) => message(&e)?,
+    }
     if let Some(el) = &b.element {
         match lemma1(el) {
             Ok(r) => {
