@@ -21,7 +21,9 @@
 //! - `margins`: first-harmonic loop, crossover and phase margins ([`Margins`]);
 //! - [`catalogue`]: every element kind, design parameter and block factor with its parameters
 //!   (also `resetlab_core::catalogue`); the element kinds' realisations
-//!   ([`ElementSpec::build`]), get/set by name and [`Design::apply`] live there.
+//!   ([`ElementSpec::build`]), get/set by name and [`Design::apply`] live there;
+//! - `shaping_filter`: the trigger filter C_s designed for a phase peak ([`design_cs`], the
+//!   toolbox's `design_Cs_maxPhase` problem).
 
 mod build;
 pub mod catalogue;
@@ -35,6 +37,9 @@ mod margins;
 mod overrides;
 mod rules;
 mod schema;
+mod shaping_filter;
+#[cfg(test)]
+mod shaping_filter_tests;
 
 pub use build::{BuiltDesign, HosidfOf};
 pub(crate) use general::chain_of;
@@ -42,6 +47,10 @@ pub use general::{GeneralLoop, LoopChains, MAX_BLOCK_STATES, MAX_LOOP_STATES};
 pub use lead::{Lead, LeadKind};
 pub use margins::Margins;
 pub use overrides::{Override, OVERRIDE_PARAMS};
+pub use shaping_filter::{
+    cs_residuals, design_cs, CsDesign, CsDesignSpec, CsFilter, CsResiduals, CsVerdict,
+    CS_BAND_DECADES, CS_MAX_ORDER, CS_MIN_DAMPING, CS_ROOT_SPAN, CS_TOLERANCE,
+};
 pub use schema::{
     Block, CglpSpec, ControllerSpec, Design, ElementSpec, LoopSpec, PlantSpec, GENERAL_VERSION,
 };
