@@ -41,7 +41,7 @@
 //! problem without a solution is said so, with the point nearest to k_∞ and the k_∞ reached
 //! (the toolbox's own example, p = 2, k_∞ = 0.3, ω_pk = 3.24 ω_r, reaches only k_∞ ≥ 0.589).
 
-mod candidate;
+pub(super) mod candidate;
 
 use num_complex::Complex64;
 
