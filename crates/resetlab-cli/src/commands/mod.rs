@@ -6,6 +6,7 @@ pub mod check;
 pub mod closed_loop;
 pub mod crone;
 pub mod design;
+pub mod design_cs;
 pub mod figures;
 pub mod fit;
 pub mod frf;
@@ -67,6 +68,8 @@ pub enum Command {
     Frf(frf::FrfArgs),
     /// A rational model (vector fitting) of measured FRF data, with its error over frequency.
     Fit(fit::FitArgs),
+    /// The trigger's shaping filter C_s with its phase maximum at a frequency (the toolbox's design_Cs_maxPhase problem), as a loop block.
+    DesignCs(design_cs::DesignCsArgs),
     /// Print the command reference as markdown (docs/cli.md is this output).
     #[command(hide = true)]
     HelpMarkdown,
@@ -91,6 +94,7 @@ pub const DOCS: &[(&str, Doc)] = &[
     ("figures", figures::DOC),
     ("frf", frf::DOC),
     ("fit", fit::DOC),
+    ("design-cs", design_cs::DOC),
 ];
 
 /// Where a command's output goes: stdout in the binary, a value in tests.
@@ -118,6 +122,7 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
             Ok(())
         }
         Command::Fit(a) => sink.emit(&fit::run(a)?),
+        Command::DesignCs(a) => sink.emit(&design_cs::run(a)?),
         Command::HelpMarkdown => {
             print!("{}", crate::docs::markdown(Cli::command(), DOCS));
             Ok(())

@@ -47,10 +47,10 @@ pub use general::{GeneralLoop, LoopChains, MAX_BLOCK_STATES, MAX_LOOP_STATES};
 pub use lead::{Lead, LeadKind};
 pub use margins::Margins;
 pub use overrides::{Override, OVERRIDE_PARAMS};
+pub use schema::{
+    Block, CglpSpec, ControllerSpec, Design, ElementSpec, LoopSpec, PlantSpec, GENERAL_VERSION,
+};
 pub use shaping_filter::{
     cs_residuals, design_cs, CsDesign, CsDesignSpec, CsFilter, CsResiduals, CsVerdict,
     CS_BAND_DECADES, CS_MAX_ORDER, CS_MIN_DAMPING, CS_ROOT_SPAN, CS_TOLERANCE,
-};
-pub use schema::{
-    Block, CglpSpec, ControllerSpec, Design, ElementSpec, LoopSpec, PlantSpec, GENERAL_VERSION,
 };

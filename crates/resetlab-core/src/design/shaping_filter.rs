@@ -81,7 +81,10 @@ pub enum CsVerdict {
     /// No C_s meets every constraint: `residual` is the least-infeasible point's largest
     /// violation ([`CsResiduals::max_violation`]; ∞ where there is no point at all), `message`
     /// says which constraint cannot be met and what was reached.
-    Infeasible { residual: f64, message: String },
+    Infeasible {
+        residual: f64,
+        message: String,
+    },
 }
 
 /// Every constraint of the problem evaluated from the coefficients (each ≈ 0 or of the sign
@@ -109,7 +112,13 @@ pub struct CsResiduals {
 impl CsResiduals {
     /// The largest violation of any constraint (0 when all hold).
     pub fn max_violation(&self) -> f64 {
-        let pos = |v: f64| if v.is_nan() { f64::INFINITY } else { v.max(0.0) };
+        let pos = |v: f64| {
+            if v.is_nan() {
+                f64::INFINITY
+            } else {
+                v.max(0.0)
+            }
+        };
         self.eq
             .iter()
             .map(|v| pos(v.abs()))
@@ -221,7 +230,8 @@ pub fn design_cs(spec: &CsDesignSpec) -> Result<CsDesign> {
     let Some(u) = found.best.as_ref().or(found.nearest.as_ref()) else {
         return Ok(design);
     };
-    let s = split(spec.order, nu, u).ok_or_else(|| Error::Infeasible("lost the C_s found".into()))?;
+    let s =
+        split(spec.order, nu, u).ok_or_else(|| Error::Infeasible("lost the C_s found".into()))?;
     let (zeros, poles) = s.zeros_poles(nu);
     let filter = CsFilter {
         a: from_roots(&zeros),
@@ -230,7 +240,10 @@ pub fn design_cs(spec: &CsDesignSpec) -> Result<CsDesign> {
     };
     fill(&mut design, filter)?;
     if found.best.is_some() {
-        let worst = design.residuals.as_ref().map_or(f64::INFINITY, |r| r.max_violation());
+        let worst = design
+            .residuals
+            .as_ref()
+            .map_or(f64::INFINITY, |r| r.max_violation());
         design.verdict = if worst <= CS_TOLERANCE {
             CsVerdict::Feasible
         } else {
@@ -329,7 +342,9 @@ pub fn cs_residuals(a: &[f64], b: &[f64], spec: &CsDesignSpec) -> Result<CsResid
         slope,
         curvature,
         band_excess: excess,
-        min_damping: all().map(|r| -r.re / r.norm()).fold(f64::INFINITY, f64::min),
+        min_damping: all()
+            .map(|r| -r.re / r.norm())
+            .fold(f64::INFINITY, f64::min),
         root_decades: all()
             .map(|r| (r.norm() / nu).log10().abs())
             .fold(0.0, f64::max),
@@ -379,7 +394,10 @@ fn order_one(spec: &CsDesignSpec) -> Result<CsDesign> {
             w_r: spec.w_r,
         };
         fill(&mut design, filter)?;
-        let residual = design.residuals.as_ref().map_or(f64::INFINITY, |r| r.max_violation());
+        let residual = design
+            .residuals
+            .as_ref()
+            .map_or(f64::INFINITY, |r| r.max_violation());
         design.verdict = CsVerdict::Infeasible {
             residual,
             message: format!(

@@ -3,8 +3,8 @@
 //! a dense grid search over the same free coefficients, the toolbox's example, order 1's closed
 //! form and bad input.
 
-use super::*;
 use super::shaping_filter::candidate;
+use super::*;
 use crate::catalogue::FactorSpec;
 use crate::error::Error;
 use num_complex::Complex64;
@@ -23,7 +23,9 @@ fn spec(order: usize, nu: f64, k_inf: f64, cap_deg: Option<f64>) -> CsDesignSpec
 }
 
 fn poly(c: &[f64], x: Complex64) -> Complex64 {
-    c.iter().rev().fold(Complex64::new(0.0, 0.0), |v, &ck| v * x + ck)
+    c.iter()
+        .rev()
+        .fold(Complex64::new(0.0, 0.0), |v, &ck| v * x + ck)
 }
 
 fn cs(a: &[f64], b: &[f64], nu: f64) -> Complex64 {
@@ -108,7 +110,10 @@ fn feasible_designs_hold_every_constraint_to_1e6() {
         let phi = d.phase_at_peak.unwrap();
         let v = independent_violation(&f.a, &f.b, &s, phi);
         let own = d.residuals.as_ref().unwrap().max_violation();
-        println!("p={p} ν={nu} k={k} cap={cap:?}: φ = {:.6}°, violation {v:e} (own {own:e})", phi.to_degrees());
+        println!(
+            "p={p} ν={nu} k={k} cap={cap:?}: φ = {:.6}°, violation {v:e} (own {own:e})",
+            phi.to_degrees()
+        );
         assert!(v <= 1e-6 && own <= 1e-6);
         // The phase reported is the unwrapped phase: equal to the principal value here.
         assert!((cs(&f.a, &f.b, nu).arg() - phi).abs() < 1e-12);
@@ -137,13 +142,17 @@ fn p2_closed_form(nu: f64, k: f64, u: f64) -> Option<([f64; 3], [f64; 3], f64)> 
 /// (60 steps), each root kept if it meets every constraint (independently checked); the best
 /// phase and its coefficients.
 fn p2_grid(nu: f64, k: f64, cap: Option<f64>) -> Option<(f64, [f64; 3], [f64; 3])> {
-    let mut us: Vec<f64> = (0..200_000).map(|i| -40.0 + 42.9 * i as f64 / 200_000.0).collect();
+    let mut us: Vec<f64> = (0..200_000)
+        .map(|i| -40.0 + 42.9 * i as f64 / 200_000.0)
+        .collect();
     us.extend((0..=22_000).map(|i| 3.0 - 10f64.powf(-1.0 - 11.0 * i as f64 / 22_000.0)));
     let f = |u: f64| p2_closed_form(nu, k, u).map(|v| v.2);
     let mut best: Option<(f64, [f64; 3], [f64; 3])> = None;
     for pair in us.windows(2) {
         let (mut lo, mut hi) = (pair[0], pair[1]);
-        let (Some(mut flo), Some(fhi)) = (f(lo), f(hi)) else { continue };
+        let (Some(mut flo), Some(fhi)) = (f(lo), f(hi)) else {
+            continue;
+        };
         if (flo < 0.0) == (fhi < 0.0) || !flo.is_finite() || !fhi.is_finite() {
             continue;
         }
@@ -156,7 +165,9 @@ fn p2_grid(nu: f64, k: f64, cap: Option<f64>) -> Option<(f64, [f64; 3], [f64; 3]
                 hi = m;
             }
         }
-        let Some((a, b, res)) = p2_closed_form(nu, k, 0.5 * (lo + hi)) else { continue };
+        let Some((a, b, res)) = p2_closed_form(nu, k, 0.5 * (lo + hi)) else {
+            continue;
+        };
         let stable = a.iter().chain(&b).all(|v| *v > 0.0)
             && a[1] / (2.0 * a[2].sqrt()) >= CS_MIN_DAMPING
             && b[1] / (2.0 * b[2].sqrt()) >= CS_MIN_DAMPING;
@@ -169,7 +180,9 @@ fn p2_grid(nu: f64, k: f64, cap: Option<f64>) -> Option<(f64, [f64; 3], [f64; 3]
         let curv = (cs(&a, &b, nu * d.exp()) / cs(&a, &b, nu)).arg()
             - (cs(&a, &b, nu) / cs(&a, &b, nu * (-d).exp())).arg();
         let band = (0..=400)
-            .map(|i| (cs(&a, &b, nu * 10f64.powf(-0.6 + 1.2 * i as f64 / 400.0)) / cs(&a, &b, nu)).arg())
+            .map(|i| {
+                (cs(&a, &b, nu * 10f64.powf(-0.6 + 1.2 * i as f64 / 400.0)) / cs(&a, &b, nu)).arg()
+            })
             .fold(f64::NEG_INFINITY, f64::max);
         let capped = cap.is_none_or(|c| phi <= c);
         if curv < 0.0 && band <= 1e-12 && capped && best.is_none_or(|b| phi > b.0) {
@@ -194,7 +207,10 @@ fn order_two_phase_is_at_least_the_grid_search_and_is_its_closed_form() {
         let d = design_cs(&spec(2, nu, k, cap)).unwrap();
         let grid = p2_grid(nu, k, cap.map(f64::to_radians));
         let Some((gphi, ga, gb)) = grid else {
-            println!("p=2 ν={nu} k={k} cap={cap:?}: no solution on the grid; design {:?}", d.verdict);
+            println!(
+                "p=2 ν={nu} k={k} cap={cap:?}: no solution on the grid; design {:?}",
+                d.verdict
+            );
             assert!(!d.feasible());
             continue;
         };
@@ -209,7 +225,12 @@ fn order_two_phase_is_at_least_the_grid_search_and_is_its_closed_form() {
         assert!(phi >= gphi - 1e-9);
         let f = d.filter.unwrap();
         for (x, y) in f.a.iter().zip(&ga).chain(f.b.iter().zip(&gb)) {
-            assert!((x - y).abs() <= 1e-7 * y.abs().max(1.0), "{:?} {:?} vs {ga:?} {gb:?}", f.a, f.b);
+            assert!(
+                (x - y).abs() <= 1e-7 * y.abs().max(1.0),
+                "{:?} {:?} vs {ga:?} {gb:?}",
+                f.a,
+                f.b
+            );
         }
     }
     assert!(feasible >= 3);
@@ -284,7 +305,8 @@ fn order_three_phase_is_at_least_a_dense_grid_search() {
                         let (a, b) = (candidate::from_roots(&z), candidate::from_roots(&q));
                         let ph = cs(&a, &b, nu).arg();
                         if ph > best && (sp.ln_k - k.ln()).abs() < 1e-9 {
-                            let ok = std::panic::catch_unwind(|| independent_violation(&a, &b, &s, ph));
+                            let ok =
+                                std::panic::catch_unwind(|| independent_violation(&a, &b, &s, ph));
                             if ok.is_ok_and(|v| v <= 1e-6) {
                                 best = ph;
                             }
@@ -295,7 +317,11 @@ fn order_three_phase_is_at_least_a_dense_grid_search() {
             prev = g.map(|g| (w(j), g));
         }
     }
-    println!("p=3: design {:.6}°, grid {:.6}°", phi.to_degrees(), best.to_degrees());
+    println!(
+        "p=3: design {:.6}°, grid {:.6}°",
+        phi.to_degrees(),
+        best.to_degrees()
+    );
     assert!(best.is_finite() && phi >= best - 1e-9);
 }
 
@@ -328,12 +354,17 @@ fn the_block_is_the_filter_in_s() {
     let d = design_cs(&spec(2, 3.24, 0.8, None)).unwrap();
     let f = d.filter.as_ref().unwrap();
     let block = d.block().unwrap();
-    let [factor] = block.factors.as_slice() else { panic!("one factor") };
+    let [factor] = block.factors.as_slice() else {
+        panic!("one factor")
+    };
     assert!(matches!(factor, FactorSpec::Tf { .. }));
     for w in [0.1, 1.0, 30.0, W_R, 3.24 * W_R, 1e4] {
         let want = cs(&f.a, &f.b, w / W_R);
         let got = factor.response(w);
-        assert!((got - want).norm() <= 1e-12 * want.norm(), "{w}: {got} vs {want}");
+        assert!(
+            (got - want).norm() <= 1e-12 * want.norm(),
+            "{w}: {got} vs {want}"
+        );
         assert!((f.response(w) - want).norm() <= 1e-14 * want.norm());
     }
 }
@@ -342,22 +373,54 @@ fn the_block_is_the_filter_in_s() {
 fn bad_input_is_an_error() {
     let ok = spec(2, 3.24, 0.8, None);
     let bad = [
-        CsDesignSpec { order: 0, ..ok.clone() },
-        CsDesignSpec { order: 4, ..ok.clone() },
-        CsDesignSpec { w_r: f64::NAN, ..ok.clone() },
-        CsDesignSpec { w_r: 0.0, ..ok.clone() },
-        CsDesignSpec { w_pk: -1.0, ..ok.clone() },
-        CsDesignSpec { w_pk: f64::INFINITY, ..ok.clone() },
-        CsDesignSpec { k_inf: 0.0, ..ok.clone() },
-        CsDesignSpec { k_inf: -0.3, ..ok.clone() },
-        CsDesignSpec { k_inf: f64::NAN, ..ok.clone() },
-        CsDesignSpec { phase_cap: Some(f64::NAN), ..ok.clone() },
+        CsDesignSpec {
+            order: 0,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            order: 4,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            w_r: f64::NAN,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            w_r: 0.0,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            w_pk: -1.0,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            w_pk: f64::INFINITY,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            k_inf: 0.0,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            k_inf: -0.3,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            k_inf: f64::NAN,
+            ..ok.clone()
+        },
+        CsDesignSpec {
+            phase_cap: Some(f64::NAN),
+            ..ok.clone()
+        },
     ];
     for s in bad {
         let e = design_cs(&s).unwrap_err();
         assert!(!e.to_string().is_empty());
     }
-    assert!(matches!(cs_residuals(&[1.0], &[1.0, 2.0, 3.0], &ok), Err(Error::Dimension(_))));
+    assert!(matches!(
+        cs_residuals(&[1.0], &[1.0, 2.0, 3.0], &ok),
+        Err(Error::Dimension(_))
+    ));
     assert!(cs_residuals(&[1.0, f64::NAN, 1.0], &[1.0, 2.0, 3.0], &ok).is_err());
 }
-

@@ -41,7 +41,11 @@ impl Found {
     /// The reason for an infeasible verdict, on one line.
     pub fn message(&self, spec: &CsDesignSpec) -> String {
         let (p, k) = (spec.order, spec.k_inf);
-        let cap = if spec.phase_cap.is_some() { ", below the cap" } else { "" };
+        let cap = if spec.phase_cap.is_some() {
+            ", below the cap"
+        } else {
+            ""
+        };
         let head = format!(
             "no order-{p} C_s has its phase maximum at ω_pk = {:.6} ω_r with k_∞ = {k}",
             self.nu
@@ -349,4 +353,3 @@ fn nelder_mead(f: &mut impl FnMut(&[f64]) -> f64, x0: &[f64], step: f64, max_eva
         }
     }
 }
-
