@@ -62,7 +62,7 @@ fn the_result_meets_its_constraints_and_its_block_is_the_filter() {
         for (kk, ak) in a.iter().enumerate() {
             for (l, bl) in b.iter().enumerate() {
                 if kk + l == 2 * m - 2 || kk + l == 2 * m - 1 {
-                    e += ak * bl * if l % 2 == 0 { 1.0 } else { -1.0 };
+                    e += ak * bl * if l.is_multiple_of(2) { 1.0 } else { -1.0 };
                 }
             }
         }

@@ -322,7 +322,7 @@ pub fn cs_residuals(a: &[f64], b: &[f64], spec: &CsDesignSpec) -> Result<CsResid
     let mut c = vec![0.0; 2 * p + 1];
     for (k, ak) in a.iter().enumerate() {
         for (l, bl) in b.iter().enumerate() {
-            c[k + l] += ak * bl * if l % 2 == 0 { 1.0 } else { -1.0 };
+            c[k + l] += ak * bl * if l.is_multiple_of(2) { 1.0 } else { -1.0 };
         }
     }
     let eq = (1..=p).map(|m| c[2 * m - 2] + c[2 * m - 1]).collect();

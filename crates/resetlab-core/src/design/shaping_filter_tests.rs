@@ -61,14 +61,14 @@ fn dk_roots(c: &[f64]) -> Vec<Complex64> {
 fn independent_violation(a: &[f64], b: &[f64], s: &CsDesignSpec, phi: f64) -> f64 {
     let p = s.order;
     let nu = s.w_pk / s.w_r;
-    let sgn = |l: usize| if l % 2 == 0 { 1.0 } else { -1.0 };
+    let sgn = |l: usize| if l.is_multiple_of(2) { 1.0 } else { -1.0 };
     let mut worst: f64 = 0.0;
     for m in 1..=p {
         let mut e = 0.0;
-        for k in 0..=p {
-            for l in 0..=p {
+        for (k, ak) in a.iter().enumerate() {
+            for (l, bl) in b.iter().enumerate() {
                 if k + l == 2 * m - 2 || k + l == 2 * m - 1 {
-                    e += a[k] * b[l] * sgn(l);
+                    e += ak * bl * sgn(l);
                 }
             }
         }
@@ -128,7 +128,7 @@ fn feasible_designs_hold_every_constraint_to_1e6() {
 fn p2_closed_form(nu: f64, k: f64, u: f64) -> Option<([f64; 3], [f64; 3], f64)> {
     let c = u / (nu * nu);
     let h = (1.0 - u).powi(2) / ((3.0 - u) * nu.powi(4));
-    if !(h > 0.0) {
+    if h.is_nan() || h <= 0.0 {
         return None;
     }
     let (a2, b2) = ((h * k).sqrt(), (h / k).sqrt());

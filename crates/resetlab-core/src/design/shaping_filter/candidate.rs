@@ -64,7 +64,7 @@ pub fn p_coefficients(p: usize, nu: f64, u: &[f64]) -> Option<Vec<f64>> {
     let mut even = Vec::with_capacity(p);
     even.push(1.0);
     even.extend_from_slice(u);
-    let sign = |j: usize| if j % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = |j: usize| if j.is_multiple_of(2) { 1.0 } else { -1.0 };
     let r: f64 = even.iter().enumerate().map(|(j, v)| sign(j) * v).sum();
     let nr1: f64 = even
         .iter()

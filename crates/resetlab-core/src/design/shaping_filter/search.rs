@@ -215,7 +215,7 @@ impl Search {
     /// −D₀ < w < −R₀ (R < 0 < D), negative for w > max(−R₀, −D₀); elsewhere h ≤ 0.
     fn inner(&mut self, outer: &[f64], n: usize) -> Option<f64> {
         let p = self.p;
-        let sign = |j: usize| if j % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = |j: usize| if j.is_multiple_of(2) { 1.0 } else { -1.0 };
         let mut even = vec![1.0];
         even.extend_from_slice(outer);
         let r0: f64 = even.iter().enumerate().map(|(j, v)| sign(j) * v).sum();
