@@ -56,7 +56,7 @@ fn dk_roots(c: &[f64]) -> Vec<Complex64> {
 }
 
 /// The largest violation of every constraint, evaluated here: Eq_m as the toolbox writes them,
-/// k_∞, dφ/d ln ν = 0 and d²φ/d(ln ν)² < 0 by finite differences, φ ≤ φ(ν_pk) on 2001 points of
+/// k_∞, dφ/d ln ν = 0 and d²φ/d(ln ν)² < 0 by extrapolated central differences, φ ≤ φ(ν_pk) on 2001 points of
 /// the band, the cap, and stability with damping ≥ 0.02 from Durand–Kerner roots.
 fn independent_violation(a: &[f64], b: &[f64], s: &CsDesignSpec, phi: f64) -> f64 {
     let p = s.order;
@@ -75,12 +75,17 @@ fn independent_violation(a: &[f64], b: &[f64], s: &CsDesignSpec, phi: f64) -> f6
         worst = worst.max(e.abs());
     }
     worst = worst.max((a[p] / b[p] / s.k_inf - 1.0).abs());
-    let d: f64 = 1e-4;
     let at = |f: f64| cs(a, b, nu * f);
-    let up = (at(d.exp()) / at(1.0)).arg();
-    let down = (at(1.0) / at((-d).exp())).arg();
-    worst = worst.max(((up + down) / (2.0 * d)).abs() - 1e-7); // O(d²) difference error
-    assert!(up - down < 0.0, "not a maximum: {}", (up - down) / (d * d));
+    // Central differences in ln ν, Richardson-extrapolated (h = 1e-3, 5e-4): error O(h⁴).
+    let diff = |h: f64| {
+        let up = (at(h.exp()) / at(1.0)).arg();
+        let down = (at(1.0) / at((-h).exp())).arg();
+        ((up + down) / (2.0 * h), (up - down) / (h * h))
+    };
+    let ((s1, c1), (s2, c2)) = (diff(1e-3), diff(5e-4));
+    let (slope, curvature) = ((4.0 * s2 - s1) / 3.0, (4.0 * c2 - c1) / 3.0);
+    worst = worst.max(slope.abs());
+    assert!(curvature < 0.0, "not a maximum: {curvature}");
     for i in 0..=2000 {
         let t = -0.6 + 1.2 * i as f64 / 2000.0;
         worst = worst.max((at(10f64.powf(t)) / at(1.0)).arg());
@@ -423,4 +428,80 @@ fn bad_input_is_an_error() {
         Err(Error::Dimension(_))
     ));
     assert!(cs_residuals(&[1.0, f64::NAN, 1.0], &[1.0, 2.0, 3.0], &ok).is_err());
+}
+
+/// Random problems (p = 1, 2; ω_pk/ω_r over 10^{±4}, k_∞ over 10^{±3}, a cap or none) and the
+/// ends of the frequency range: never a panic, every number finite, a feasible verdict within
+/// tolerance by the independent check, an infeasible one with a message.
+#[test]
+fn random_problems_give_finite_answers() {
+    let mut seed = 0x5eed_u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut cases: Vec<CsDesignSpec> = (0..150)
+        .map(|_| {
+            let w_r = TAU * 10f64.powf(6.0 * rnd() - 3.0);
+            CsDesignSpec {
+                order: 1 + (rnd() * 2.0) as usize,
+                w_r,
+                w_pk: w_r * 10f64.powf(8.0 * rnd() - 4.0),
+                k_inf: 10f64.powf(6.0 * rnd() - 3.0),
+                phase_cap: (rnd() < 0.5).then(|| (200.0 * rnd() - 20.0).to_radians()),
+            }
+        })
+        .collect();
+    let (lo, hi) = (
+        TAU * crate::error::FREQ_MIN_HZ,
+        TAU * crate::error::FREQ_MAX_HZ,
+    );
+    for (w_r, w_pk) in [(lo, hi), (hi, lo), (lo, lo * 3.0), (hi / 3.0, hi)] {
+        cases.push(CsDesignSpec {
+            order: 2,
+            w_r,
+            w_pk,
+            k_inf: 0.5,
+            phase_cap: None,
+        });
+    }
+    let mut feasible = 0;
+    for s in &cases {
+        let d = match design_cs(s) {
+            Ok(d) => d,
+            Err(Error::Frequency { .. }) => continue, // ω_pk drawn outside the accepted range
+            Err(e) => panic!("{s:?}: {e}"),
+        };
+        let finite = |v: f64| assert!(v.is_finite(), "{s:?}: {v}");
+        if let Some(f) = &d.filter {
+            f.a.iter().chain(&f.b).copied().for_each(finite);
+        }
+        d.phase_at_peak.into_iter().chain(d.peak_w).for_each(finite);
+        if let Some(r) = &d.residuals {
+            r.eq.iter()
+                .copied()
+                .chain([r.k_inf, r.slope, r.curvature, r.band_excess])
+                .for_each(finite);
+            [r.min_damping, r.root_decades]
+                .into_iter()
+                .chain(r.cap_excess)
+                .for_each(finite);
+        }
+        match &d.verdict {
+            CsVerdict::Feasible => {
+                feasible += 1;
+                let f = d.filter.as_ref().unwrap();
+                let v = independent_violation(&f.a, &f.b, s, d.phase_at_peak.unwrap());
+                assert!(v <= 1e-6, "{s:?}: {v:e}");
+            }
+            CsVerdict::Infeasible { residual, message } => {
+                assert!(!message.is_empty() && !residual.is_nan());
+                assert!(d.block().is_err());
+            }
+        }
+    }
+    println!("{feasible} of {} feasible", cases.len());
+    assert!(feasible >= 5);
 }
