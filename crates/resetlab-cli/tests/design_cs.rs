@@ -210,7 +210,7 @@ fn bad_input_exits_2_with_one_line() {
     let base = ["design-cs", "--corner-hz", "10", "--peak-hz", "95"];
     for extra in [
         &["--order", "0", "--k-inf", "0.3"][..],
-        &["--order", "4", "--k-inf", "0.3"],
+        &["--order", "5", "--k-inf", "0.3"],
         &["--order", "2", "--k-inf", "0"],
         &["--order", "2", "--k-inf", "-1"],
         &["--order", "2", "--k-inf", "nan"],

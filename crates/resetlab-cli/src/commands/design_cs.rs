@@ -14,7 +14,7 @@ use crate::fail::Fail;
 
 #[derive(Args, Debug, Clone)]
 pub struct DesignCsArgs {
-    /// The order p of A and B (1 … 3).
+    /// The order p of A and B (1 … 4).
     #[arg(long, value_name = "P")]
     pub order: usize,
     /// ω_r (Hz): C_s is a function of x = s/ω_r (the reset element's corner).

@@ -31,9 +31,11 @@
 //! condition gives h. P's 2p roots must split p / p, A taking the left ones and B(−x) the right
 //! ones (the only stable factorisation; a₀ = b₀ = 1 fix the scale), so k_∞ = Π_right|ρ|/Π_left|ρ|.
 //! One equation ln k(Q) = ln k_∞ remains: for p = 2 a scan of Q's coefficient (4001 points) for
-//! sign changes, each bisected to the last bits; for p = 3 the same scan of the top free
-//! coefficient (201 points, 401 in the polish) inside a maximisation over the other (a grid of
-//! 601 points, then Nelder–Mead from its three best points). Every root found is checked against every inequality, the best kept,
+//! sign changes, each bisected to the last bits; for p = 3, 4 the same scan of the top free
+//! coefficient (201 points, 401 in the polish) inside a maximisation over the others (a grid of
+//! 601 points for p = 3, 31 × 31 for p = 4 in coordinates where its solutions are not a thin band,
+//! then Nelder–Mead from the three best). Every root found is checked against every inequality,
+//! the best kept,
 //! and the result evaluated afresh from its coefficients ([`cs_residuals`]).
 //!
 //! **Infeasible.** p = 1 is closed form: a₁ = k/(1 − k), b₁ = 1/(1 − k) (stable for 0 < k < 1),
@@ -54,10 +56,9 @@ use candidate::{band_excess, from_roots, phase, poly_roots, slope_curvature, spl
 
 mod search;
 
-/// Highest order p the designer takes (the toolbox's example uses 2). At p = 4 the solutions
-/// form a thin band in a 2-D search space that a grid does not reliably meet: refused rather
-/// than declared infeasible by a miss.
-pub const CS_MAX_ORDER: usize = 3;
+/// Highest order p the designer takes (the toolbox's example uses 2, its documentation 4).
+/// Above it the search space has three or more dimensions, which its grids do not cover.
+pub const CS_MAX_ORDER: usize = 4;
 
 /// What to design: rad/s; the phase cap in rad.
 #[derive(Debug, Clone, PartialEq)]
@@ -356,7 +357,7 @@ fn validate(spec: &CsDesignSpec) -> Result<()> {
     if !(1..=CS_MAX_ORDER).contains(&spec.order) {
         return Err(Error::Parameter {
             name: Param::Named("C_s order p"),
-            requirement: "must be an integer in 1 … 3",
+            requirement: "must be an integer in 1 … 4",
             value: spec.order as f64,
         });
     }

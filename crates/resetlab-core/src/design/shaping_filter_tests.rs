@@ -107,16 +107,19 @@ fn feasible_designs_hold_every_constraint_to_1e6() {
         (2, 9.5, 0.3, Some(15.0)),
         (3, 3.24, 0.3, Some(15.0)),
         (3, 2.6, 0.3, None),
+        (4, 9.5, 0.3, Some(60.0)),
     ] {
         let s = spec(p, nu, k, cap);
+        let t = std::time::Instant::now();
         let d = design_cs(&s).unwrap();
+        let took = t.elapsed();
         assert!(d.feasible(), "{p} {nu} {k}: {:?}", d.verdict);
         let f = d.filter.as_ref().unwrap();
         let phi = d.phase_at_peak.unwrap();
         let v = independent_violation(&f.a, &f.b, &s, phi);
         let own = d.residuals.as_ref().unwrap().max_violation();
         println!(
-            "p={p} ν={nu} k={k} cap={cap:?}: φ = {:.6}°, violation {v:e} (own {own:e})",
+            "p={p} ν={nu} k={k} cap={cap:?}: φ = {:.6}°, violation {v:e} (own {own:e}), {took:?}",
             phi.to_degrees()
         );
         assert!(v <= 1e-6 && own <= 1e-6);
@@ -383,7 +386,7 @@ fn bad_input_is_an_error() {
             ..ok.clone()
         },
         CsDesignSpec {
-            order: 4,
+            order: 5,
             ..ok.clone()
         },
         CsDesignSpec {
@@ -504,4 +507,76 @@ fn random_problems_give_finite_answers() {
     }
     println!("{feasible} of {} feasible", cases.len());
     assert!(feasible >= 5);
+}
+
+/// The toolbox's documented call, `design_Cs_maxPhase(0.3, 2π·10, 4, 2π·26, 40)`: a solution on
+/// the cap; and without the cap p = 4 against a grid over (asinh u₁, log₁₀ δ) of 61 × 61 points
+/// (the designer's is 31 × 31), each with 601 points of the top coefficient.
+#[test]
+fn order_four_the_toolbox_call_and_a_grid_search() {
+    let s = spec(4, 2.6, 0.3, Some(40.0));
+    let d = design_cs(&s).unwrap();
+    assert!(d.feasible(), "{:?}", d.verdict);
+    let f = d.filter.as_ref().unwrap();
+    let phi = d.phase_at_peak.unwrap();
+    let v = independent_violation(&f.a, &f.b, &s, phi);
+    println!(
+        "p=4 toolbox call: φ = {:.6}°, violation {v:e}, a {:?}, b {:?}",
+        phi.to_degrees(),
+        f.a,
+        f.b
+    );
+    assert!(v <= 1e-6 && phi.to_degrees() > 39.9);
+
+    let (nu, k) = (3.24, 0.3);
+    let s = spec(4, nu, k, None);
+    let d = design_cs(&s).unwrap();
+    let phi = d.phase_at_peak.unwrap();
+    let ln_k = |u: &[f64]| candidate::split(4, nu, u).map(|sp| sp.ln_k - k.ln());
+    let mut best = f64::NEG_INFINITY;
+    for i in 0..61 * 61 {
+        let u1 = (-6.0 + 12.0 * (i % 61) as f64 / 60.0).sinh();
+        let delta = 10f64.powf(-8.0 + 12.0 * (i / 61) as f64 / 60.0);
+        let u2 = (delta - 6.0 + 4.0 * u1) / 2.0;
+        let (r0, d0) = (1.0 - u1 + u2, 7.0 - 5.0 * u1 + 3.0 * u2);
+        // w = −u₃: R = r0 + w, D = d0 + w; the window −d0 < w < −r0.
+        let w = |j: usize| -d0 + (d0 - r0) * j as f64 / 602.0;
+        let mut prev: Option<(f64, f64)> = None;
+        for j in 1..=601 {
+            let g = ln_k(&[u1, u2, -w(j)]);
+            if let (Some((wp, gp)), Some(gc)) = (prev, g) {
+                if (gp < 0.0) != (gc < 0.0) {
+                    let (mut lo, mut glo, mut hi) = (wp, gp, w(j));
+                    for _ in 0..60 {
+                        let m = 0.5 * (lo + hi);
+                        let Some(gm) = ln_k(&[u1, u2, -m]) else { break };
+                        if (gm < 0.0) == (glo < 0.0) {
+                            (lo, glo) = (m, gm);
+                        } else {
+                            hi = m;
+                        }
+                    }
+                    if let Some(sp) = candidate::split(4, nu, &[u1, u2, -0.5 * (lo + hi)]) {
+                        let (z, q) = sp.zeros_poles(nu);
+                        let (a, b) = (candidate::from_roots(&z), candidate::from_roots(&q));
+                        let ph = candidate::phase(&z, &q, nu);
+                        if ph > best && (sp.ln_k - k.ln()).abs() < 1e-9 {
+                            let ok =
+                                std::panic::catch_unwind(|| independent_violation(&a, &b, &s, ph));
+                            if ok.is_ok_and(|v| v <= 1e-6) {
+                                best = ph;
+                            }
+                        }
+                    }
+                }
+            }
+            prev = g.map(|g| (w(j), g));
+        }
+    }
+    println!(
+        "p=4: design {:.6}°, grid {:.6}°",
+        phi.to_degrees(),
+        best.to_degrees()
+    );
+    assert!(d.feasible() && best.is_finite() && phi >= best - 1e-9);
 }

@@ -1,7 +1,7 @@
 //! The search of the C_s designer: the remaining equation ln k(u) = ln k_∞ scanned along the top
 //! free coefficient (in t = asinh u, |u| ≤ sinh 12), every sign change bisected, every root
-//! checked against every inequality; for p = 3 a maximisation over the other coefficient (a
-//! grid of 601 points over |t| ≤ 6, then Nelder–Mead from its three best points).
+//! checked against every inequality; for p = 3, 4 a maximisation over the other coefficients (a
+//! grid, then Nelder–Mead from its three best points).
 
 use super::candidate::{
     band_excess, phase, slope_curvature, split, Split, CS_MIN_DAMPING, CS_ROOT_SPAN,
@@ -128,21 +128,48 @@ pub fn run(p: usize, nu: f64, ln_k: f64, cap: Option<f64>) -> Found {
         s.inner(&[], 4001);
         return s.found;
     }
-    // p = 3: one outer coefficient; its solutions form a narrow window (the best phase sits on
-    // the damping bound, a lightly damped zero pair), hence the fine grid.
-    let n: usize = 601;
-    let step = 2.0 * OUTER_T / (n - 1) as f64;
-    let mut starts: Vec<(f64, f64)> = Vec::new();
-    for i in 0..n {
-        let t = -OUTER_T + step * i as f64;
-        if let Some(ph) = s.inner(&[t.sinh()], 201) {
+    // p = 3: one outer coefficient u₁ (in asinh); its solutions form a narrow window (the best
+    // phase sits on the damping bound, a lightly damped zero pair), hence the fine grid.
+    // p = 4: u₁ (in asinh) and δ = D₀ − R₀ = 6 − 4u₁ + 2u₂ > 0 (in log₁₀), the width of the
+    // window where the phase can be positive: in (u₁, u₂) the solutions are a thin band along
+    // δ ≈ 0, in these coordinates 15 % of the plane.
+    let (grid, polish): (Vec<Vec<f64>>, usize) = if p == 3 {
+        let n = 601;
+        let step = 2.0 * OUTER_T / (n - 1) as f64;
+        (
+            (0..n).map(|i| vec![-OUTER_T + step * i as f64]).collect(),
+            401,
+        )
+    } else {
+        let n = 31;
+        let (st, sl) = (2.0 * OUTER_T / (n - 1) as f64, 12.0 / (n - 1) as f64);
+        let g = (0..n * n)
+            .map(|i| vec![-OUTER_T + st * (i % n) as f64, -8.0 + sl * (i / n) as f64])
+            .collect();
+        (g, 401)
+    };
+    let to_u = |t: &[f64]| -> Vec<f64> {
+        let u1 = t[0].sinh();
+        match t.get(1) {
+            None => vec![u1],
+            Some(l) => vec![u1, (10f64.powf(*l) - 6.0 + 4.0 * u1) / 2.0],
+        }
+    };
+    let step = if p == 3 {
+        2.0 * OUTER_T / 600.0
+    } else {
+        2.0 * OUTER_T / 30.0
+    };
+    let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
+    for t in grid {
+        if let Some(ph) = s.inner(&to_u(&t), 201) {
             starts.push((ph, t));
         }
     }
     starts.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for &(_, t0) in starts.iter().take(3) {
-        let mut f = |t: &[f64]| s.inner(&[t[0].sinh()], 401).map_or(f64::INFINITY, |ph| -ph);
-        nelder_mead(&mut f, &[t0], 0.5 * step, 60);
+    for (_, t0) in starts.iter().take(3) {
+        let mut f = |t: &[f64]| s.inner(&to_u(t), polish).map_or(f64::INFINITY, |ph| -ph);
+        nelder_mead(&mut f, t0, 0.5 * step, 60 * t0.len());
     }
     s.found
 }
