@@ -32,7 +32,7 @@
 //! ones (the only stable factorisation; a₀ = b₀ = 1 fix the scale), so k_∞ = Π_right|ρ|/Π_left|ρ|.
 //! One equation ln k(Q) = ln k_∞ remains: for p = 2 a scan of Q's coefficient (4001 points) for
 //! sign changes, each bisected to the last bits; for p = 3, 4 the same scan of the top free
-//! coefficient (201 points, 401 in the polish) inside a maximisation over the others (a grid of
+//! coefficient (201 points; 401 for p = 3 and 301 for p = 4 in the polish) inside a maximisation over the others (a grid of
 //! 601 points for p = 3, 31 × 31 for p = 4 in coordinates where its solutions are not a thin band,
 //! then Nelder–Mead from the three best). Every root found is checked against every inequality,
 //! the best kept,

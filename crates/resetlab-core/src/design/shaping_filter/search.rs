@@ -146,7 +146,7 @@ pub fn run(p: usize, nu: f64, ln_k: f64, cap: Option<f64>) -> Found {
         let g = (0..n * n)
             .map(|i| vec![-OUTER_T + st * (i % n) as f64, -8.0 + sl * (i / n) as f64])
             .collect();
-        (g, 401)
+        (g, 301)
     };
     let to_u = |t: &[f64]| -> Vec<f64> {
         let u1 = t[0].sinh();
@@ -169,7 +169,7 @@ pub fn run(p: usize, nu: f64, ln_k: f64, cap: Option<f64>) -> Found {
     starts.sort_by(|a, b| b.0.total_cmp(&a.0));
     for (_, t0) in starts.iter().take(3) {
         let mut f = |t: &[f64]| s.inner(&to_u(t), polish).map_or(f64::INFINITY, |ph| -ph);
-        nelder_mead(&mut f, t0, 0.5 * step, 60 * t0.len());
+        nelder_mead(&mut f, t0, 0.5 * step, 50 * t0.len());
     }
     s.found
 }
@@ -236,7 +236,7 @@ impl Search {
     }
 
     /// Scan the top coefficient with the others fixed at `outer` (n points where the phase at
-    /// ω_pk is positive, n/2 where it is not); the best phase of the solutions found (also kept
+    /// ω_pk is positive, n/2 where it is not, n/4 for p ≥ 3); the best phase of the solutions found (also kept
     /// in `found` when it is the best so far). With w = (−1)^{p−1} u_{p−1}, R = R₀ + w and the
     /// peak condition's denominator (2p − 1)R − νR′ = D₀ + w: the phase is positive for
     /// −D₀ < w < −R₀ (R < 0 < D), negative for w > max(−R₀, −D₀); elsewhere h ≤ 0.
@@ -259,8 +259,9 @@ impl Search {
             }
         }
         let edge = (-r0).max(-d0);
-        for i in 1..=n / 2 {
-            ws.push(edge + (SCAN_T * i as f64 / (n / 2) as f64).sinh());
+        let m = if p == 2 { n / 2 } else { n / 4 };
+        for i in 1..=m {
+            ws.push(edge + (SCAN_T * i as f64 / m as f64).sinh());
         }
         let mut u = outer.to_vec();
         u.push(0.0);
@@ -302,7 +303,7 @@ impl Search {
             }
             u[last] = to_u * m;
             let gm = self.eval(u)?;
-            if gm == 0.0 {
+            if gm.abs() < 1e-14 {
                 return Some(m);
             }
             if (gm < 0.0) == (ga < 0.0) {
