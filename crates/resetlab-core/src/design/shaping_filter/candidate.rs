@@ -15,7 +15,7 @@ pub const CS_MIN_DAMPING: f64 = 0.02;
 /// order in disguise.
 pub const CS_ROOT_SPAN: f64 = 1e4;
 /// The band where the phase at ω_pk must be the highest: ω_pk · 10^{±0.6} (the toolbox's
-/// `GridDec`), checked at [`BAND_POINTS`] log-spaced frequencies.
+/// `GridDec`), checked at 241 log-spaced frequencies.
 pub const CS_BAND_DECADES: f64 = 0.6;
 /// Frequencies of the band check (the toolbox takes 9).
 pub const BAND_POINTS: usize = 241;
