@@ -32,16 +32,17 @@
 //! ones (the only stable factorisation; a₀ = b₀ = 1 fix the scale), so k_∞ = Π_right|ρ|/Π_left|ρ|.
 //! One equation ln k(Q) = ln k_∞ remains: for p = 2 a scan of Q's coefficient (4001 points) for
 //! sign changes, each bisected to the last bits; for p = 3, 4 the same scan of the top free
-//! coefficient (201 points; 401 for p = 3 and 301 for p = 4 in the polish) inside a maximisation over the others (a grid of
-//! 601 points for p = 3, 31 × 31 for p = 4 in coordinates where its solutions are not a thin band,
-//! then Nelder–Mead from the three best). Every root found is checked against every inequality,
-//! the best kept,
-//! and the result evaluated afresh from its coefficients ([`cs_residuals`]).
+//! coefficient (201 points; in the polish 401 for p = 3, 301 for p = 4) inside a maximisation over
+//! the others (a grid of 601 points for p = 3, of 31 × 31 for p = 4 in coordinates where its
+//! solutions are not a thin band, then Nelder–Mead from the three best). Every root found is
+//! checked against every inequality, the best kept, and the result evaluated afresh from its
+//! coefficients ([`cs_residuals`]).
 //!
 //! **Infeasible.** p = 1 is closed form: a₁ = k/(1 − k), b₁ = 1/(1 − k) (stable for 0 < k < 1),
 //! a lag whose only stationary phase is a minimum at ν = (1 − k)/√k: never a peak. For p ≥ 2 a
 //! problem without a solution is said so, with the point nearest to k_∞ and the k_∞ reached
-//! (the toolbox's own example, p = 2, k_∞ = 0.3, ω_pk = 3.24 ω_r, reaches only k_∞ ≥ 0.589).
+//! (the toolbox's own example, p = 2, k_∞ = 0.3, ω_pk = 3.24 ω_r, reaches only k_∞ ≥ 0.588
+//! for a maximum there).
 
 pub(super) mod candidate;
 
@@ -303,8 +304,8 @@ fn peak(zeros: &[Complex64], poles: &[Complex64], nu_pk: f64) -> Option<f64> {
     Some(10f64.powf(0.5 * (lo + hi)))
 }
 
-/// Every constraint of the problem for given coefficients (ascending in x = s/ω_r, p + 1 each),
-/// evaluated from them alone: the conditions by the product A(x)B(−x), the phase and its
+/// Every constraint of the problem for given coefficients (ascending in x = s/ω_r, p + 1 each,
+/// a₀ = b₀ = 1), evaluated from them alone: the conditions by the product A(x)B(−x), the phase and its
 /// derivatives from the roots of A and B (companion matrices).
 pub fn cs_residuals(a: &[f64], b: &[f64], spec: &CsDesignSpec) -> Result<CsResiduals> {
     validate(spec)?;
@@ -319,6 +320,13 @@ pub fn cs_residuals(a: &[f64], b: &[f64], spec: &CsDesignSpec) -> Result<CsResid
     }
     for &v in a.iter().chain(b) {
         error::finite("a C_s coefficient", v)?;
+    }
+    if a[0] != 1.0 || b[0] != 1.0 {
+        return Err(Error::Parameter {
+            name: Param::Named("a₀ (and b₀) of C_s"),
+            requirement: "must be 1 (C_s(0) = 1, the problem's normalisation)",
+            value: if a[0] != 1.0 { a[0] } else { b[0] },
+        });
     }
     let mut c = vec![0.0; 2 * p + 1];
     for (k, ak) in a.iter().enumerate() {

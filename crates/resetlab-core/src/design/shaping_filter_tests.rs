@@ -431,6 +431,10 @@ fn bad_input_is_an_error() {
         Err(Error::Dimension(_))
     ));
     assert!(cs_residuals(&[1.0, f64::NAN, 1.0], &[1.0, 2.0, 3.0], &ok).is_err());
+    assert!(cs_residuals(&[2.0, 1.0, 1.0], &[1.0, 2.0, 3.0], &ok).is_err());
+    // Coefficients of an unstable or improper C_s are evaluated, not refused: they just fail.
+    let r = cs_residuals(&[1.0, -1.0, 1.0], &[1.0, 2.0, 0.0], &ok);
+    assert!(r.is_err() || r.is_ok_and(|r| r.max_violation() > 1e-6));
 }
 
 /// Random problems (p = 1, 2; ω_pk/ω_r over 10^{±4}, k_∞ over 10^{±3}, a cap or none) and the
