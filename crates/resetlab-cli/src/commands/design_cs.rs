@@ -20,8 +20,13 @@ pub struct DesignCsArgs {
     /// ω_r (Hz): C_s is a function of x = s/ω_r (the reset element's corner).
     #[arg(long = "corner-hz", value_name = "HZ", allow_hyphen_values = true)]
     pub corner_hz: f64,
-    /// ω_pk (Hz): where C_s's phase must have its maximum.
-    #[arg(long = "peak-hz", value_name = "HZ", allow_hyphen_values = true)]
+    /// ω_pk (Hz): where C_s's phase must have its maximum (also `--at-hz`).
+    #[arg(
+        long = "peak-hz",
+        visible_alias = "at-hz",
+        value_name = "HZ",
+        allow_hyphen_values = true
+    )]
     pub peak_hz: f64,
     /// k_∞ = a_p/b_p, C_s's high-frequency gain (> 0).
     #[arg(long = "k-inf", value_name = "K", allow_hyphen_values = true)]
