@@ -1,5 +1,6 @@
-//! The search of the C_s designer: the remaining equation ln k(u) = ln k_∞ scanned along the top
-//! free coefficient (in t = asinh u, |u| ≤ sinh 12), every sign change bisected, every root
+//! The search of the C_s designer (p = 2 … 4, checked by the caller): the remaining equation
+//! ln k(u) = ln k_∞ scanned along the top free coefficient (densely over the window where the
+//! phase at ω_pk is positive, in asinh steps beyond it), every sign change bisected, every root
 //! checked against every inequality; for p = 3, 4 a maximisation over the other coefficients (a
 //! grid, then Nelder–Mead from its three best points).
 
@@ -8,7 +9,7 @@ use super::candidate::{
 };
 use super::CsDesignSpec;
 
-/// Scan range of the top coefficient, in t = asinh u.
+/// Scan range of the top coefficient beyond the positive-phase window, in asinh.
 const SCAN_T: f64 = 12.0;
 /// Grid range of the other coefficients, in t = asinh u.
 const OUTER_T: f64 = 6.0;
