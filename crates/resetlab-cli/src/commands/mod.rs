@@ -6,6 +6,7 @@ pub mod check;
 pub mod closed_loop;
 pub mod crone;
 pub mod design;
+pub mod design_cs;
 pub mod figures;
 pub mod fit;
 pub mod frf;
@@ -70,6 +71,8 @@ pub enum Command {
     Fit(fit::FitArgs),
     /// Any scalar result of the design over two of its parameters, a map (JSON or CSV).
     Map(map::MapArgs),
+    /// The trigger's shaping filter C_s with its phase maximum at a frequency (the toolbox's design_Cs_maxPhase problem), as a loop block.
+    DesignCs(design_cs::DesignCsArgs),
     /// Print the command reference as markdown (docs/cli.md is this output).
     #[command(hide = true)]
     HelpMarkdown,
@@ -95,6 +98,7 @@ pub const DOCS: &[(&str, Doc)] = &[
     ("frf", frf::DOC),
     ("fit", fit::DOC),
     ("map", map::DOC),
+    ("design-cs", design_cs::DOC),
 ];
 
 /// Where a command's output goes: stdout in the binary, a value in tests.
@@ -132,6 +136,7 @@ pub fn dispatch(command: Command, sink: &mut impl Sink) -> Result<(), Fail> {
                 sink.emit(&out)
             }
         }
+        Command::DesignCs(a) => sink.emit(&design_cs::run(a)?),
         Command::HelpMarkdown => {
             print!("{}", crate::docs::markdown(Cli::command(), DOCS));
             Ok(())
