@@ -45,6 +45,8 @@ pub enum Action {
     LocatePeak,
     /// Simulate the reset instants at this frequency (Hz), nominal and perturbed.
     ProbeResets(f64),
+    /// Design the trigger's C_s of maximum phase and set it in the loop (a job).
+    DesignCs(resetlab_core::design::CsDesignSpec),
 }
 
 impl Action {

@@ -201,6 +201,9 @@ impl ResetLabApp {
         if let Some(f) = self.jobs.poll(ctx) {
             self.state.tune_inputs.w_lb_hz = f;
         }
+        if let Some(d) = self.jobs.cs_ready.take() {
+            self.state.shared.design = d;
+        }
     }
 
     /// Do what the panels asked for this frame.
@@ -244,6 +247,10 @@ impl ResetLabApp {
                 }
             }
             Action::LocatePeak => self.jobs.locate_peak(self.state.shared.design.clone(), ctx),
+            Action::DesignCs(spec) => {
+                self.jobs
+                    .design_cs(self.state.shared.design.clone(), spec, ctx);
+            }
             // Edits of the state alone, applied above.
             Action::EditDesign(_)
             | Action::EditSim(_)

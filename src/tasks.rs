@@ -124,6 +124,52 @@ impl Work for PeakWork {
     }
 }
 
+/// The trigger's shaping filter C_s of maximum phase (`design::design_cs`, one piece): the
+/// design with its `loop.c_s` replaced (a version-1 design written as its general loop first),
+/// and what was reached; an infeasible problem is the core's message.
+pub struct CsWork {
+    design: Design,
+    spec: resetlab_core::design::CsDesignSpec,
+}
+
+impl CsWork {
+    pub fn new(design: Design, spec: resetlab_core::design::CsDesignSpec) -> Self {
+        Self { design, spec }
+    }
+
+    fn run(&self) -> Result<(Design, String), String> {
+        let cs = resetlab_core::design::design_cs(&self.spec).map_err(|e| e.to_string())?;
+        if let resetlab_core::design::CsVerdict::Infeasible { message, .. } = &cs.verdict {
+            return Err(format!("infeasible: {message}"));
+        }
+        let block = cs.block().map_err(|e| e.to_string())?;
+        let mut d = self.design.to_general().map_err(|e| e.to_string())?;
+        let l = d
+            .loop_
+            .as_mut()
+            .ok_or_else(|| "the design has no general loop".to_string())?;
+        l.c_s = Some(block);
+        let phase = cs.phase_at_peak.map_or(f64::NAN, f64::to_degrees);
+        let worst = cs.residuals.as_ref().map_or(0.0, |r| r.max_violation());
+        Ok((
+            d,
+            format!(
+                "C_s of order {} set: {phase:.2}° at {:.4} Hz (largest constraint residual {worst:.1e})",
+                self.spec.order,
+                resetlab_core::units::rad_s_to_hz(self.spec.w_pk)
+            ),
+        ))
+    }
+}
+
+impl Work for CsWork {
+    type Progress = ();
+    type Output = Result<(Design, String), String>;
+    fn step(&mut self) -> Step<(), Self::Output> {
+        Step::Done(self.run())
+    }
+}
+
 /// The tuning assistant's last outcome.
 #[derive(Default)]
 pub enum TuneState {
@@ -141,6 +187,11 @@ pub struct Jobs {
     pub table: Lane<TableWork>,
     pub tune: Lane<TuneWork>,
     pub peak: Lane<PeakWork>,
+    pub cs: Lane<CsWork>,
+    /// The C_s designer's last outcome: what was set, or why nothing was.
+    pub cs_status: Option<Result<String, String>>,
+    /// A designed C_s's design, for the app to load.
+    pub cs_ready: Option<Design>,
     pub table_rows: Option<Result<Vec<TableRow>, String>>,
     pub tune_state: TuneState,
 }
@@ -152,6 +203,9 @@ impl Default for Jobs {
             table: Lane::new("paper-table"),
             tune: Lane::new("tuning"),
             peak: Lane::new("peak"),
+            cs: Lane::new("cs-designer"),
+            cs_status: None,
+            cs_ready: None,
             table_rows: None,
             tune_state: TuneState::Idle,
         }
@@ -182,6 +236,16 @@ impl Jobs {
         self.peak.start(PeakWork::new(design), self.exec, ctx);
     }
 
+    pub fn design_cs(
+        &mut self,
+        design: Design,
+        spec: resetlab_core::design::CsDesignSpec,
+        ctx: &egui::Context,
+    ) {
+        self.cs_status = None;
+        self.cs.start(CsWork::new(design, spec), self.exec, ctx);
+    }
+
     /// Collect what the lanes finished (and advance sliced work by a frame's budget); the peak
     /// frequency the search found, for the app to place.
     pub fn poll(&mut self, ctx: &egui::Context) -> Option<f64> {
@@ -193,6 +257,15 @@ impl Jobs {
                 Ok(b) => TuneState::Done(b),
                 Err(e) => TuneState::Failed(e),
             };
+        }
+        if let Some(r) = self.cs.poll(ctx) {
+            self.cs_status = Some(match r {
+                Ok((d, msg)) => {
+                    self.cs_ready = Some(d);
+                    Ok(msg)
+                }
+                Err(e) => Err(e),
+            });
         }
         match self.peak.poll(ctx) {
             Some(Ok(f)) => return Some(f),

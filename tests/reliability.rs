@@ -117,3 +117,54 @@ fn the_probe_simulates_the_resets_where_the_prediction_puts_them() {
     let moved = probe.moved_ms().expect("both ran");
     assert!(moved.is_finite() && moved < 0.05 * period_ms, "{moved}");
 }
+
+#[test]
+fn the_cs_designer_says_infeasible_for_the_toolbox_example_and_sets_a_feasible_c_s() {
+    // toolbox-aggressive: the element's corner is 30.9 Hz and the crossover 100 Hz, so the
+    // form's defaults (order 2, k_∞ = 0.3, the peak at the crossover) are the toolbox's own
+    // example, ω_pk/ω_r = 3.24: infeasible (docs/conventions.md, "The C_s designer").
+    let mut h = app_on("toolbox-aggressive", Tab::Loop);
+    h.get_by_label("C_s block").click();
+    h.run();
+    h.get_by_label("Design C_s for maximum phase (the toolbox's problem)")
+        .click();
+    h.run();
+    h.get_by_label("Design and use as C_s").click();
+    for _ in 0..5 {
+        h.run();
+    }
+    let status = h.state().jobs.cs_status.clone().expect("the designer ran");
+    let e = status.expect_err("the toolbox's example is infeasible");
+    assert!(e.starts_with("infeasible"), "{e}");
+    assert!(h
+        .state()
+        .state
+        .shared
+        .design
+        .loop_
+        .as_ref()
+        .unwrap()
+        .c_s
+        .is_none());
+    // At ω_pk = 9.5 ω_r it has a solution (12.5°): set as the loop's C_s, the design builds.
+    let w_r = 2.0 * std::f64::consts::PI * 30.883;
+    let spec = resetlab_core::design::CsDesignSpec {
+        order: 2,
+        w_r,
+        w_pk: 9.5 * w_r,
+        k_inf: 0.3,
+        phase_cap: None,
+    };
+    let design = h.state().state.shared.design.clone();
+    let ctx = h.ctx.clone();
+    h.state_mut().jobs.design_cs(design, spec, &ctx);
+    for _ in 0..5 {
+        h.run();
+    }
+    let msg = h.state().jobs.cs_status.clone().unwrap().expect("feasible");
+    assert!(msg.starts_with("C_s of order 2 set"), "{msg}");
+    let d = h.state().state.shared.design.clone();
+    let cs = d.loop_.as_ref().unwrap().c_s.as_ref().expect("C_s set");
+    assert_eq!(cs.factors.len(), 1);
+    assert!(d.build().is_ok());
+}

@@ -44,6 +44,9 @@ pub struct View<'a> {
     pub tune_status: Option<&'a TuneStatus>,
     pub tune_running: bool,
     pub locating_peak: bool,
+    /// The C_s designer's job: its last outcome, and whether it runs.
+    pub cs_status: Option<&'a Result<String, String>>,
+    pub cs_running: bool,
     /// The dashboard's live run and the closed-loop prediction.
     pub live: &'a crate::tasks::Live,
     /// The plant beside its measured variations (the Bode view), when there are some.
@@ -88,6 +91,8 @@ impl<'a> View<'a> {
             tune_status: jobs.tune.progress(),
             tune_running: jobs.tune.running(),
             locating_peak: jobs.peak.running(),
+            cs_status: jobs.cs_status.as_ref(),
+            cs_running: jobs.cs.running(),
             live: &store.live,
             plant: store.plant_curves(),
             variations: state.plant_variations.len(),

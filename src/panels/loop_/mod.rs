@@ -8,6 +8,7 @@
 //! `diagram`, what its boxes say in `text`, the block editor in `editor`. The view reads only
 //! the design and its build; the reset element stays in the side panel.
 
+mod cs;
 mod diagram;
 mod editor;
 mod plant;
@@ -125,7 +126,11 @@ Try: edit the paper's loop as a general loop, then add a lead/lag to C_s: the re
             fit: view.plant_fit,
             variations: view.variations,
         };
-        draw(ui, view.shared, view.built(), info, actions);
+        let cs = cs::CsInfo {
+            status: view.cs_status,
+            running: view.cs_running,
+        };
+        draw(ui, view.shared, view.built(), (info, cs), actions);
     }
 
     fn show_unbuilt(
@@ -134,7 +139,11 @@ Try: edit the paper's loop as a general loop, then add a lead/lag to C_s: the re
         shared: &SharedState,
         actions: &mut Vec<Action>,
     ) -> bool {
-        draw(ui, shared, None, PlantInfo::default(), actions);
+        let cs = cs::CsInfo {
+            status: None,
+            running: false,
+        };
+        draw(ui, shared, None, (PlantInfo::default(), cs), actions);
         true
     }
 
@@ -148,7 +157,7 @@ fn draw(
     ui: &mut egui::Ui,
     shared: &SharedState,
     built: Option<&BuiltDesign>,
-    info: PlantInfo<'_>,
+    (info, cs_info): (PlantInfo<'_>, cs::CsInfo<'_>),
     actions: &mut Vec<Action>,
 ) {
     let d = &shared.design;
@@ -168,6 +177,9 @@ fn draw(
             if editor::show(ui, &mut edited, sel, built, (info, actions)) {
                 actions.push(Action::EditDesign(Box::new(edited)));
             }
+            if sel == BlockId::Trigger {
+                cs::show(ui, built, cs_info, actions);
+            }
         } else {
             paper_loop(ui, shared, built, actions);
             ui.separator();
@@ -176,6 +188,10 @@ fn draw(
             ui.label(b.map_or("", |b| b.details.as_str()));
             if sel == BlockId::Plant {
                 plant::paper_sources(ui, d, info, actions);
+            }
+            if sel == BlockId::Trigger {
+                // Setting a C_s writes the paper's loop as its general loop first.
+                cs::show(ui, built, cs_info, actions);
             }
         }
     });
