@@ -8,6 +8,8 @@
 //!   browser's web worker would call for its slice, [`MapPlan::cells`]);
 //! - [`MapJob`]: the resumable map, coarse lattice first, then finer ([`job`]'s order); a cell is
 //!   computed once and never changes, so a partial map only holds final values;
+//! - [`MapRequest`], [`CellBatch`], [`CellResults`]: the same in plain data, for links, files
+//!   and the browser's web workers;
 //! - `parallel` (native only): the same cells on every core with rayon, in the same order and
 //!   with the same numbers.
 //!
@@ -39,6 +41,9 @@ mod metric;
 #[cfg(not(target_arch = "wasm32"))]
 mod parallel;
 mod params;
+mod request;
+#[cfg(test)]
+mod request_tests;
 #[cfg(test)]
 mod tests;
 
@@ -48,6 +53,7 @@ pub use metric::{Metric, MetricKind, Needs, Place, BAND_MAX_POINTS, METRICS};
 #[cfg(not(target_arch = "wasm32"))]
 pub use parallel::compute_parallel;
 pub use params::{get_param, param_names, set_param};
+pub use request::{AxisRequest, CellBatch, CellResult, CellResults, MapRequest};
 
 use crate::design::Design;
 use crate::error::{Error, Result};
