@@ -8,6 +8,7 @@
 //!   browser's web worker would call for its slice, [`MapPlan::cells`]);
 //! - [`MapJob`]: the resumable map, coarse lattice first, then finer ([`job`]'s order); a cell is
 //!   computed once and never changes, so a partial map only holds final values;
+//! - [`contour`]: contour lines of a map at a level (marching squares);
 //! - `parallel` (native only): the same cells on every core with rayon, in the same order and
 //!   with the same numbers.
 //!
@@ -34,6 +35,7 @@
 //! ```
 
 mod axis;
+pub mod contour;
 pub mod job;
 mod metric;
 #[cfg(not(target_arch = "wasm32"))]
