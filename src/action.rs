@@ -3,7 +3,7 @@
 
 use resetlab_core::design::{Design, HosidfOf};
 
-use crate::state::{AppState, SimSettings, Tab, TuneInputs};
+use crate::state::{AppState, MapSettings, SimSettings, Tab, TuneInputs};
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -45,6 +45,8 @@ pub enum Action {
     LocatePeak,
     /// Simulate the reset instants at this frequency (Hz), nominal and perturbed.
     ProbeResets(f64),
+    /// The Map view's settings changed.
+    SetMap(Box<MapSettings>),
 }
 
 impl Action {
@@ -67,6 +69,7 @@ impl Action {
             Action::UsePlantModel => crate::plant::use_model(state),
             Action::ForgetPlantData => state.plant_variations.clear(),
             Action::ProbeResets(f) => state.probe_hz = Some(f),
+            Action::SetMap(m) => shared.map = *m,
             other => return Err(other),
         }
         Ok(())

@@ -258,7 +258,8 @@ impl ResetLabApp {
             | Action::FitPlant(_)
             | Action::UsePlantModel
             | Action::ForgetPlantData
-            | Action::ProbeResets(_) => {}
+            | Action::ProbeResets(_)
+            | Action::SetMap(_) => {}
         }
     }
 

@@ -13,6 +13,7 @@ mod files;
 pub mod jobs;
 pub mod lessons;
 mod loading;
+pub mod map_settings;
 mod panels;
 mod plant;
 pub mod platform;

@@ -11,9 +11,9 @@ use crate::store::Store;
 /// What came in, checked: it parses and its design builds.
 pub enum Incoming {
     /// A link's whole state.
-    Link(SharedState, BuiltDesign),
+    Link(Box<SharedState>, BuiltDesign),
     /// A design JSON.
-    Design(Design, BuiltDesign),
+    Design(Box<Design>, BuiltDesign),
 }
 
 impl Incoming {
@@ -21,12 +21,12 @@ impl Incoming {
     pub fn install(self, shared: &mut SharedState) -> BuiltDesign {
         match self {
             Incoming::Link(state, built) => {
-                *shared = state;
+                *shared = *state;
                 built
             }
             Incoming::Design(design, built) => {
                 shared.preset_name = "loaded".into();
-                shared.design = design;
+                shared.design = *design;
                 built
             }
         }
@@ -42,7 +42,7 @@ pub fn link(fragment: &str, store: &mut Store) -> Result<Incoming, String> {
     let built = store.build(&s.design).map_err(|e| {
         format!("the link's design does not build ({e}); showing the default preset")
     })?;
-    Ok(Incoming::Link(s, built))
+    Ok(Incoming::Link(Box::new(s), built))
 }
 
 /// Text the user gave: a link (or bare fragment), or a design JSON in the CLI's schema. The
@@ -61,7 +61,7 @@ pub fn text(source: &str, text: &str, store: &mut Store) -> Result<(Incoming, St
         .build(&d)
         .map_err(|e| format!("Error: {source}: the design does not build: {e}"))?;
     Ok((
-        Incoming::Design(d, built),
+        Incoming::Design(Box::new(d), built),
         format!("design loaded from {source}"),
     ))
 }

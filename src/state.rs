@@ -8,6 +8,8 @@ use resetlab_core::presets::preset;
 use resetlab_core::sim::ResetLaw;
 use serde::{Deserialize, Serialize};
 
+pub use crate::map_settings::{MapAxisSettings, MapSettings};
+
 /// The preset the app opens with.
 pub const DEFAULT_PRESET: &str = "fig-fosre";
 /// At most this many designs are pinned for comparison.
@@ -30,6 +32,8 @@ pub enum Tab {
     ClosedLoop,
     /// The loop's block diagram and, for a general loop, the editor of its blocks.
     Loop,
+    /// A metric over two of the design's parameters (a heat map).
+    Map,
 }
 
 /// The simulation settings of the time-domain views.
@@ -102,6 +106,10 @@ pub struct SharedState {
     pub harmonics: [bool; 4],
     pub tab: Tab,
     pub sim: SimSettings,
+    /// The Map view's axes, metric and contour levels (links made before it existed read as
+    /// the defaults).
+    #[serde(default)]
+    pub map: MapSettings,
 }
 
 impl Default for SharedState {
@@ -115,6 +123,7 @@ impl Default for SharedState {
             harmonics: [true, true, true, false],
             tab: Tab::Dashboard,
             sim: SimSettings::default(),
+            map: MapSettings::default(),
         }
     }
 }

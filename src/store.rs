@@ -41,6 +41,8 @@ pub struct Needs {
     pub sim_points: bool,
     /// The dashboard's live run (a job).
     pub live: bool,
+    /// The Map view's map (a job).
+    pub map: bool,
 }
 
 impl Needs {
@@ -53,6 +55,7 @@ impl Needs {
         prediction: false,
         sim_points: false,
         live: false,
+        map: false,
     };
 
     /// What may run while a slider is being dragged: the heavy work waits for its release.
@@ -141,6 +144,8 @@ pub struct Store {
     time_now: Option<(BuildId, SimSettings)>,
     /// The dashboard's live run and the closed-loop view's prediction and points.
     pub live: Live,
+    /// The Map view's map.
+    pub map: crate::tasks::map::MapTask,
     counts: Counts,
 }
 
@@ -158,6 +163,7 @@ impl Default for Store {
             time: None,
             time_now: None,
             live: Live::default(),
+            map: Default::default(),
             counts: Counts::default(),
         }
     }
@@ -234,6 +240,7 @@ impl Store {
         self.serve_time(needs.time, id, &built, &shared.sim, frame.exec, ctx);
         let current = built.map(|b| (id, b));
         (self.live).serve(&current, needs, state, frame, ctx);
+        (self.map).serve(state, needs.map, frame, ctx);
     }
 
     /// Serve what is computed in the frame (the sweeps, the pinned designs' sweeps, the checks)

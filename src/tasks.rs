@@ -14,6 +14,7 @@ use crate::jobs::{Exec, Lane, Step, Work};
 use crate::state::{SimSettings, TuneInputs};
 
 mod live;
+pub mod map;
 pub use live::{Live, LiveFrame};
 
 /// The time responses of one design and settings (three pieces).

@@ -6,6 +6,7 @@ pub mod closed_loop;
 pub mod dashboard;
 pub mod element;
 mod loop_;
+mod map;
 mod normalised;
 mod psi;
 mod reliability;
@@ -56,6 +57,8 @@ pub struct View<'a> {
     w_c_hz: Option<f64>,
     /// The current build, when it builds.
     built: Option<&'a BuiltDesign>,
+    /// The Map view's map.
+    pub map: &'a crate::tasks::map::MapTask,
 }
 
 impl<'a> View<'a> {
@@ -94,6 +97,7 @@ impl<'a> View<'a> {
             plant_fit: current_fit(state),
             w_c_hz: store.w_c_hz(),
             built: store.current_build(),
+            map: &store.map,
         }
     }
 
@@ -188,6 +192,7 @@ pub const PANELS: &[&dyn Panel] = &[
     &tune::TunePanel,
     &element::ElementPanel,
     &loop_::LoopPanel,
+    &map::MapPanel,
 ];
 
 /// The view of a tab.
