@@ -110,7 +110,7 @@ pub fn default_axis(design: &Design, name: &str, n: usize) -> MapAxisSettings {
         None => match now {
             Some(v) if v > 0.0 => (v / 10.0, v * 10.0, true),
             Some(v) => (v - 1.0, v + 1.0, false),
-            None => (0.0, 1.0, false),
+            None => (10.0, 1000.0, true),
         },
     };
     if let Some(v) = now {
@@ -134,19 +134,26 @@ pub fn default_axis(design: &Design, name: &str, n: usize) -> MapAxisSettings {
 
 impl MapSettings {
     /// These settings with axes the design has: a parameter it has no place for (or one the
-    /// other axis took) becomes the first of its parameters not taken, with its default range.
+    /// other axis took) becomes the first of its parameters not taken, with its default range;
+    /// parameters with a value on the design come first (one left to a rule, as a general
+    /// loop's unset `crossover_rule_hz`, would change the design at every cell and leave the
+    /// marker nowhere).
     pub fn resolved(&self, design: &Design) -> MapSettings {
         let names = param_names(design);
+        let valued = |n: &&String| current_value(design, n).is_some();
+        let order: Vec<&String> = (names.iter().filter(valued))
+            .chain(names.iter().filter(|n| !valued(n)))
+            .collect();
         let mut s = self.clone();
         if !names.contains(&s.x.param) {
             let y_ok = names.contains(&s.y.param);
-            let name = names.iter().find(|n| !y_ok || **n != s.y.param);
+            let name = order.iter().find(|n| !y_ok || ***n != s.y.param);
             if let Some(name) = name {
                 s.x = default_axis(design, name, s.x.n);
             }
         }
         if !names.contains(&s.y.param) || s.y.param == s.x.param {
-            if let Some(name) = names.iter().find(|n| **n != s.x.param) {
+            if let Some(name) = order.iter().find(|n| ***n != s.x.param) {
                 s.y = default_axis(design, name, s.y.n);
             }
         }

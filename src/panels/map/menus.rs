@@ -28,10 +28,9 @@ fn axis_row(
     other: &str,
 ) -> bool {
     let mut changed = false;
-    ui.label(label);
     let names = param_names(design);
     let mut chosen = axis.param.clone();
-    egui::ComboBox::from_id_salt(format!("map-axis-{label}"))
+    egui::ComboBox::from_label(label)
         .selected_text(&chosen)
         .show_ui(ui, |ui| {
             for n in names.iter().filter(|n| n.as_str() != other) {
@@ -67,15 +66,14 @@ pub fn menus(ui: &mut egui::Ui, design: &Design, current: &MapSettings, actions:
     let mut changed = false;
     ui.horizontal_wrapped(|ui| {
         let y = s.y.param.clone();
-        changed |= axis_row(ui, "x:", design, &mut s.x, &y);
+        changed |= axis_row(ui, "x axis", design, &mut s.x, &y);
         ui.separator();
         let x = s.x.param.clone();
-        changed |= axis_row(ui, "y:", design, &mut s.y, &x);
+        changed |= axis_row(ui, "y axis", design, &mut s.y, &x);
     });
     ui.horizontal_wrapped(|ui| {
-        ui.label("resolution:");
         let mut n = s.x.n.max(s.y.n);
-        egui::ComboBox::from_id_salt("map-resolution")
+        egui::ComboBox::from_label("resolution")
             .selected_text(format!("{n} × {n}"))
             .show_ui(ui, |ui| {
                 for r in RESOLUTIONS {
@@ -88,9 +86,8 @@ pub fn menus(ui: &mut egui::Ui, design: &Design, current: &MapSettings, actions:
             changed = true;
         }
         ui.separator();
-        ui.label("metric:");
         let mut kind = s.kind();
-        egui::ComboBox::from_id_salt("map-metric")
+        egui::ComboBox::from_label("metric")
             .selected_text(metric_label(kind))
             .show_ui(ui, |ui| {
                 for m in METRICS {
@@ -145,7 +142,7 @@ fn hz(ui: &mut egui::Ui, v: &mut f64, prefix: &str) -> bool {
 /// The contour levels as a comma-separated list (the text is kept while it is edited; a list
 /// that parses replaces the levels).
 fn levels(ui: &mut egui::Ui, levels: &mut Vec<f64>) -> bool {
-    ui.label("contours at:");
+    let label = ui.label("contours at:");
     let id = egui::Id::unique("map-levels-text");
     let shown = levels
         .iter()
@@ -155,7 +152,9 @@ fn levels(ui: &mut egui::Ui, levels: &mut Vec<f64>) -> bool {
     let mut text = ui
         .data_mut(|d| d.get_temp::<String>(id))
         .unwrap_or_else(|| shown.clone());
-    let r = ui.add(egui::TextEdit::singleline(&mut text).desired_width(140.0));
+    let r = ui
+        .add(egui::TextEdit::singleline(&mut text).desired_width(140.0))
+        .labelled_by(label.id);
     if r.has_focus() || r.changed() {
         ui.data_mut(|d| d.insert_temp(id, text.clone()));
     } else {
