@@ -115,6 +115,9 @@ impl MapWork {
                 let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
                 Pace::Parallel(if slow { cores } else { 16 * cores })
             }
+            // No threads: a slow metric's cell overruns any budget, one at a time.
+            #[cfg(target_arch = "wasm32")]
+            Exec::Worker | Exec::Inline if slow => Pace::Cells(1),
             #[cfg(target_arch = "wasm32")]
             Exec::Worker | Exec::Inline => Pace::Seconds(MAP_BUDGET_S),
         }
