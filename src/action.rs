@@ -3,7 +3,7 @@
 
 use resetlab_core::design::{Design, HosidfOf};
 
-use crate::state::{AppState, SimSettings, Tab, TuneInputs};
+use crate::state::{AppState, MapSettings, SimSettings, Tab, TuneInputs};
 
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
@@ -47,6 +47,8 @@ pub enum Action {
     ProbeResets(f64),
     /// Design the trigger's C_s of maximum phase and set it in the loop (a job).
     DesignCs(resetlab_core::design::CsDesignSpec),
+    /// The Map view's settings changed.
+    SetMap(Box<MapSettings>),
 }
 
 impl Action {
@@ -69,6 +71,7 @@ impl Action {
             Action::UsePlantModel => crate::plant::use_model(state),
             Action::ForgetPlantData => state.plant_variations.clear(),
             Action::ProbeResets(f) => state.probe_hz = Some(f),
+            Action::SetMap(m) => shared.map = *m,
             other => return Err(other),
         }
         Ok(())

@@ -265,7 +265,8 @@ impl ResetLabApp {
             | Action::FitPlant(_)
             | Action::UsePlantModel
             | Action::ForgetPlantData
-            | Action::ProbeResets(_) => {}
+            | Action::ProbeResets(_)
+            | Action::SetMap(_) => {}
         }
     }
 

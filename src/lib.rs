@@ -14,6 +14,7 @@ pub mod jobs;
 pub mod lessons;
 mod loading;
 pub mod map_workers;
+pub mod map_settings;
 mod panels;
 mod plant;
 pub mod platform;

@@ -10,6 +10,7 @@
 //!   computed once and never changes, so a partial map only holds final values;
 //! - [`MapRequest`], [`CellBatch`], [`CellResults`]: the same in plain data, for links, files
 //!   and the browser's web workers;
+//! - [`contour`]: contour lines of a map at a level (marching squares);
 //! - `parallel` (native only): the same cells on every core with rayon, in the same order and
 //!   with the same numbers.
 //!
@@ -36,6 +37,7 @@
 //! ```
 
 mod axis;
+pub mod contour;
 pub mod job;
 mod metric;
 #[cfg(not(target_arch = "wasm32"))]
