@@ -7,7 +7,9 @@
 //! pool and the map runs in the page's own slices: the same cells, the same numbers
 //! (`map::CellBatch`: the worker rebuilds the plan from the same request and design).
 
+#[cfg(not(target_arch = "wasm32"))]
 use resetlab_core::design::Design;
+#[cfg(not(target_arch = "wasm32"))]
 use resetlab_core::map::{MapJob, MapRequest};
 
 /// Cells per batch: a few tens of milliseconds of work in the browser, so the coarse map comes
@@ -24,8 +26,16 @@ mod web {
     use wasm_bindgen::prelude::*;
     use wasm_bindgen::JsCast;
 
+    /// The worker's first message (`resetlab-worker`'s `READY`), and what its error handler
+    /// files in the inbox (never a worker's message: those are JSON or `READY`).
+    const READY: &str = "ready";
+    const FAILED: &str = "\u{0}failed";
+
     struct Slot {
         worker: web_sys::Worker,
+        /// It said it is ready (its module loaded and its handler installed: a message before
+        /// that would be lost).
+        ready: bool,
         /// The batch it holds (the map's id, its cells).
         busy: Option<(u64, Vec<usize>)>,
     }
@@ -50,17 +60,31 @@ mod web {
                 let Ok(worker) = web_sys::Worker::new("./resetlab-worker_loader.js") else {
                     break;
                 };
-                let inbox = inbox.clone();
+                let inbox_msg = inbox.clone();
                 let h = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(
                     move |e: web_sys::MessageEvent| {
                         if let Some(text) = e.data().as_string() {
-                            inbox.borrow_mut().push((i, text));
+                            inbox_msg.borrow_mut().push((i, text));
                         }
                     },
                 );
                 worker.set_onmessage(Some(h.as_ref().unchecked_ref()));
                 handlers.push(h);
-                slots.push(Slot { worker, busy: None });
+                // A worker that fails (its module does not load, a trap) is dropped: what it
+                // held goes out again.
+                let inbox_err = inbox.clone();
+                let on_error = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(
+                    move |_e: web_sys::MessageEvent| {
+                        inbox_err.borrow_mut().push((i, FAILED.to_string()));
+                    },
+                );
+                worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+                handlers.push(on_error);
+                slots.push(Slot {
+                    worker,
+                    ready: false,
+                    busy: None,
+                });
             }
             (!slots.is_empty()).then(|| Pool {
                 slots,
@@ -75,9 +99,27 @@ mod web {
 
         /// Put the replies into `job` (map `id`) and hand idle workers new batches; whether any
         /// cell arrived.
-        pub fn pump(&mut self, job: &mut MapJob, id: u64, design: &Design, req: &MapRequest) -> bool {
+        pub fn pump(
+            &mut self,
+            job: &mut MapJob,
+            id: u64,
+            design: &Design,
+            req: &MapRequest,
+        ) -> bool {
             let mut arrived = false;
             for (i, text) in self.inbox.borrow_mut().drain(..) {
+                if text == READY || text == FAILED {
+                    if let Some(s) = self.slots.get_mut(i) {
+                        s.ready = text == READY;
+                        if text == FAILED {
+                            log::warn!("map worker {i} failed: its cells go to the others");
+                            if s.busy.take().is_some() {
+                                job.unclaim();
+                            }
+                        }
+                    }
+                    continue;
+                }
                 let held = self.slots.get_mut(i).and_then(|s| s.busy.take());
                 match serde_json::from_str::<CellResults>(&text) {
                     Ok(r) if r.id == id => {
@@ -95,12 +137,21 @@ mod web {
                             arrived = true;
                         }
                     }
-                    Ok(_) => {}
+                    // A reply to an older map; or a message that was not a batch: its cells (if it
+                    // held any of this map) go out again.
+                    Ok(r) => {
+                        if let (Some(e), Some((b, _))) = (&r.error, &held) {
+                            log::warn!("map worker {i}: {e}");
+                            if *b == id {
+                                job.unclaim();
+                            }
+                        }
+                    }
                     Err(e) => log::warn!("map worker {i} replied with something else: {e}"),
                 }
             }
             for slot in &mut self.slots {
-                if slot.busy.is_some() {
+                if !slot.ready || slot.busy.is_some() {
                     continue;
                 }
                 let ks = job.claim(super::BATCH);

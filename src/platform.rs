@@ -303,3 +303,18 @@ impl LogMarkers {
         }
     }
 }
+
+/// Whether the page's address has `item` in its query (`?a=1&b=2`); never natively.
+pub fn query_has(item: &str) -> bool {
+    #[cfg(target_arch = "wasm32")]
+    {
+        web_sys::window()
+            .and_then(|w| w.location().search().ok())
+            .is_some_and(|q| q.trim_start_matches('?').split('&').any(|p| p == item))
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = item;
+        false
+    }
+}

@@ -4,10 +4,11 @@
 //! (`Budget::Time`, one cell may overrun). Each piece delivers a snapshot of the map so far;
 //! a cell is computed once and never changes, so a snapshot only holds values of the final map.
 //!
-//! The seam for a pool of browser workers: [`MapWork`] could hand cells out with
-//! `MapJob::claim`, have each worker compute `MapPlan::cell` (a pure function of the plan and the
-//! cell's index) and store the answers with `MapJob::insert` in `step` (`unclaim` when a worker
-//! is lost); the snapshots and the view stay as they are.
+//! In the browser, where web workers can start (`crate::map_workers`), the map does not run in
+//! the page's slices: the task holds the job itself and each frame hands the workers batches of
+//! cells in refinement order and stores their replies (`Pooled`); the snapshots and the view are
+//! the same. `?map-workers=0` in the page's address keeps the sliced path (the browser test
+//! compares the two).
 
 use std::sync::Arc;
 
@@ -16,8 +17,10 @@ use resetlab_core::map::{set_param, Cell, Map, MapJob, MapPlan, MapProgress, Map
 use resetlab_core::sim::Budget;
 
 use crate::jobs::{Exec, Lane, Step, Work};
+use crate::map_workers::Pool;
 use crate::state::{AppState, SharedState};
 use crate::tasks::LiveFrame;
+use resetlab_core::map::MapRequest;
 
 /// The browser's budget per frame for the map (the rest of the frame draws it).
 const MAP_BUDGET_S: f64 = 0.008;
@@ -191,6 +194,35 @@ fn same<K: PartialEq + std::fmt::Debug>(a: &K, b: &K) -> bool {
 
 type MapKey = Result<(Design, MapSpec), String>;
 
+/// A map the browser's workers compute: the job held here, the request they rebuild it from.
+struct Pooled {
+    job: MapJob,
+    id: u64,
+    design: Design,
+    request: MapRequest,
+    spec: Arc<MapSpec>,
+    snap: Arc<MapSnapshot>,
+    started_s: f64,
+}
+
+impl Pooled {
+    fn snapshot(&self) -> Arc<MapSnapshot> {
+        Arc::new(MapSnapshot {
+            id: self.id,
+            spec: self.spec.clone(),
+            map: self.job.partial().clone(),
+            progress: self.job.progress(),
+        })
+    }
+}
+
+/// How the browser's pool stands: not tried yet, none (no workers, natively, or turned off).
+enum PoolState {
+    Untried,
+    Ready(Pool),
+    Unavailable,
+}
+
 /// The map of the current settings and design: its lane, what it was started for, what it
 /// delivered.
 pub struct MapTask {
@@ -200,6 +232,14 @@ pub struct MapTask {
     error: Option<String>,
     /// How many maps were started (each newer one cancels the older).
     pub starts: u64,
+    pool: PoolState,
+    pooled: Option<Pooled>,
+    /// Where the last map was computed: "workers ×N", "slices" or "cores" (the browser test
+    /// logs it), and when it started (s).
+    pub path: String,
+    started_s: f64,
+    /// Whether the first whole lattice of the current map was logged.
+    coarse_logged: bool,
 }
 
 impl Default for MapTask {
@@ -210,8 +250,31 @@ impl Default for MapTask {
             done: None,
             error: None,
             starts: 0,
+            pool: PoolState::Untried,
+            pooled: None,
+            path: String::new(),
+            started_s: 0.0,
+            coarse_logged: false,
         }
     }
+}
+
+/// A map's cells as one number (FNV-1a over the values' bits and the reasons), so two paths
+/// can be compared by a log line.
+pub fn fingerprint(map: &Map) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |b: u8| {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    };
+    for c in &map.cells {
+        match c {
+            Some(Ok(v)) => v.to_bits().to_le_bytes().into_iter().for_each(&mut eat),
+            Some(Err(r)) => r.bytes().for_each(&mut eat),
+            None => eat(0xff),
+        }
+    }
+    h
 }
 
 impl MapTask {
@@ -225,8 +288,11 @@ impl MapTask {
         ctx: &egui::Context,
     ) {
         if let Some(out) = self.lane.poll(ctx) {
+            self.log_done(&out, frame);
             self.done = Some(out);
         }
+        self.pump(ctx);
+        self.log_coarse();
         if !needed || frame.dragging {
             return;
         }
@@ -239,6 +305,9 @@ impl MapTask {
         self.key = Some(key.clone());
         self.done = None;
         self.error = None;
+        self.pooled = None;
+        self.coarse_logged = false;
+        self.started_s = crate::platform::now_s();
         let plan = key.and_then(|(d, spec)| MapPlan::new(&d, spec).map_err(|e| e.to_string()));
         match plan {
             Ok(plan) => {
@@ -249,6 +318,15 @@ impl MapTask {
                         budget_s: budget_s.min(MAP_BUDGET_S),
                     },
                     other => other,
+                };
+                if matches!(exec, Exec::Sliced { .. }) && self.start_pooled(&plan) {
+                    self.lane.cancel();
+                    ctx.request_repaint();
+                    return;
+                }
+                self.path = match exec {
+                    Exec::Sliced { .. } => "slices".into(),
+                    _ => "cores".into(),
                 };
                 let work = MapWork::new(plan, MapWork::pace_for(exec, slow), self.starts);
                 self.lane.start(work, exec, ctx);
@@ -263,8 +341,97 @@ impl MapTask {
         }
     }
 
+    /// Hand the map to the browser's workers, if there are any (tried once per page).
+    fn start_pooled(&mut self, plan: &MapPlan) -> bool {
+        if matches!(self.pool, PoolState::Untried) {
+            self.pool = match Pool::new().filter(|_| !crate::platform::query_has("map-workers=0")) {
+                Some(p) => PoolState::Ready(p),
+                None => PoolState::Unavailable,
+            };
+        }
+        let PoolState::Ready(pool) = &self.pool else {
+            return false;
+        };
+        self.path = format!("workers ×{}", pool.size());
+        let spec = Arc::new(plan.spec().clone());
+        let job = MapJob::new(plan.clone());
+        let mut p = Pooled {
+            snap: Arc::new(MapSnapshot {
+                id: self.starts,
+                spec: spec.clone(),
+                map: job.partial().clone(),
+                progress: job.progress(),
+            }),
+            job,
+            id: self.starts,
+            design: plan.design().clone(),
+            request: MapRequest::of(plan.spec()),
+            spec,
+            started_s: self.started_s,
+        };
+        p.snap = p.snapshot();
+        self.pooled = Some(p);
+        true
+    }
+
+    /// Give the workers their next batches and store what they sent back (each frame).
+    fn pump(&mut self, ctx: &egui::Context) {
+        let (Some(p), PoolState::Ready(pool)) = (self.pooled.as_mut(), &mut self.pool) else {
+            return;
+        };
+        if pool.pump(&mut p.job, p.id, &p.design, &p.request) {
+            p.snap = p.snapshot();
+        }
+        if p.job.is_done() {
+            let snap = p.snapshot();
+            log::info!(
+                "resetlab-map done: path={} cells={} fingerprint={:016x} ms={:.0}",
+                self.path,
+                snap.map.cells.len(),
+                fingerprint(&snap.map),
+                (crate::platform::now_s() - p.started_s) * 1e3
+            );
+            self.done = Some(snap);
+            self.pooled = None;
+        } else {
+            // Replies arrive between frames: look again soon.
+            ctx.request_repaint_after(std::time::Duration::from_millis(8));
+        }
+    }
+
+    /// Log when the whole map is first on screen (its coarsest lattice complete).
+    fn log_coarse(&mut self) {
+        if self.coarse_logged {
+            return;
+        }
+        if let Some(s) = self.latest().filter(|s| s.progress.stride.is_some()) {
+            let (stride, cells) = (s.progress.stride.unwrap_or(0), s.progress.cells_done);
+            self.coarse_logged = true;
+            log::info!(
+                "resetlab-map coarse: path={} stride={stride} cells={cells} ms={:.0}",
+                self.path,
+                (crate::platform::now_s() - self.started_s) * 1e3
+            );
+        }
+    }
+
+    fn log_done(&self, out: &MapSnapshot, _frame: &LiveFrame) {
+        if out.progress.done {
+            log::info!(
+                "resetlab-map done: path={} cells={} fingerprint={:016x} ms={:.0}",
+                self.path,
+                out.map.cells.len(),
+                fingerprint(&out.map),
+                (crate::platform::now_s() - self.started_s) * 1e3
+            );
+        }
+    }
+
     /// The map so far of the current inputs (the final one once done).
     pub fn latest(&self) -> Option<&Arc<MapSnapshot>> {
+        if let Some(p) = &self.pooled {
+            return Some(&p.snap);
+        }
         match &self.done {
             Some(d) => Some(d),
             None => self.lane.progress(),
@@ -277,6 +444,6 @@ impl MapTask {
     }
 
     pub fn running(&self) -> bool {
-        self.lane.running()
+        self.lane.running() || self.pooled.is_some()
     }
 }

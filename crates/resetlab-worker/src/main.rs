@@ -5,6 +5,9 @@
 
 use resetlab_core::map::{CellBatch, CellResults};
 
+/// The worker's first message: its handler is installed, batches may come.
+pub const READY: &str = "ready";
+
 /// The answer to one message: the batch's cells, or a reply that says why the message was not a
 /// batch (id 0: the page ignores it beyond logging it).
 pub fn reply(text: &str) -> String {
@@ -13,11 +16,15 @@ pub fn reply(text: &str) -> String {
         Err(e) => CellResults {
             id: 0,
             cells: Vec::new(),
-            error: Some(format!("the map worker got a message that is not a batch: {e}")),
+            error: Some(format!(
+                "the map worker got a message that is not a batch: {e}"
+            )),
         },
     };
     serde_json::to_string(&out).unwrap_or_else(|e| {
-        format!("{{\"id\":0,\"cells\":[],\"error\":\"the map worker could not write its reply: {e}\"}}")
+        format!(
+            "{{\"id\":0,\"cells\":[],\"error\":\"the map worker could not write its reply: {e}\"}}"
+        )
     })
 }
 
@@ -27,15 +34,19 @@ fn main() {
     use wasm_bindgen::JsCast;
     let scope: web_sys::DedicatedWorkerGlobalScope = js_sys::global().unchecked_into();
     let post = scope.clone();
-    let on_message = Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
-        let text = e.data().as_string().unwrap_or_default();
-        // A failed post leaves the page waiting for this batch; it re-issues it when the worker
-        // is dropped, so there is nothing better to do here.
-        let _ = post.post_message(&JsValue::from_str(&reply(&text)));
-    });
+    let on_message =
+        Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
+            let text = e.data().as_string().unwrap_or_default();
+            // A failed post leaves the page waiting for this batch; it re-issues it when the worker
+            // is dropped, so there is nothing better to do here.
+            let _ = post.post_message(&JsValue::from_str(&reply(&text)));
+        });
     scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     // The handler lives as long as the worker.
     on_message.into_js_value();
+    // Messages that arrive before the handler exists (the module loads asynchronously, after
+    // the loader script has returned) are dropped: the page sends nothing before this.
+    let _ = scope.post_message(&JsValue::from_str(READY));
 }
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -56,6 +56,37 @@ fn default_law() -> String {
 }
 
 impl MapRequest {
+    /// The plain form of a checked map (its [`spec`](Self::spec) is that map again).
+    pub fn of(spec: &MapSpec) -> Self {
+        let axis = |a: &Axis| AxisRequest {
+            param: a.param.clone(),
+            lo: a.lo,
+            hi: a.hi,
+            n: a.n,
+            log: a.log,
+        };
+        let m = &spec.metric;
+        let (at_hz, band_hz, points) = match m.place {
+            Some(Place::At { hz }) => (Some(hz), None, default_points()),
+            Some(Place::Peak {
+                lo_hz,
+                hi_hz,
+                points,
+            }) => (None, Some([lo_hz, hi_hz]), points),
+            None => (None, None, default_points()),
+        };
+        Self {
+            x: axis(&spec.x),
+            y: axis(&spec.y),
+            metric: m.kind.name().to_string(),
+            at_hz,
+            band_hz,
+            points,
+            max_harmonic: m.max_harmonic,
+            law: m.law.label(),
+        }
+    }
+
     /// The checked axes and metric.
     pub fn spec(&self) -> Result<MapSpec> {
         let axis = |a: &AxisRequest| Axis::new(&a.param, a.lo, a.hi, a.n, a.log);

@@ -56,10 +56,10 @@ fn batches_through_json_are_the_jobs_cells_bit_for_bit() {
             got[c.k] = Some(c.cell());
         }
     }
-    for k in 0..n {
+    for (k, have) in got.into_iter().enumerate() {
         let (i, j) = (k % 5, k / 5);
         let want = whole.get(i, j).cloned().expect("computed");
-        let have = got[k].clone().expect("sent back");
+        let have = have.expect("sent back");
         match (want, have) {
             (Ok(a), Ok(b)) => assert_eq!(a.to_bits(), b.to_bits(), "cell {k}"),
             (Err(a), Err(b)) => assert_eq!(a, b),
@@ -89,4 +89,21 @@ fn a_bad_request_or_cell_is_an_error_not_a_panic() {
     }
     .compute();
     assert!(r.cells[0].cell().is_err());
+}
+
+#[test]
+fn the_plain_form_of_a_spec_is_that_spec() {
+    for req in [
+        request(),
+        MapRequest {
+            at_hz: None,
+            band_hz: Some([2.0, 50.0]),
+            points: 40,
+            ..request()
+        },
+    ] {
+        let spec = req.spec().unwrap();
+        assert_eq!(MapRequest::of(&spec), req);
+        assert_eq!(MapRequest::of(&spec).spec().unwrap(), spec);
+    }
 }
