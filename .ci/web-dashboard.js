@@ -13,9 +13,9 @@
 // SLIDERS.json: the sliders' positions at 1280×800, written by
 //   RESETLAB_SLIDERS_JSON=FILE cargo test -p resetlab --test dashboard slider_positions
 const fs = require('fs');
-const http = require('http');
 const path = require('path');
 const { chromium } = require(path.join(__dirname, '..', '.tools', 'node_modules', 'playwright-core'));
+const { serve, stats } = require('./web-common.js');
 
 const [dist, slidersPath, outDir = 'target/web-test'] = process.argv.slice(2);
 if (!dist || !slidersPath) {
@@ -28,31 +28,6 @@ fs.mkdirSync(outDir, { recursive: true });
 function fail(msg) {
   console.error(`web dashboard test FAILED: ${msg}`);
   process.exit(1);
-}
-
-const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm', '.css': 'text/css' };
-
-// dist/ on 127.0.0.1 only, on a free port.
-function serve() {
-  const server = http.createServer((req, res) => {
-    const rel = decodeURIComponent(req.url.split('?')[0].split('#')[0]);
-    let file = path.join(dist, rel === '/' ? 'index.html' : rel);
-    if (!file.startsWith(path.resolve(dist)) && !file.startsWith(dist)) {
-      res.writeHead(403);
-      res.end();
-      return;
-    }
-    fs.readFile(file, (err, data) => {
-      if (err) {
-        res.writeHead(404);
-        res.end();
-        return;
-      }
-      res.writeHead(200, { 'Content-Type': TYPES[path.extname(file)] || 'application/octet-stream' });
-      res.end(data);
-    });
-  });
-  return new Promise((resolve) => server.listen(0, '127.0.0.1', () => resolve(server)));
 }
 
 // Deterministic mutations of a `v1=<base64url(JSON)>` link.
@@ -88,15 +63,8 @@ function mutatedLinks(link, count) {
   return out;
 }
 
-function stats(v) {
-  if (v.length === 0) return 'p50=- p95=- max=-';
-  const s = [...v].sort((a, b) => a - b);
-  const q = (p) => s[Math.min(s.length - 1, Math.floor(p * (s.length - 1) + 0.5))];
-  return `p50=${q(0.5).toFixed(1)} p95=${q(0.95).toFixed(1)} max=${s[s.length - 1].toFixed(1)}`;
-}
-
 (async () => {
-  const server = await serve();
+  const server = await serve(dist);
   const url = `http://127.0.0.1:${server.address().port}/`;
   const browser = await chromium.launch({
     executablePath: '/usr/bin/chromium',
@@ -144,10 +112,10 @@ function stats(v) {
     const show = rows.map((r) => r[1]);
     const starts = rows.map((r) => r[2]);
     const before = starts.length ? starts[0] : 0;
-    console.log(`${name}: frame-ms ${stats(ms)}`);
-    console.log(`${name}: raf-ms ${stats(raf)}`);
+    console.log(`${name}: frame-ms ${stats(ms).text}`);
+    console.log(`${name}: raf-ms ${stats(raf).text}`);
     // The app's own part of frame-ms (layout and computation; the rest is tessellation and paint).
-    console.log(`${name}: show-ms ${stats(show)}`);
+    console.log(`${name}: show-ms ${stats(show).text}`);
     return { ms, raf, starts, before };
   }
 

@@ -1,4 +1,4 @@
-//! The browser's map workers: one web worker per core (`navigator.hardwareConcurrency`), each
+//! The browser's map workers: a web worker per core but one (`navigator.hardwareConcurrency`), each
 //! with its own copy of the core (`crates/resetlab-worker`, built by Trunk beside the app), so a
 //! map's cells are computed off the page's thread and its frames stay free. The pool hands idle
 //! workers batches of cells in the job's refinement order (`MapJob::claim`) as JSON and puts
@@ -47,13 +47,27 @@ mod web {
         _handlers: Vec<Closure<dyn FnMut(web_sys::MessageEvent)>>,
     }
 
+    impl Drop for Pool {
+        /// The workers stop and their handlers go before the closures they call are dropped.
+        fn drop(&mut self) {
+            for s in &self.slots {
+                s.worker.set_onmessage(None);
+                s.worker.set_onerror(None);
+                s.worker.terminate();
+            }
+        }
+    }
+
     impl Pool {
-        /// One worker per core; `None` where none can start (the page then slices).
+        /// One worker per core but one (`navigator.hardwareConcurrency` − 1, at least one):
+        /// the page's own thread and the compositor keep a core, or its frames are starved
+        /// (2 workers on 2 cores: frames p95 18 ms, animation frames every 67 ms); `None`
+        /// where none can start (the page then slices).
         pub fn new() -> Option<Pool> {
             let n = web_sys::window()
                 .map(|w| w.navigator().hardware_concurrency())
                 .filter(|n| n.is_finite() && *n >= 1.0)
-                .map_or(1, |n| (n as usize).min(16));
+                .map_or(1, |n| (n as usize).saturating_sub(1).clamp(1, 16));
             let inbox = Rc::new(RefCell::new(Vec::new()));
             let (mut slots, mut handlers) = (Vec::new(), Vec::new());
             for i in 0..n {

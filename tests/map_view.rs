@@ -272,28 +272,3 @@ fn map_links_for_the_browser_test() {
         .expect("writes the links");
     }
 }
-
-#[test]
-fn map_batch_for_debugging() {
-    if let Ok(path) = std::env::var("RESETLAB_MAP_BATCH_JSON") {
-        let mut shared = shared_on("set1-fosre");
-        let mut m = shared.map.resolved(&shared.design);
-        m.x.param = "gamma".into();
-        (m.x.lo, m.x.hi, m.x.log) = (-0.6, 0.9, false);
-        m.y.param = "w_ra_hz".into();
-        (m.y.lo, m.y.hi, m.y.log) = (0.5, 8.0, true);
-        (m.x.n, m.y.n) = (64, 64);
-        m.metric = "pseudo_sensitivity".into();
-        m.band = true;
-        (m.band_lo_hz, m.band_hi_hz, m.band_points) = (0.1, 100.0, 200);
-        shared.map = m;
-        let p = plan(&shared).unwrap();
-        let b = resetlab_core::map::CellBatch {
-            id: 5,
-            design: p.design().clone(),
-            map: resetlab_core::map::MapRequest::of(p.spec()),
-            cells: vec![0, 1],
-        };
-        std::fs::write(&path, serde_json::to_string(&b).unwrap()).unwrap();
-    }
-}

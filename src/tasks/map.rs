@@ -36,6 +36,16 @@ pub struct MapSnapshot {
 }
 
 impl MapSnapshot {
+    /// The job's map so far, as map `id` of `spec`.
+    fn of(job: &MapJob, id: u64, spec: &Arc<MapSpec>) -> Arc<Self> {
+        Arc::new(MapSnapshot {
+            id,
+            spec: spec.clone(),
+            map: job.partial().clone(),
+            progress: job.progress(),
+        })
+    }
+
     /// What the view shows at cell (i, j) now (the cell, or its block's computed corner).
     pub fn shown(&self, i: usize, j: usize) -> Option<&Cell> {
         self.map.shown(i, j).map(|(_, c)| c)
@@ -127,12 +137,7 @@ impl MapWork {
     }
 
     fn snapshot(&self) -> Arc<MapSnapshot> {
-        Arc::new(MapSnapshot {
-            id: self.id,
-            spec: self.spec.clone(),
-            map: self.job.partial().clone(),
-            progress: self.job.progress(),
-        })
+        MapSnapshot::of(&self.job, self.id, &self.spec)
     }
 }
 
@@ -207,12 +212,7 @@ struct Pooled {
 
 impl Pooled {
     fn snapshot(&self) -> Arc<MapSnapshot> {
-        Arc::new(MapSnapshot {
-            id: self.id,
-            spec: self.spec.clone(),
-            map: self.job.partial().clone(),
-            progress: self.job.progress(),
-        })
+        MapSnapshot::of(&self.job, self.id, &self.spec)
     }
 }
 
@@ -344,7 +344,8 @@ impl MapTask {
     /// Hand the map to the browser's workers, if there are any (tried once per page).
     fn start_pooled(&mut self, plan: &MapPlan) -> bool {
         if matches!(self.pool, PoolState::Untried) {
-            self.pool = match Pool::new().filter(|_| !crate::platform::query_has("map-workers=0")) {
+            let off = crate::platform::query_has("map-workers=0");
+            self.pool = match (!off).then(Pool::new).flatten() {
                 Some(p) => PoolState::Ready(p),
                 None => PoolState::Unavailable,
             };
@@ -355,13 +356,8 @@ impl MapTask {
         self.path = format!("workers ×{}", pool.size());
         let spec = Arc::new(plan.spec().clone());
         let job = MapJob::new(plan.clone());
-        let mut p = Pooled {
-            snap: Arc::new(MapSnapshot {
-                id: self.starts,
-                spec: spec.clone(),
-                map: job.partial().clone(),
-                progress: job.progress(),
-            }),
+        let p = Pooled {
+            snap: MapSnapshot::of(&job, self.starts, &spec),
             job,
             id: self.starts,
             design: plan.design().clone(),
@@ -369,7 +365,6 @@ impl MapTask {
             spec,
             started_s: self.started_s,
         };
-        p.snap = p.snapshot();
         self.pooled = Some(p);
         true
     }

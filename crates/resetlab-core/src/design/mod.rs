@@ -39,6 +39,8 @@ mod rules;
 mod schema;
 mod shaping_filter;
 #[cfg(test)]
+mod shaping_filter_more_tests;
+#[cfg(test)]
 mod shaping_filter_tests;
 
 pub use build::{BuiltDesign, HosidfOf};

@@ -19,10 +19,7 @@
 //! self-consistent, more means the real loop resets more often and the prediction is not to be
 //! trusted). L_lin, H_n and R_bl are evaluated at nω directly, so any frequency grid works.
 //!
-//! `reliability`: σ_t and σ_d of the predicted reset trigger (how far the resets move from
-//! where the first harmonic puts them, how close the trigger comes to an extra crossing).
-//!
-//! `shaping`: the Ψ bound of nonlinearity shaping with a complementary pair F, F⁻¹ (where the
+//! `reliability`: σ_t, σ_d of the predicted reset trigger. `shaping`: the Ψ bound of nonlinearity shaping with a complementary pair F, F⁻¹ (where the
 //! filter's weight stays below Ψ, the shaped loop's σ₂ stays below a target).
 
 mod lure;
