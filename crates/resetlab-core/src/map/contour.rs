@@ -4,7 +4,7 @@
 //! failed cell is not guessed at). Pure numerics: the app draws the segments.
 
 /// Segments of the level set `level` of `z` on the grid `xs` × `ys` (z row by row,
-/// `z[j · xs.len() + i]` at (xs[i], ys[j]), `None` where there is no value). A corner counts as
+/// `z[j · xs.len() + i]` at (`xs[i]`, `ys[j]`), `None` where there is no value). A corner counts as
 /// above when z ≥ level. A saddle (two opposite corners above) is split by the square's mean.
 pub fn contour(xs: &[f64], ys: &[f64], z: &[Option<f64>], level: f64) -> Vec<[[f64; 2]; 2]> {
     let (nx, ny) = (xs.len(), ys.len());

@@ -152,7 +152,7 @@ impl MapPlan {
         (k % self.xs.len(), k / self.xs.len())
     }
 
-    /// The design of cell (i, j): the plan's with x = xs[i] and y = ys[j].
+    /// The design of cell (i, j): the plan's with x = `xs[i]` and y = `ys[j]`.
     pub fn design_at(&self, i: usize, j: usize) -> Result<Design> {
         let (Some(&x), Some(&y)) = (self.xs.get(i), self.ys.get(j)) else {
             return Err(Error::Infeasible(format!(
