@@ -193,6 +193,22 @@ pub struct CsDesign {
 }
 
 impl CsDesign {
+    /// No C_s yet: infeasible with `message` and an infinite residual (a search then fills in
+    /// what it found).
+    fn none(spec: &CsDesignSpec, message: String) -> Self {
+        Self {
+            spec: spec.clone(),
+            filter: None,
+            phase_at_peak: None,
+            residuals: None,
+            peak_w: None,
+            verdict: CsVerdict::Infeasible {
+                residual: f64::INFINITY,
+                message,
+            },
+        }
+    }
+
     pub fn feasible(&self) -> bool {
         self.verdict == CsVerdict::Feasible
     }
@@ -218,17 +234,7 @@ pub fn design_cs(spec: &CsDesignSpec) -> Result<CsDesign> {
         return order_one(spec);
     }
     let found = search::run(spec.order, nu, spec.k_inf.ln(), spec.phase_cap);
-    let mut design = CsDesign {
-        spec: spec.clone(),
-        filter: None,
-        phase_at_peak: None,
-        residuals: None,
-        peak_w: None,
-        verdict: CsVerdict::Infeasible {
-            residual: f64::INFINITY,
-            message: found.message(spec),
-        },
-    };
+    let mut design = CsDesign::none(spec, found.message(spec));
     let Some(u) = found.best.as_ref().or(found.nearest.as_ref()) else {
         return Ok(design);
     };
@@ -382,20 +388,13 @@ fn validate(spec: &CsDesignSpec) -> Result<()> {
 /// phase's only stationary point ν = 1/√(a₁b₁) = (1 − k)/√k is a minimum.
 fn order_one(spec: &CsDesignSpec) -> Result<CsDesign> {
     let k = spec.k_inf;
-    let mut design = CsDesign {
-        spec: spec.clone(),
-        filter: None,
-        phase_at_peak: None,
-        residuals: None,
-        peak_w: None,
-        verdict: CsVerdict::Infeasible {
-            residual: f64::INFINITY,
-            message: format!(
-                "an order-1 C_s with k_∞ = {k} is not stable (Eq_1 gives b₁ = 1/(1 − k_∞), which \
-                 needs k_∞ < 1); an order-1 C_s never has a phase maximum: use order ≥ 2"
-            ),
-        },
-    };
+    let mut design = CsDesign::none(
+        spec,
+        format!(
+            "an order-1 C_s with k_∞ = {k} is not stable (Eq_1 gives b₁ = 1/(1 − k_∞), which \
+             needs k_∞ < 1); an order-1 C_s never has a phase maximum: use order ≥ 2"
+        ),
+    );
     if k < 1.0 {
         let filter = CsFilter {
             a: vec![1.0, k / (1.0 - k)],
