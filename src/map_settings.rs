@@ -4,9 +4,11 @@
 //! resolved against the design on use: a parameter the design has no place for is replaced by
 //! the design's own default axis ([`MapSettings::resolved`]).
 
-use resetlab_core::catalogue::{self, ParamSpec, Scale};
+use resetlab_core::catalogue::Scale;
 use resetlab_core::design::Design;
-use resetlab_core::map::{get_param, param_names, Axis, MapSpec, Metric, MetricKind, Needs, Place};
+use resetlab_core::map::{
+    get_param, param_names, param_spec, Axis, MapSpec, Metric, MetricKind, Needs, Place,
+};
 use resetlab_core::sim::ResetLaw;
 use serde::{Deserialize, Serialize};
 
@@ -72,25 +74,6 @@ impl Default for MapSettings {
             levels: vec![30.0, 45.0, 60.0],
         }
     }
-}
-
-/// The catalogue's spec of a map parameter on `design` (a block factor's by its factor).
-pub fn param_spec(design: &Design, name: &str) -> Option<&'static ParamSpec> {
-    let Some((block, rest)) = name.split_once('.') else {
-        return catalogue::param(name);
-    };
-    let (index, param) = rest.split_once('.')?;
-    let lp = design.loop_.as_ref()?;
-    let blk = match block {
-        "c_pre" => lp.c_pre.as_ref(),
-        "c_s" => lp.c_s.as_ref(),
-        "c_par" => lp.c_par.as_ref(),
-        "c_pos" => lp.c_pos.as_ref(),
-        "plant" => Some(&lp.plant),
-        _ => None,
-    }?;
-    let f = blk.factors.get(index.parse::<usize>().ok()?)?;
-    f.entry().params.iter().find(|p| p.name == param)
 }
 
 /// The value of a map parameter on `design` where it is given (not left to a rule).

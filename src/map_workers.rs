@@ -192,13 +192,6 @@ mod web {
             }
             arrived
         }
-
-        /// Whether a worker still holds a batch of map `id`.
-        pub fn holds(&self, id: u64) -> bool {
-            self.slots
-                .iter()
-                .any(|s| s.busy.as_ref().is_some_and(|(b, _)| *b == id))
-        }
     }
 }
 
@@ -220,10 +213,6 @@ impl Pool {
     }
 
     pub fn pump(&mut self, _: &mut MapJob, _: u64, _: &Design, _: &MapRequest) -> bool {
-        false
-    }
-
-    pub fn holds(&self, _: u64) -> bool {
         false
     }
 }

@@ -37,6 +37,8 @@ pub struct Needs {
     pub time: bool,
     /// The closed-loop prediction (HOSISFs, pseudo-sensitivity).
     pub prediction: bool,
+    /// σ₂, σ_t, σ_d and Ψ beside the prediction (the closed-loop view, not the dashboard).
+    pub reliability: bool,
     /// The simulated points beside the prediction (a job).
     pub sim_points: bool,
     /// The dashboard's live run (a job).
@@ -53,6 +55,7 @@ impl Needs {
         checks: false,
         time: false,
         prediction: false,
+        reliability: false,
         sim_points: false,
         live: false,
         map: false,

@@ -52,7 +52,10 @@ fn the_closed_loop_view_shows_sigma_t_sigma_d_and_psi() {
     let Some(Ok(p)) = h.state().store.live.prediction() else {
         panic!("no prediction")
     };
-    let r = p.reliability.as_ref().expect("reliability");
+    let r = (h.state().store.live.reliability())
+        .expect("computed for the closed-loop view")
+        .as_ref()
+        .expect("reliability");
     assert_eq!(r.f_hz.len(), p.f_hz.len());
     for k in 0..r.f_hz.len() {
         for v in [r.sigma_t[k], r.sigma_d[k]].into_iter().flatten() {
@@ -73,6 +76,9 @@ fn the_closed_loop_view_shows_sigma_t_sigma_d_and_psi() {
         .query_all_by_label_contains("Reliability of the reset trigger")
         .next()
         .is_some());
+    // The dashboard does not show them: they are not computed for it.
+    let h = app_on("toolbox-aggressive-cs", Tab::Dashboard);
+    assert!(h.state().store.live.reliability().is_none());
 }
 
 #[test]
@@ -97,10 +103,10 @@ fn the_probe_simulates_the_resets_where_the_prediction_puts_them() {
     assert_eq!(sim.len(), 2, "{sim:?}");
     assert_eq!(pert.len(), 2);
     // The prediction at the nearest grid point of the view.
-    let Some(Ok(p)) = h.state().store.live.prediction() else {
-        panic!("no prediction")
-    };
-    let r = p.reliability.as_ref().expect("reliability");
+    let r = (h.state().store.live.reliability())
+        .expect("computed for the closed-loop view")
+        .as_ref()
+        .expect("reliability");
     let k = (0..r.f_hz.len())
         .min_by(|&i, &j| (r.f_hz[i] - f).abs().total_cmp(&(r.f_hz[j] - f).abs()))
         .expect("grid");

@@ -31,8 +31,6 @@ pub struct Prediction {
     /// largest count in each.
     pub bands: Vec<(f64, f64, usize)>,
     pub w_c_hz: f64,
-    /// σ₂, σ_t, σ_d and Ψ on the same grid (`super::reliability`).
-    pub reliability: Result<super::reliability::Reliability, String>,
 }
 
 /// The grid of the prediction, in rad/s.
@@ -80,7 +78,6 @@ pub fn curves(r: &HosisfResponse, w_c: f64) -> Prediction {
         bands,
         w_c_hz: rad_s_to_hz(w_c),
         f_hz,
-        reliability: Err("not computed".into()),
     }
 }
 

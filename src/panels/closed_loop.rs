@@ -162,6 +162,7 @@ impl Panel for ClosedLoopPanel {
         Needs {
             freq: true,
             prediction: true,
+            reliability: true,
             sim_points: true,
             ..Needs::default()
         }
@@ -196,16 +197,16 @@ impl Panel for ClosedLoopPanel {
         });
         let h = (ui.available_height() - 60.0).max(400.0);
         plot(ui, view, "closed-loop", 0.5 * h, false);
-        if let Some(Ok(p)) = live.prediction() {
+        if let Some(rel) = live.reliability() {
             ui.label("Reliability of the reset trigger (hover for the predicted reset instants):");
-            super::reliability::plot(ui, &p.reliability, live.probe(), 0.28 * h, actions);
+            super::reliability::plot(ui, rel, live.probe(), 0.28 * h, actions);
             if live.probe_running() {
                 ui.horizontal(|ui| {
                     ui.spinner();
                     ui.label("simulating the reset instants (nominal and perturbed)");
                 });
             }
-            super::reliability::psi_plot(ui, &p.reliability, 0.22 * h);
+            super::reliability::psi_plot(ui, rel, 0.22 * h);
         }
     }
 

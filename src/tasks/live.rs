@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use resetlab_core::design::BuiltDesign;
+use resetlab_core::hosisf::HosisfResponse;
 use resetlab_core::presets::preset;
 use resetlab_core::sim::{
     open_loop_orbit, orbit_samples, Budget, OrbitSamples, Reference, ResetLaw, SimJob, SimOptions,
@@ -14,6 +15,7 @@ use resetlab_core::units::{db, hz_to_rad_s};
 use crate::analysis::closed_loop::{
     self, Prediction, ProbeResult, ProbeWork, SimPoint, SimPointsWork,
 };
+use crate::analysis::reliability::Reliability;
 use crate::jobs::{Exec, Lane, Step, Work};
 use crate::state::{AppState, SimSettings};
 use crate::store::{BuildId, Needs};
@@ -161,6 +163,9 @@ impl Work for LiveWork {
 /// the build they belong to (the store's rule: a value is current while its key is).
 pub struct Live {
     prediction: Option<(BuildId, Result<Prediction, String>)>,
+    /// The prediction itself, which the reliability is computed from when a view asks.
+    response: Option<(BuildId, Arc<HosisfResponse>)>,
+    reliability: Option<(BuildId, Result<Reliability, String>)>,
     pid_db: std::cell::OnceCell<Option<Vec<f64>>>,
     pub points: Lane<SimPointsWork>,
     points_for: Option<(BuildId, ResetLaw)>,
@@ -189,6 +194,8 @@ impl Default for Live {
     fn default() -> Self {
         Self {
             prediction: None,
+            response: None,
+            reliability: None,
             pid_db: std::cell::OnceCell::new(),
             points: Lane::new("closed-loop-points"),
             points_for: None,
@@ -228,6 +235,9 @@ impl Live {
         if needs.prediction {
             self.serve_prediction(current);
             self.pid_db.get_or_init(pid_sensitivity_db);
+        }
+        if needs.reliability {
+            self.serve_reliability(current);
         }
         if let Ok((id, b)) = current {
             let law = state.shared.sim.law;
@@ -315,13 +325,15 @@ impl Live {
                 self.predictions += 1;
                 let w = closed_loop::grid_for(b);
                 let p = (b.closed_loop_hosisf(&w, closed_loop::MAX_HARMONIC))
-                    .map(|r| {
-                        let mut c = closed_loop::curves(&r, b.w_c);
-                        c.reliability = crate::analysis::reliability::of(b, &r);
-                        c
-                    })
                     .map_err(|e| crate::analysis::displayable(&e.to_string()));
-                self.prediction = Some((*id, p));
+                self.prediction = Some((
+                    *id,
+                    p.as_ref()
+                        .map(|r| closed_loop::curves(r, b.w_c))
+                        .map_err(Clone::clone),
+                ));
+                self.response = p.ok().map(|r| (*id, Arc::new(r)));
+                self.reliability = None;
             }
             // A design that does not build: its error until one does (never recomputed, as
             // nothing was built).
@@ -331,6 +343,23 @@ impl Live {
                 }
             }
         }
+    }
+
+    /// σ₂, σ_t, σ_d and Ψ of the current build's prediction, once per build and only where a
+    /// view shows them (not on every slider move of the dashboard).
+    fn serve_reliability(&mut self, current: &Result<(BuildId, Arc<BuiltDesign>), String>) {
+        let (Ok((id, b)), Some((rid, r))) = (current, &self.response) else {
+            return;
+        };
+        if rid != id || self.reliability.as_ref().is_some_and(|(i, _)| i == id) {
+            return;
+        }
+        self.reliability = Some((*id, crate::analysis::reliability::of(b, r)));
+    }
+
+    /// σ₂, σ_t, σ_d and Ψ of the current build's prediction, once computed.
+    pub fn reliability(&self) -> Option<&Result<Reliability, String>> {
+        self.reliability.as_ref().map(|(_, r)| r)
     }
 
     /// The closed-loop prediction of the current build, once computed.

@@ -207,7 +207,6 @@ struct Pooled {
     request: MapRequest,
     spec: Arc<MapSpec>,
     snap: Arc<MapSnapshot>,
-    started_s: f64,
 }
 
 impl Pooled {
@@ -288,7 +287,7 @@ impl MapTask {
         ctx: &egui::Context,
     ) {
         if let Some(out) = self.lane.poll(ctx) {
-            self.log_done(&out, frame);
+            self.log_done(&out);
             self.done = Some(out);
         }
         self.pump(ctx);
@@ -363,7 +362,6 @@ impl MapTask {
             design: plan.design().clone(),
             request: MapRequest::of(plan.spec()),
             spec,
-            started_s: self.started_s,
         };
         self.pooled = Some(p);
         true
@@ -379,15 +377,9 @@ impl MapTask {
         }
         if p.job.is_done() {
             let snap = p.snapshot();
-            log::info!(
-                "resetlab-map done: path={} cells={} fingerprint={:016x} ms={:.0}",
-                self.path,
-                snap.map.cells.len(),
-                fingerprint(&snap.map),
-                (crate::platform::now_s() - p.started_s) * 1e3
-            );
-            self.done = Some(snap);
             self.pooled = None;
+            self.log_done(&snap);
+            self.done = Some(snap);
         } else {
             // Replies arrive between frames: look again soon.
             ctx.request_repaint_after(std::time::Duration::from_millis(8));
@@ -410,7 +402,8 @@ impl MapTask {
         }
     }
 
-    fn log_done(&self, out: &MapSnapshot, _frame: &LiveFrame) {
+    /// Log a finished map: its path, cells, fingerprint and time (the browser test reads it).
+    fn log_done(&self, out: &MapSnapshot) {
         if out.progress.done {
             log::info!(
                 "resetlab-map done: path={} cells={} fingerprint={:016x} ms={:.0}",

@@ -305,16 +305,22 @@ pub fn trigger_reliability(orders: &[usize], c: &[Complex64]) -> TriggerReliabil
 /// loop (S_n^y itself when C_s = 1; harmonics left out above the data stay 0).
 pub fn trigger_harmonics(lure: &LureForm, resp: &HosisfResponse, k: usize) -> Vec<Complex64> {
     let mut out = Vec::new();
-    let mut cs = Vec::new();
-    trigger_into(lure, resp, k, &mut cs, &mut out);
+    trigger_into(lure, resp, k, &mut Scratch::default(), &mut out);
     out
+}
+
+/// The points jnω and C_s there, kept between frequencies.
+#[derive(Default)]
+struct Scratch {
+    s: Vec<Complex64>,
+    cs: Vec<Complex64>,
 }
 
 fn trigger_into(
     lure: &LureForm,
     resp: &HosisfResponse,
     k: usize,
-    cs: &mut Vec<Complex64>,
+    scratch: &mut Scratch,
     out: &mut Vec<Complex64>,
 ) {
     out.clear();
@@ -325,14 +331,15 @@ fn trigger_into(
     if lure.trigger().is_unit() {
         return;
     }
-    cs.clear();
-    cs.extend(
+    let Scratch { s, cs } = scratch;
+    s.clear();
+    s.extend(
         resp.reset_input
             .iter()
             .map(|h| Complex64::new(0.0, h.n as f64 * w)),
     );
-    let s = cs.clone();
-    lure.trigger_many(&s, cs);
+    cs.resize(s.len(), Complex64::ZERO);
+    lure.trigger_many(s, cs);
     for (ck, z) in out.iter_mut().zip(cs.iter()) {
         // A left-out harmonic is 0 whatever C_s is (and C_s may have no data there).
         if *ck != Complex64::ZERO {
@@ -344,10 +351,10 @@ fn trigger_into(
 /// σ_t, σ_d and the trigger's zeros at every frequency of a prediction of `lure`'s loop.
 pub fn reliability(lure: &LureForm, resp: &HosisfResponse) -> Vec<TriggerReliability> {
     let orders = resp.orders();
-    let (mut cs, mut c) = (Vec::new(), Vec::new());
+    let (mut scratch, mut c) = (Scratch::default(), Vec::new());
     (0..resp.freq.len())
         .map(|k| {
-            trigger_into(lure, resp, k, &mut cs, &mut c);
+            trigger_into(lure, resp, k, &mut scratch, &mut c);
             trigger_reliability(&orders, &c)
         })
         .collect()

@@ -54,7 +54,7 @@ pub use job::{Map, MapJob, MapProgress};
 pub use metric::{Metric, MetricKind, Needs, Place, BAND_MAX_POINTS, METRICS};
 #[cfg(not(target_arch = "wasm32"))]
 pub use parallel::compute_parallel;
-pub use params::{get_param, param_names, set_param};
+pub use params::{get_param, param_names, param_spec, set_param};
 pub use request::{AxisRequest, CellBatch, CellResult, CellResults, MapRequest};
 
 use crate::design::Design;

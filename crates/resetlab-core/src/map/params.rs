@@ -5,7 +5,7 @@
 //! factor's place in the block from 0, PARAM the factor's catalogue name (`c_s.0.w_hz`: the
 //! corner of the first factor of the trigger filter, a low-pass).
 
-use crate::catalogue::{param_names as catalogue_names, DESIGN_PARAMS};
+use crate::catalogue::{param_names as catalogue_names, ParamSpec, DESIGN_PARAMS};
 use crate::design::{Block, Design, LoopSpec};
 use crate::error::{Error, Result};
 
@@ -65,6 +65,35 @@ pub fn param_names(design: &Design) -> Vec<String> {
     names
 }
 
+/// What a map name is: a block factor's `BLOCK.INDEX.PARAM` (split), a dotted name that does
+/// not parse, or a plain name.
+enum Name<'a> {
+    Factor(&'a str, usize, &'a str),
+    Malformed,
+    Plain,
+}
+
+fn split(name: &str) -> Name<'_> {
+    let Some((b, rest)) = name.split_once('.') else {
+        return Name::Plain;
+    };
+    rest.split_once('.')
+        .and_then(|(i, p)| i.parse().ok().map(|i| Name::Factor(b, i, p)))
+        .unwrap_or(Name::Malformed)
+}
+
+/// The catalogue's entry of map parameter `name` on `design` (for a block factor's, its
+/// factor kind's entry): its label, unit, range and scale.
+pub fn param_spec(design: &Design, name: &str) -> Option<&'static ParamSpec> {
+    let (b, index, param) = match split(name) {
+        Name::Plain => return crate::catalogue::param(name),
+        Name::Malformed => return None,
+        Name::Factor(b, i, p) => (b, i, p),
+    };
+    let f = block(design.loop_.as_ref()?, b)?.factors.get(index)?;
+    f.entry().params.iter().find(|p| p.name == param)
+}
+
 fn unknown(design: &Design, name: &str) -> Error {
     Error::Infeasible(format!(
         "unknown map parameter '{name}' for this design (it has: {})",
@@ -75,9 +104,10 @@ fn unknown(design: &Design, name: &str) -> Error {
 /// Store `v` as parameter `name` (no range check: the build does it). An unknown name, or one
 /// this design has no place for, is an error listing the names it has.
 pub fn set_param(design: &mut Design, name: &str, v: f64) -> Result<()> {
-    if let Some((b, rest)) = name.split_once('.') {
-        let (index, param) = rest.split_once('.').ok_or_else(|| unknown(design, name))?;
-        let index: usize = index.parse().map_err(|_| unknown(design, name))?;
+    if let Name::Malformed = split(name) {
+        return Err(unknown(design, name));
+    }
+    if let Name::Factor(b, index, param) = split(name) {
         let found = design
             .loop_
             .as_mut()
@@ -107,9 +137,10 @@ pub fn set_param(design: &mut Design, name: &str, v: f64) -> Result<()> {
 /// The value `name` has on `design` where known without building (`None`: left to a rule, α
 /// and k_p); an error as [`set_param`]'s.
 pub fn get_param(design: &Design, name: &str) -> Result<Option<f64>> {
-    if let Some((b, rest)) = name.split_once('.') {
-        let (index, param) = rest.split_once('.').ok_or_else(|| unknown(design, name))?;
-        let index: usize = index.parse().map_err(|_| unknown(design, name))?;
+    if let Name::Malformed = split(name) {
+        return Err(unknown(design, name));
+    }
+    if let Name::Factor(b, index, param) = split(name) {
         return design
             .loop_
             .as_ref()
